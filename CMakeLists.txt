@@ -1,0 +1,49 @@
+# Pan pelletizer DEM: top-level build. One library per top-level folder:
+#   geometry/ -> pellet_geometry (vectors, STL meshes, CGAL wall queries)
+#   src/      -> pellet_core (the DEM engine) and the `pelletizer` executable
+#   viz/      -> pellet_viz (VTU reading, offscreen rendering, analysis, plots) and `pelletizer-viz`
+#   tests/    -> the GoogleTest suite (CTest); bench/ -> benchmarks
+cmake_minimum_required(VERSION 3.18)
+# C is enabled because Debian's VTK config looks for MPI_C.
+project(pelletizer VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Release, Debug, RelWithDebInfo or Sanitize" FORCE)
+endif()
+
+option(PELLET_NATIVE "Compile with -march=native (off: CI and users' machines differ)" OFF)
+option(PELLET_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PELLET_BUILD_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+# Sanitize: ASan + UBSan, the test suite must pass under it.
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined")
+set(CMAKE_C_FLAGS_SANITIZE "-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer")
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
+
+add_compile_options(-Wall -Wextra)
+if(PELLET_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+add_subdirectory(geometry)
+add_subdirectory(viz)
+add_subdirectory(src)
+
+if(PELLET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PELLET_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

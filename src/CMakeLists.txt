@@ -1,0 +1,13 @@
+# pellet_core: the DEM engine (particles, contact laws, neighbour search, integration,
+# liquid bridges, scenes, output). `pelletizer`: the command-line tool built on it.
+file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(FILTER core_sources EXCLUDE REGEX ".*/cli/.*")
+add_library(pellet_core STATIC ${core_sources})
+target_include_directories(pellet_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+target_link_libraries(pellet_core PUBLIC pellet_geometry OpenMP::OpenMP_CXX Boost::program_options PRIVATE ${VTK_LIBRARIES})
+
+file(GLOB cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
+add_executable(pelletizer ${cli_sources})
+target_link_libraries(pelletizer PRIVATE pellet_core pellet_viz)
