@@ -15,6 +15,8 @@ foreach(area core geometry liquid io viz)
       PELLET_TEST_DATA_DIR="${PELLET_TEST_DATA_DIR}"
       PELLET_SOURCE_DIR="${PELLET_SOURCE_DIR}"
       PELLET_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    # Passive OpenMP waiting: tests share the 2 cores with ctest -j and other jobs.
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   endif()
 endforeach()

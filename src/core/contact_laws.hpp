@@ -1,0 +1,106 @@
+// Contact force laws as stateless inline functions (model.md section 2, Cundall & Strack 1979,
+// linear Voigt model). No bookkeeping here: callers pass the contact geometry, the relative
+// velocity and the tangential spring, and get forces back. SI units.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/vec3.hpp"
+
+namespace pellet::law {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Damping factor c(e) with eta = c(e) sqrt(m* k): exact restitution e for the linear
+// spring-dashpot without force clamping: c = 2 |ln e| / sqrt(pi^2 + ln^2 e). c(1) = 0.
+inline double damping_factor(double restitution) {
+  const double l = std::log(restitution);
+  return 2.0 * std::fabs(l) / std::sqrt(kPi * kPi + l * l);
+}
+
+// Contact duration of the linear spring-dashpot (model.md section 5):
+// t_c = pi / sqrt(k/m* - (eta / (2 m*))^2)  (s). Infinite when overdamped.
+inline double contact_duration(double k, double mstar, double eta) {
+  const double w2 = k / mstar - (eta / (2 * mstar)) * (eta / (2 * mstar));
+  return w2 > 0 ? kPi / std::sqrt(w2) : INFINITY;
+}
+
+// Material of one contact (one pair of particle types, or a particle type and a wall).
+struct PairMaterial {
+  double kn = 1000;   // normal spring (N/m)
+  double kt = 2000.0 / 7.0;  // tangential spring (N/m), default (2/7) kn
+  double cn = 0;      // normal damping factor c(e_n); eta_n = cn sqrt(m* kn)
+  double ct = 0;      // tangential damping factor; eta_t = ct sqrt(m* kt)
+  double mu = 0.5;    // Coulomb friction coefficient
+  bool clamp_attractive = true;  // clamp k delta - eta v_n at >= 0 (no dashpot suction)
+};
+
+inline PairMaterial make_material(double kn, double kt, double restitution, double mu,
+                                  bool clamp_attractive = true) {
+  PairMaterial m;
+  m.kn = kn;
+  m.kt = kt;
+  m.cn = damping_factor(restitution);
+  m.ct = m.cn;  // eta_t from the same formula with k_t (model.md section 2)
+  m.mu = mu;
+  m.clamp_attractive = clamp_attractive;
+  return m;
+}
+
+// Result of one spring-dashpot contact: force on the first body and the tangential part.
+struct ContactForce {
+  Vec3 force;     // total contact force on body i (N) = fn n + ft
+  Vec3 ft;        // tangential part (N); torque on i is (-R_i n) x ft
+  double fn = 0;  // normal force magnitude along n (N), >= 0 when clamped
+};
+
+// Linear spring-dashpot normal force + tangential spring with history, dashpot and Coulomb
+// slip (model.md section 2).
+//  n: unit normal from j to i; delta: overlap (m, > 0); vc: velocity of i relative to j at the
+//  contact point (m/s); xi: tangential spring (m), updated in place: rotated into the current
+//  tangent plane (length kept), advanced by v_t dt, and reset on slip to the length that
+//  gives the Coulomb force: xi = -(F_t + eta_t v_t) / k_t.
+inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Vec3& n,
+                                   double delta, const Vec3& vc, double dt, Vec3& xi) {
+  ContactForce c;
+  const double vn = dot(vc, n);
+  const double sqrt_m = std::sqrt(mstar);
+  const double eta_n = m.cn * sqrt_m * std::sqrt(m.kn);
+  double fn = m.kn * delta - eta_n * vn;
+  if (m.clamp_attractive) fn = std::max(fn, 0.0);
+  const Vec3 vt = vc - vn * n;
+
+  // Rotate the spring into the current tangent plane, keeping its length.
+  const double xi_len2 = norm2(xi);
+  if (xi_len2 > 0) {
+    Vec3 p = xi - dot(xi, n) * n;
+    const double p_len2 = norm2(p);
+    xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : Vec3{};
+  }
+  xi += dt * vt;
+
+  const double eta_t = m.ct * sqrt_m * std::sqrt(m.kt);
+  Vec3 ft = -m.kt * xi - eta_t * vt;
+  const double ft_max = m.mu * std::max(fn, 0.0);
+  const double ft2 = norm2(ft);
+  if (ft2 > ft_max * ft_max) {
+    ft = ft2 > 0 ? ft * (ft_max / std::sqrt(ft2)) : Vec3{};
+    xi = m.kt > 0 ? -(ft + eta_t * vt) / m.kt : Vec3{};
+  }
+  c.fn = fn;
+  c.ft = ft;
+  c.force = fn * n + ft;
+  return c;
+}
+
+// Relative velocity of i against j at the contact point (model.md section 2):
+// v_c = (v_i - v_j) + w_i x (-a_i n) - w_j x (a_j n), with lever arms a_i, a_j from the centres
+// to the contact point. model.md uses a = R; particle pairs here use a_i = d R_i / (R_i + R_j)
+// (so a_i + a_j = d, the centre distance), which makes the pair torques conserve angular
+// momentum exactly and stays positive for any overlap; it differs from R by O(delta).
+inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ai, const Vec3& vj,
+                             const Vec3& wj, double aj, const Vec3& n) {
+  return (vi - vj) - ai * cross(wi, n) - aj * cross(wj, n);
+}
+
+}  // namespace pellet::law

@@ -1,0 +1,84 @@
+// Verlet neighbour list with a skin over a hierarchy of cell grids (one grid per size level),
+// so that a 16:1 size ratio costs no more than a monodisperse bed. Per-pair contact history
+// (tangential spring, contact and bridge state) is stored parallel to the list and carried
+// over when the list is rebuilt.
+//
+// Levels: particles are grouped by radius, level k holding radii in (r_max 2^-(k+1), r_max 2^-k].
+// Level k's grid has cells of 2 rmax_k + skin + reach. A pair (i, j) is owned (stored in the
+// list of) the particle of the larger level (smaller level index), or the smaller index when
+// both are on one level. Each particle builds its own list, so the build is parallel and its
+// result does not depend on the thread count. Cost: O(N) per build on average.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.hpp"
+
+namespace pellet {
+
+// Bits of the per-pair state byte.
+enum PairStateBits : uint8_t {
+  kTouching = 1,      // surfaces overlapped at the last force evaluation
+  kBridgeAlive = 2,   // a liquid bridge exists (formed at first touch, see liquid/)
+};
+
+class NeighborList {
+ public:
+  // skin: extra distance (m) beyond contact kept in the list; the list is rebuilt when a
+  // particle has moved more than skin/2 since the last build. reach: extra interaction range
+  // (m) beyond touching, e.g. the largest liquid-bridge rupture gap; 0 for dry scenes.
+  void configure(double skin, double reach) {
+    skin_ = skin;
+    reach_ = reach;
+  }
+  double skin() const { return skin_; }
+  double reach() const { return reach_; }
+
+  // Builds the list for the current positions. History of pairs that were in the previous
+  // list is carried over; `old_index` (optional) maps each current particle index to its index
+  // at the previous build (after a reordering), empty = identity.
+  void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {});
+
+  // True when some particle moved more than skin/2 since the last build.
+  bool needs_rebuild(const std::vector<Vec3>& x) const;
+  // Largest squared displacement since the last build (m^2).
+  double max_displacement2(const std::vector<Vec3>& x) const;
+
+  size_t num_particles() const { return start.empty() ? 0 : start.size() - 1; }
+  size_t num_pairs() const { return partner.size(); }
+  size_t builds() const { return builds_; }
+
+  // CSR list: pairs of particle i are [start[i], start[i+1]), partner[k] is j.
+  std::vector<uint32_t> start, partner;
+  // Per-pair history, parallel to `partner`.
+  std::vector<Vec3> spring;     // tangential spring xi (m), world frame
+  std::vector<uint8_t> state;   // PairStateBits
+  // Transpose: pairs in which particle j is the partner: tpair[tstart[j] .. tstart[j+1]).
+  std::vector<uint32_t> tstart, tpair;
+
+  // Visits every listed pair (i, j, pair index) serially; for tests and diagnostics.
+  template <class Fn>
+  void for_each_pair(Fn&& fn) const {
+    const size_t n = num_particles();
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t k = start[i]; k < start[i + 1]; ++k) fn(static_cast<uint32_t>(i), partner[k], k);
+  }
+
+  // Pair index of (i, j) in the list, or -1.
+  int64_t find(uint32_t i, uint32_t j) const;
+
+  // Memory held (bytes), for the benchmark's per-particle figure.
+  size_t memory_bytes() const;
+
+ private:
+  double skin_ = 0, reach_ = 0;
+  size_t builds_ = 0;
+  std::vector<Vec3> x_at_build_;
+  // Scratch kept between builds to avoid reallocation.
+  std::vector<uint32_t> old_start_, old_partner_;
+  std::vector<Vec3> old_spring_;
+  std::vector<uint8_t> old_state_;
+  std::vector<uint32_t> count_;
+};
+
+}  // namespace pellet

@@ -1,0 +1,314 @@
+// One time step as named stages (velocity Verlet, kick-drift-kick):
+//   predict      v += dt/2 F/m, w += dt/2 T/I, x += dt v
+//   neighbors    rebuild the pair list / wall candidates when the skin is used up
+//   pair_forces  spring-dashpot + friction (+ cohesion) for every listed pair
+//   wall_forces  the same law against planes and meshes
+//   correct      gather pair forces in a fixed order, add gravity, v += dt/2 F/m, w += dt/2 T/I
+// Forces are evaluated at x(t+dt). The velocity-dependent terms (dashpots, tangential spring
+// increment) use the predicted full-step velocity v(t) + dt a(t) instead of the half-step
+// velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
+// e = 0.1 at 100 steps per contact), the predictor makes it O((dt/t_c)^2).
+// Determinism: every particle's force is summed in one fixed order (own pairs, walls, then the
+// pairs it is partner of, by pair index), so 1 and N threads give bit-identical results.
+#pragma once
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/cohesion.hpp"
+#include "core/contact_laws.hpp"
+#include "core/reorder.hpp"
+#include "core/system.hpp"
+
+namespace pellet {
+
+template <class Cohesion>
+class Stepper {
+ public:
+  explicit Stepper(Cohesion cohesion = {}) : coh_(std::move(cohesion)) {}
+  const Cohesion& cohesion() const { return coh_; }
+
+  // Advances the system by `steps` time steps.
+  void run(System& s, uint64_t steps) {
+    if (!s.primed) prime(s);
+    for (uint64_t k = 0; k < steps; ++k) step(s);
+  }
+
+  // Computes forces at the current state (first call, or after the state was edited).
+  void prime(System& s) {
+    rebuild(s, /*allow_reorder=*/false);
+    forces(s);
+    gather(s, /*kick=*/false);
+    s.primed = true;
+  }
+
+  void step(System& s) {
+    double t0 = omp_get_wtime();
+    predict(s);
+    s.time += s.dt;
+    ++s.step;
+    double t1 = omp_get_wtime();
+    s.times.predict += t1 - t0;
+    neighbors(s);
+    double t2 = omp_get_wtime();
+    s.times.neighbors += t2 - t1;
+    pair_forces(s);
+    double t3 = omp_get_wtime();
+    s.times.pair_forces += t3 - t2;
+    wall_forces(s);
+    double t4 = omp_get_wtime();
+    s.times.wall_forces += t4 - t3;
+    gather(s, /*kick=*/true);
+    s.times.correct += omp_get_wtime() - t4;
+  }
+
+ private:
+  Cohesion coh_;
+
+  void forces(System& s) {
+    pair_forces(s);
+    wall_forces(s);
+  }
+
+  // v_half = v + dt/2 a; x += dt v_half; v <- v_half + dt/2 a (the predicted v(t+dt)).
+  static void predict(System& s) {
+    ParticleStore& p = s.particles;
+    const double h = 0.5 * s.dt, dt = s.dt;
+    const int64_t n = static_cast<int64_t>(p.size());
+    s.kick_v.resize(p.size());
+    s.kick_w.resize(p.size());
+    Vec3* kv = s.kick_v.data();
+    Vec3* kw = s.kick_w.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      const Vec3 dv = (h * p.inv_mass[i]) * p.f[i];
+      const Vec3 dw = (h * p.inv_inertia[i]) * p.t[i];
+      const Vec3 v_half = p.v[i] + dv;
+      p.x[i] += dt * v_half;
+      p.v[i] = v_half + dv;
+      p.w[i] += 2.0 * dw;
+      kv[i] = dv;
+      kw[i] = dw;
+    }
+  }
+
+  static void rebuild(System& s, bool allow_reorder) {
+    ParticleStore& p = s.particles;
+    std::vector<uint32_t> order;
+    if (allow_reorder && s.reorder_every > 0 && s.pairs.builds() % s.reorder_every == 0) {
+      order = space_filling_order(p.x, p.radius);
+      p.permute(order);
+      permute_vectors(order, s.kick_v, s.kick_w);
+      permute_wall_history(s.wall_history, order);
+      s.walls.permute(order);
+    }
+    s.pairs.build(p, order);
+    s.pair_force_j.resize(s.pairs.num_pairs());
+    s.pair_torque_j.resize(s.pairs.num_pairs());
+    if (s.wall_history.slots.size() != p.size() * kWallSlots) s.wall_history.resize(p.size());
+    rebuild_walls(s);
+  }
+
+  static void rebuild_walls(System& s) {
+    if (s.walls.meshes.empty()) return;
+    s.walls.build_candidates(s.particles, s.time);
+    // Particles that left the walls' reach lose their wall history.
+    if (s.walls.planes.empty()) {
+      const int64_t n = static_cast<int64_t>(s.particles.size());
+#pragma omp parallel for schedule(static)
+      for (int64_t i = 0; i < n; ++i)
+        if (s.walls.near_slot(i) < 0) {
+          WallSlot* slot = s.wall_history.of(i);
+          for (int k = 0; k < kWallSlots; ++k) slot[k] = WallSlot{};
+        }
+    }
+  }
+
+  static void neighbors(System& s) {
+    if (s.pairs.needs_rebuild(s.particles.x))
+      rebuild(s, /*allow_reorder=*/true);
+    else if (s.walls.needs_rebuild(s.particles, s.time))
+      rebuild_walls(s);
+  }
+
+  void pair_forces(System& s) const {
+    ParticleStore& p = s.particles;
+    NeighborList& nl = s.pairs;
+    const double dt = s.dt;
+    const int64_t n = static_cast<int64_t>(p.size());
+    const ContactTable& table = s.contacts;
+    Vec3* fj_out = s.pair_force_j.data();
+    Vec3* tj_out = s.pair_torque_j.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t ii = 0; ii < n; ++ii) {
+      const uint32_t i = static_cast<uint32_t>(ii);
+      const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
+      const double ri = p.radius[i], mi = p.mass[i];
+      const uint16_t ti = p.type[i];
+      Vec3 fi{}, tqi{};
+      for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
+        const uint32_t j = nl.partner[k];
+        const Vec3 d = xi - p.x[j];
+        const double dist2 = norm2(d);
+        const double rj = p.radius[j], rs = ri + rj;
+        uint8_t st = nl.state[k];
+        if (dist2 >= rs * rs) {
+          if constexpr (Cohesion::enabled) {
+            if (st & kBridgeAlive) {
+              const double dist = std::sqrt(dist2);
+              const double gap = dist - rs;
+              if (gap > coh_.pair_rupture_gap(p, i, j)) {
+                nl.state[k] = 0;
+                nl.spring[k] = {};
+                continue;
+              }
+              const Vec3 nrm = d / dist;
+              const Vec3 f = -coh_.pair_force(p, i, j, gap) * nrm;
+              fi += f;
+              fj_out[k] = -f;
+              tj_out[k] = {};
+              nl.state[k] = kBridgeAlive;
+              nl.spring[k] = {};
+              continue;
+            }
+          }
+          if (st) {
+            nl.state[k] = 0;
+            nl.spring[k] = {};
+          }
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 nrm = dist > 0 ? d / dist : Vec3{0, 0, 1};
+        const double delta = rs - dist;
+        // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
+        const double ai = dist * ri / rs, aj = dist * rj / rs;
+        const Vec3 vc = law::contact_velocity(vi, wi, ai, p.v[j], p.w[j], aj, nrm);
+        const double mj = p.mass[j];
+        const double mstar = mi * mj / (mi + mj);
+        const law::ContactForce c =
+            law::spring_dashpot(table.pair(ti, p.type[j]), mstar, nrm, delta, vc, dt, nl.spring[k]);
+        Vec3 f = c.force;
+        st = kTouching;
+        if constexpr (Cohesion::enabled) {
+          f -= coh_.pair_force(p, i, j, -delta) * nrm;
+          st |= kBridgeAlive;
+        }
+        const Vec3 nxf = cross(nrm, c.ft);
+        fi += f;
+        tqi -= ai * nxf;
+        fj_out[k] = -f;
+        tj_out[k] = -aj * nxf;
+        nl.state[k] = st;
+      }
+      p.f[i] = fi;
+      p.t[i] = tqi;
+    }
+  }
+
+  void wall_forces(System& s) const {
+    if (s.walls.empty()) return;
+    ParticleStore& p = s.particles;
+    WallSet& walls = s.walls;
+    walls.prepare(s.time);
+    const bool all = !walls.planes.empty();
+    const std::vector<uint32_t>& near = walls.mesh_candidates();
+    const int64_t count = all ? static_cast<int64_t>(p.size()) : static_cast<int64_t>(near.size());
+#pragma omp parallel for schedule(static)
+    for (int64_t q = 0; q < count; ++q) {
+      const uint32_t i = all ? static_cast<uint32_t>(q) : near[q];
+      const int64_t slot = all ? walls.near_slot(i) : q;
+      wall_forces_of(s, i, slot);
+    }
+  }
+
+  void wall_forces_of(System& s, uint32_t i, int64_t near_slot) const {
+    ParticleStore& p = s.particles;
+    WallHit hits[kMaxWallHits];
+    const double ri = p.radius[i];
+    const int nh = s.walls.hits(p.x[i], ri, near_slot, hits, kMaxWallHits);
+    WallSlot* slots = s.wall_history.of(i);
+    bool used[kWallSlots] = {false, false, false, false};
+    int slot_of[kMaxWallHits];
+    // Match hits to existing slots, free the unmatched, then give new contacts free slots.
+    for (int h = 0; h < nh; ++h) {
+      const int k = match_wall_slot(slots, hits[h].wall, hits[h].normal, used);
+      slot_of[h] = (k >= 0 && slots[k].state != 0) ? k : -1;
+      if (slot_of[h] >= 0) used[k] = true;
+    }
+    for (int k = 0; k < kWallSlots; ++k)
+      if (!used[k]) slots[k] = WallSlot{};
+    Vec3 f{}, tq{};
+    const Vec3 vi = p.v[i], wi = p.w[i];
+    const double mi = p.mass[i];
+    for (int h = 0; h < nh; ++h) {
+      const WallHit& hit = hits[h];
+      const bool touching = hit.overlap > 0;
+      if (slot_of[h] < 0) {
+        if (!touching) continue;  // a bridge forms only at contact
+        const int k = match_wall_slot(slots, hit.wall, hit.normal, used);
+        if (k < 0) continue;  // more simultaneous wall contacts than slots: ignored
+        used[k] = true;
+        slot_of[h] = k;
+      }
+      WallSlot& sl = slots[slot_of[h]];
+      sl.wall = hit.wall;
+      sl.normal = hit.normal;
+      if (!touching) {
+        if constexpr (Cohesion::enabled) {
+          if ((sl.state & kBridgeAlive) && -hit.overlap <= coh_.wall_rupture_gap(p, i)) {
+            f -= coh_.wall_force(p, i, -hit.overlap) * hit.normal;
+            sl.state = kBridgeAlive;
+            sl.spring = {};
+            continue;
+          }
+        }
+        sl = WallSlot{};
+        continue;
+      }
+      const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
+      const law::ContactForce c = law::spring_dashpot(s.contacts.wall(hit.material, p.type[i]), mi,
+                                                      hit.normal, hit.overlap, vc, s.dt, sl.spring);
+      f += c.force;
+      tq -= ri * cross(hit.normal, c.ft);
+      sl.state = kTouching;
+      if constexpr (Cohesion::enabled) {
+        f -= coh_.wall_force(p, i, -hit.overlap) * hit.normal;
+        sl.state |= kBridgeAlive;
+      }
+    }
+    p.f[i] += f;
+    p.t[i] += tq;
+  }
+
+  static void gather(System& s, bool kick) {
+    ParticleStore& p = s.particles;
+    const NeighborList& nl = s.pairs;
+    const double h = 0.5 * s.dt;
+    const Vec3 g = s.gravity;
+    const int64_t n = static_cast<int64_t>(p.size());
+    const Vec3* fj = s.pair_force_j.data();
+    const Vec3* tj = s.pair_torque_j.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      Vec3 f = p.f[i], t = p.t[i];
+      for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
+        const uint32_t k = nl.tpair[q];
+        if (nl.state[k]) {
+          f += fj[k];
+          t += tj[k];
+        }
+      }
+      f += p.mass[i] * g;
+      p.f[i] = f;
+      p.t[i] = t;
+      if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
+        p.v[i] += (h * p.inv_mass[i]) * f - s.kick_v[i];
+        p.w[i] += (h * p.inv_inertia[i]) * t - s.kick_w[i];
+      }
+    }
+  }
+};
+
+}  // namespace pellet

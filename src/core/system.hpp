@@ -1,0 +1,41 @@
+// The state of one simulation: particles, walls, contact tables, neighbour list and contact
+// history, clock. Plain data; the stages that advance it live in stepper.hpp.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/contact_table.hpp"
+#include "core/neighbor_list.hpp"
+#include "core/particles.hpp"
+#include "core/wall_history.hpp"
+#include "core/walls.hpp"
+
+namespace pellet {
+
+// Wall-clock seconds spent in each stage of the step, accumulated.
+struct StageTimes {
+  double predict = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, correct = 0;
+  double total() const { return predict + neighbors + pair_forces + wall_forces + correct; }
+};
+
+struct System {
+  ParticleStore particles;
+  ContactTable contacts;
+  WallSet walls;
+  NeighborList pairs;
+  WallHistory wall_history;
+  Vec3 gravity{0, 0, -9.81};  // (m/s^2)
+  double dt = 1e-6;           // time step (s)
+  double time = 0;            // simulated time (s)
+  uint64_t step = 0;
+  int reorder_every = 16;     // reorder particles along a space-filling curve every k list builds (0: never)
+
+  // Scratch of the force stage: contribution of each listed pair to its partner j.
+  std::vector<Vec3> pair_force_j, pair_torque_j;
+  // Scratch of the integrator: the half kicks dt/2 a(t) applied by the predictor.
+  std::vector<Vec3> kick_v, kick_w;
+  StageTimes times;
+  bool primed = false;  // forces at the current time have been computed
+};
+
+}  // namespace pellet

@@ -1,0 +1,49 @@
+// Tangential history of particle-wall contacts: a few slots per particle, each remembering the
+// wall, the last contact normal, the spring and the bridge state. A new contact takes over the
+// slot of the same wall whose normal is closest (within 60 degrees), so the history follows a
+// contact that slides from one triangle to its neighbour on a smooth surface, while the two
+// faces of a concave corner keep separate springs.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "geometry/vec3.hpp"
+
+namespace pellet {
+
+constexpr int kWallSlots = 4;
+
+struct WallSlot {
+  Vec3 normal;           // last contact normal (world)
+  Vec3 spring;           // tangential spring xi (m)
+  uint16_t wall = 0;
+  uint8_t state = 0;     // PairStateBits; 0 = free slot
+};
+
+struct WallHistory {
+  std::vector<WallSlot> slots;  // kWallSlots per particle
+  void resize(size_t n) { slots.resize(n * kWallSlots); }
+  WallSlot* of(size_t i) { return slots.data() + i * kWallSlots; }
+  const WallSlot* of(size_t i) const { return slots.data() + i * kWallSlots; }
+};
+
+// Slot of `hits` contact with (wall, normal) among the particle's slots, or a free one; -1 when
+// all are taken. `used` marks slots already matched this step.
+inline int match_wall_slot(const WallSlot* s, uint16_t wall, const Vec3& normal, const bool* used) {
+  int best = -1;
+  double best_dot = 0.5;  // cos 60 deg
+  for (int k = 0; k < kWallSlots; ++k) {
+    if (used[k] || s[k].state == 0 || s[k].wall != wall) continue;
+    const double d = dot(s[k].normal, normal);
+    if (d > best_dot) {
+      best_dot = d;
+      best = k;
+    }
+  }
+  if (best >= 0) return best;
+  for (int k = 0; k < kWallSlots; ++k)
+    if (!used[k] && s[k].state == 0) return k;
+  return -1;
+}
+
+}  // namespace pellet

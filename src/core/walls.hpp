@@ -1,0 +1,104 @@
+// Walls: analytic half-spaces and triangulated meshes (the pan) in motion. A wall contact is
+// reported as a unit normal (world frame, from the wall towards the particle centre), an
+// overlap and the wall's velocity at the contact point. Mesh walls keep their CGAL AABB tree
+// in the body frame; the particles' query points are moved into that frame each step.
+//
+// Candidate triangles per particle are found at rebuild time within r + wall_skin + reach and
+// reused until a particle may have moved wall_skin/2 relative to the mesh (translation plus
+// the pan's rotation), so a step does no tree query at all.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "geometry/pan_motion.hpp"
+
+namespace pellet {
+
+class WallMesh;  // geometry/wall_mesh.hpp
+
+// Half-space wall: particles live where dot(x - point, normal) > 0.
+struct PlaneWall {
+  Vec3 point;
+  Vec3 normal;  // unit
+  uint16_t material = 0;
+};
+
+struct MeshWall {
+  std::shared_ptr<const WallMesh> mesh;
+  PanMotion motion;
+  uint16_t material = 0;
+};
+
+// One wall contact as the force stage sees it.
+struct WallHit {
+  Vec3 normal;      // unit, world frame, wall -> particle
+  Vec3 point;       // contact point on the wall, world frame (m)
+  Vec3 wall_velocity;  // velocity of the wall material at `point` (m/s)
+  double overlap;   // > 0 touching; <= 0 a gap of -overlap (only reported within `reach`)
+  uint16_t wall;    // wall index: planes first, then meshes
+  uint16_t material;
+};
+
+constexpr int kMaxWallHits = 8;
+
+class WallSet {
+ public:
+  std::vector<PlaneWall> planes;
+  std::vector<MeshWall> meshes;
+
+  WallSet();
+  ~WallSet();
+  WallSet(WallSet&&) noexcept;
+  WallSet& operator=(WallSet&&) noexcept;
+
+  bool empty() const { return planes.empty() && meshes.empty(); }
+  size_t num_walls() const { return planes.size() + meshes.size(); }
+
+  // skin: how far beyond contact candidates are kept (m); reach: interaction range beyond
+  // touching (largest wall bridge rupture gap; 0 when dry).
+  void configure(double skin, double reach) {
+    skin_ = skin;
+    reach_ = reach;
+  }
+  double skin() const { return skin_; }
+  double reach() const { return reach_; }
+
+  // Rebuilds the candidate triangles of every particle for the pose at time t.
+  void build_candidates(const ParticleStore& p, double t);
+  // True when some particle may have moved skin/2 relative to a mesh since the last build.
+  bool needs_rebuild(const ParticleStore& p, double t) const;
+
+  // Particles that have candidate triangles (ascending); planes apply to all particles.
+  const std::vector<uint32_t>& mesh_candidates() const { return near_; }
+  // Index into mesh_candidates() of particle i, or -1.
+  int64_t near_slot(size_t i) const { return i < near_slot_.size() ? near_slot_[i] : -1; }
+  // Reorders the per-particle bookkeeping after the particles were permuted (new k = old order[k]).
+  void permute(const std::vector<uint32_t>& order);
+
+  // Computes the meshes' poses at time t; call once per step before hits().
+  void prepare(double t);
+  // Wall hits of a particle (position x, radius r) at the prepared time; returns the count.
+  // `near_slot` indexes mesh_candidates() (or -1 when the particle has no mesh candidates).
+  int hits(const Vec3& x, double r, int64_t near_slot, WallHit* out, int max) const;
+
+  size_t builds() const { return builds_; }
+  size_t memory_bytes() const;
+
+ private:
+  double skin_ = 0, reach_ = 0;
+  size_t builds_ = 0;
+  double t_build_ = 0;
+  double rho_max_ = 0;                  // largest |x - origin| at build (m)
+  std::vector<Vec3> x_build_;           // world positions at the last build
+  std::vector<double> clearance_;       // per particle & mesh: centre-mesh distance at its last query (m)
+  std::vector<Vec3> xq_body_;           // per particle & mesh: body position at that query
+  std::vector<uint32_t> near_;          // particles with candidates
+  std::vector<int64_t> near_slot_;      // per particle: index into near_, or -1
+  std::vector<uint32_t> cand_start_;    // CSR into cand_, one range per (near particle, mesh)
+  std::vector<uint32_t> cand_;          // triangle indices
+  std::vector<PanPose> poses_;          // per mesh, at the prepared time
+};
+
+}  // namespace pellet

@@ -1,0 +1,50 @@
+// Same input, same output, bit for bit, with 1 and 2 threads: a polydisperse bed settling
+// under gravity in a box of analytic planes, through several neighbour-list rebuilds and
+// particle reorderings.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+#include <random>
+
+#include "helpers.hpp"
+
+namespace pellet {
+namespace {
+
+System settling_box(unsigned seed) {
+  law::PairMaterial mat = law::make_material(1000, 2.0 / 7.0 * 1000, 0.3, 0.5);
+  System s = testing::make_system(mat, 2e-5, 2e-4);
+  s.gravity = {0, 0, -9.81};
+  const double L = 0.03;
+  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0}, {{0, 0, 0}, {1, 0, 0}, 0}, {{L, 0, 0}, {-1, 0, 0}, 0},
+                    {{0, 0, 0}, {0, 1, 0}, 0}, {{0, L, 0}, {0, -1, 0}, 0}};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.003, L - 0.003);
+  const double radii[] = {0.0025, 0.001, 0.0005};
+  for (int k = 0; k < 600; ++k)
+    s.particles.add({u(rng), u(rng), 0.002 + 0.06 * k / 600.0}, radii[k % 3], 2600, 0);
+  s.reorder_every = 2;
+  return s;
+}
+
+TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
+  const int saved = omp_get_max_threads();
+  System a = settling_box(3), b = settling_box(3);
+  omp_set_num_threads(1);
+  Stepper<NoCohesion>().run(a, 3000);
+  omp_set_num_threads(2);
+  Stepper<NoCohesion>().run(b, 3000);
+  omp_set_num_threads(saved);
+  ASSERT_GT(a.pairs.builds(), 3u) << "the run must rebuild (and reorder) the list";
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.id[i], b.particles.id[i]);
+    ASSERT_EQ(0, std::memcmp(&a.particles.x[i], &b.particles.x[i], sizeof(Vec3))) << i;
+    ASSERT_EQ(0, std::memcmp(&a.particles.v[i], &b.particles.v[i], sizeof(Vec3))) << i;
+    ASSERT_EQ(0, std::memcmp(&a.particles.w[i], &b.particles.w[i], sizeof(Vec3))) << i;
+  }
+}
+
+}  // namespace
+}  // namespace pellet

@@ -1,0 +1,93 @@
+// The hierarchical-grid neighbour list finds exactly the pairs a brute-force O(N^2) search
+// finds, on random polydisperse packings with the paper's 16:1 size ratio, and contact
+// history survives rebuilds and reorderings.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "helpers.hpp"
+
+namespace pellet {
+namespace {
+
+ParticleStore random_packing(size_t n, unsigned seed, double box) {
+  ParticleStore p;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, box);
+  const double radii[] = {0.008, 0.004, 0.002, 0.001, 0.0005};
+  const int weights[] = {1, 5, 20, 80, 300};
+  std::discrete_distribution<int> pick(std::begin(weights), std::end(weights));
+  for (size_t k = 0; k < n; ++k) p.add({u(rng), u(rng), u(rng)}, radii[pick(rng)], 2600, 0);
+  return p;
+}
+
+std::set<std::pair<uint32_t, uint32_t>> brute_force(const ParticleStore& p, double extra) {
+  std::set<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t i = 0; i < p.size(); ++i)
+    for (uint32_t j = i + 1; j < p.size(); ++j) {
+      const double cut = p.radius[i] + p.radius[j] + extra;
+      if (norm2(p.x[i] - p.x[j]) < cut * cut) out.insert({i, j});
+    }
+  return out;
+}
+
+TEST(NeighborList, MatchesBruteForceOnPolydisperseRandomPackings) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    for (double reach : {0.0, 3e-4}) {
+      const ParticleStore p = random_packing(2000, seed, 0.04);
+      NeighborList nl;
+      nl.configure(2.5e-4, reach);
+      nl.build(p);
+      std::set<std::pair<uint32_t, uint32_t>> listed;
+      nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) {
+        const bool fresh = listed.insert({std::min(i, j), std::max(i, j)}).second;
+        EXPECT_TRUE(fresh) << "pair listed twice: " << i << "," << j;
+      });
+      const auto expected = brute_force(p, 2.5e-4 + reach);
+      EXPECT_EQ(listed, expected) << "seed " << seed << " reach " << reach;
+      EXPECT_GT(expected.size(), 500u);
+    }
+  }
+}
+
+TEST(NeighborList, FindsPairsWithCentreInsideTheOtherSphere) {
+  ParticleStore p;
+  p.add({0, 0, 0}, 0.008, 2600, 0);
+  p.add({0.001, 0.002, 0}, 0.0005, 2600, 0);  // deep inside the large sphere
+  p.add({0.0084, 0, 0}, 0.0005, 2600, 0);     // just touching from outside
+  NeighborList nl;
+  nl.configure(1e-4, 0);
+  nl.build(p);
+  EXPECT_GE(nl.find(0, 1), 0);
+  EXPECT_GE(nl.find(0, 2), 0);
+  EXPECT_EQ(nl.find(1, 2), -1);
+}
+
+TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
+  ParticleStore p = random_packing(800, 7, 0.03);
+  NeighborList nl;
+  nl.configure(2e-4, 0);
+  nl.build(p);
+  // Tag every pair's history with its particle ids.
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    nl.spring[k] = {double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j])), 1};
+    nl.state[k] = kTouching;
+  });
+  // Reverse the particle order and rebuild: the tags must follow the pairs.
+  std::vector<uint32_t> order(p.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<uint32_t>(order.size() - 1 - k);
+  p.permute(order);
+  nl.build(p, order);
+  size_t checked = 0;
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    ASSERT_EQ(nl.state[k], kTouching);
+    EXPECT_EQ(nl.spring[k].x, double(std::min(p.id[i], p.id[j])));
+    EXPECT_EQ(nl.spring[k].y, double(std::max(p.id[i], p.id[j])));
+    ++checked;
+  });
+  EXPECT_GT(checked, 100u);
+}
+
+}  // namespace
+}  // namespace pellet
