@@ -152,12 +152,25 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const double extra = skin_ + reach_;
   std::vector<LevelGrid> grids(kMaxLevels);
   std::vector<int> used_levels;
+  std::vector<double> level_reach(kMaxLevels, 0.0);  // largest reach of a pair within a level
   for (int k = 0; k < kMaxLevels; ++k) {
     if (level_members[k].empty()) continue;
     used_levels.push_back(k);
     LevelGrid& g = grids[k];
-    for (uint32_t i : level_members[k]) g.rmax = std::max(g.rmax, r[i]);
-    g.cell = 2 * g.rmax + extra;
+    std::vector<bool> seen(n_types_ ? n_types_ : 1, false);
+    for (uint32_t i : level_members[k]) {
+      g.rmax = std::max(g.rmax, r[i]);
+      if (n_types_) seen[p.type[i]] = true;
+    }
+    level_reach[k] = reach_;
+    if (n_types_) {
+      level_reach[k] = 0;
+      for (int a = 0; a < n_types_; ++a)
+        for (int b = 0; b < n_types_; ++b)
+          if (seen[a] && seen[b]) level_reach[k] = std::max(level_reach[k], reach(a, b));
+    }
+    // Pairs within the level fit a 27-cell stencil; larger particles scan with a wider range.
+    g.cell = 2 * g.rmax + skin_ + level_reach[k];
     g.origin = lo - Vec3{g.cell, g.cell, g.cell};
     g.build(x, level_members[k]);
   }
@@ -179,12 +192,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       const size_t first = out.size();
       const Vec3 xi = x[i];
       const double ri = r[i];
+      const uint16_t ti = p.type[i];
       for (int b : used_levels) {
         if (b < level[i]) continue;
         const bool same = (b == level[i]);
         grids[b].visit(xi, ri + grids[b].rmax + extra, [&](uint32_t j) {
           if (same && j <= i) return;
-          const double cut = ri + r[j] + extra;
+          const double cut = ri + r[j] + skin_ + reach(ti, p.type[j]);
           if (norm2(xi - x[j]) < cut * cut) out.push_back(j);
         });
       }

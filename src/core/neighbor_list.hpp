@@ -10,6 +10,7 @@
 // result does not depend on the thread count. Cost: O(N) per build on average.
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -30,9 +31,24 @@ class NeighborList {
   void configure(double skin, double reach) {
     skin_ = skin;
     reach_ = reach;
+    type_reach_.clear();
+    n_types_ = 0;
+  }
+  // Per pair of particle types (n_types x n_types, symmetric): the extra range of that pair,
+  // e.g. its bridge rupture gap; a wet scene's small-small pairs reach far less than
+  // large-large ones, and their lists stay short.
+  void configure(double skin, std::vector<double> type_pair_reach, int n_types) {
+    skin_ = skin;
+    type_reach_ = std::move(type_pair_reach);
+    n_types_ = n_types;
+    reach_ = 0;
+    for (double r : type_reach_) reach_ = std::max(reach_, r);
   }
   double skin() const { return skin_; }
-  double reach() const { return reach_; }
+  double reach() const { return reach_; }  // the largest reach
+  double reach(uint16_t ti, uint16_t tj) const {
+    return n_types_ ? type_reach_[size_t(ti) * n_types_ + tj] : reach_;
+  }
 
   // Builds the list for the current positions. History of pairs that were in the previous
   // list is carried over; `old_index` (optional) maps each current particle index to its index
@@ -70,8 +86,25 @@ class NeighborList {
   // Memory held (bytes), for the benchmark's per-particle figure.
   size_t memory_bytes() const;
 
+  // Checkpoint hook (io/checkpoint.cpp): the private state a resumed run needs to continue bit
+  // for bit. The public arrays above are saved directly; the scratch buffers need not be.
+  struct Snapshot {
+    double skin = 0, reach = 0;
+    uint64_t builds = 0;
+    std::vector<Vec3> x_at_build;
+  };
+  Snapshot snapshot() const { return {skin_, reach_, builds_, x_at_build_}; }
+  void restore(Snapshot s) {
+    skin_ = s.skin;
+    reach_ = s.reach;
+    builds_ = static_cast<size_t>(s.builds);
+    x_at_build_ = std::move(s.x_at_build);
+  }
+
  private:
   double skin_ = 0, reach_ = 0;
+  std::vector<double> type_reach_;
+  int n_types_ = 0;
   size_t builds_ = 0;
   std::vector<Vec3> x_at_build_;
   // Scratch kept between builds to avoid reallocation.

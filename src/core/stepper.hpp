@@ -227,7 +227,7 @@ class Stepper {
     ParticleStore& p = s.particles;
     WallHit hits[kMaxWallHits];
     const double ri = p.radius[i];
-    const int nh = s.walls.hits(p.x[i], ri, near_slot, hits, kMaxWallHits);
+    const int nh = s.walls.hits(p.x[i], ri, p.type[i], near_slot, hits, kMaxWallHits);
     WallSlot* slots = s.wall_history.of(i);
     bool used[kWallSlots] = {false, false, false, false};
     int slot_of[kMaxWallHits];

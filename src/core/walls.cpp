@@ -68,7 +68,7 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
       const size_t i = static_cast<size_t>(ii);
       // Range 2r + skin + reach: also keeps the triangles of a particle whose centre was pushed
       // up to r + skin behind the wall, so the back-side rule can push it back.
-      const double range = 2 * p.radius[i] + skin_ + reach_;
+      const double range = 2 * p.radius[i] + skin_ + reach_of(p.type[i]);
       bool any = false;
       const size_t mark = tri_buf[tid].size();
       for (size_t m = 0; m < nm; ++m) {
@@ -126,13 +126,14 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
   x_build_.clear();  // forces a candidate rebuild
 }
 
-int WallSet::hits(const Vec3& x, double r, int64_t near_slot, WallHit* out, int max) const {
+int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max) const {
   int count = 0;
+  const double reach = reach_of(type);
   for (size_t k = 0; k < planes.size() && count < max; ++k) {
     const PlaneWall& w = planes[k];
     const double dist = dot(x - w.point, w.normal);
     const double overlap = r - dist;
-    if (overlap <= -reach_) continue;
+    if (overlap <= -reach) continue;
     WallHit& h = out[count++];
     h.normal = w.normal;
     h.point = x - dist * w.normal;
@@ -149,14 +150,14 @@ int WallSet::hits(const Vec3& x, double r, int64_t near_slot, WallHit* out, int 
     if (b == e) continue;
     const PanPose& pose = poses_[m];
     const Vec3 xb = pose.to_body(x);
-    const int got = meshes[m].mesh->sphere_contacts(xb, r + reach_, cand_.data() + b, e - b, local,
+    const int got = meshes[m].mesh->sphere_contacts(xb, r + reach, cand_.data() + b, e - b, local,
                                                     std::min(kMaxWallHits, max - count));
     for (int c = 0; c < got; ++c) {
       WallHit& h = out[count++];
       h.normal = pose.dir_to_world(local[c].normal);
       h.point = pose.to_world(local[c].point);
       h.wall_velocity = pose.wall_velocity(h.point);
-      h.overlap = local[c].overlap - reach_;
+      h.overlap = local[c].overlap - reach;
       h.wall = static_cast<uint16_t>(planes.size() + m);
       h.material = meshes[m].material;
     }

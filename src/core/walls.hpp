@@ -7,8 +7,10 @@
 // reused until a particle may have moved wall_skin/2 relative to the mesh (translation plus
 // the pan's rotation), so a step does no tree query at all.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -61,7 +63,16 @@ class WallSet {
   void configure(double skin, double reach) {
     skin_ = skin;
     reach_ = reach;
+    type_reach_.clear();
   }
+  // Per particle type reach (e.g. the wall bridge's rupture gap of each size class).
+  void configure(double skin, std::vector<double> type_reach) {
+    skin_ = skin;
+    type_reach_ = std::move(type_reach);
+    reach_ = 0;
+    for (double r : type_reach_) reach_ = std::max(reach_, r);
+  }
+  double reach_of(uint16_t type) const { return type_reach_.empty() ? reach_ : type_reach_[type]; }
   double skin() const { return skin_; }
   double reach() const { return reach_; }
 
@@ -81,13 +92,46 @@ class WallSet {
   void prepare(double t);
   // Wall hits of a particle (position x, radius r) at the prepared time; returns the count.
   // `near_slot` indexes mesh_candidates() (or -1 when the particle has no mesh candidates).
-  int hits(const Vec3& x, double r, int64_t near_slot, WallHit* out, int max) const;
+  int hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max) const;
 
   size_t builds() const { return builds_; }
   size_t memory_bytes() const;
 
+  // Checkpoint hook (io/checkpoint.cpp): the candidate bookkeeping a resumed run needs to
+  // continue bit for bit (the poses are recomputed by prepare()).
+  struct Snapshot {
+    double skin = 0, reach = 0;
+    uint64_t builds = 0;
+    double t_build = 0, rho_max = 0;
+    std::vector<Vec3> x_build;
+    std::vector<double> clearance;
+    std::vector<Vec3> xq_body;
+    std::vector<uint32_t> near;
+    std::vector<int64_t> near_slot;
+    std::vector<uint32_t> cand_start, cand;
+  };
+  Snapshot snapshot() const {
+    return {skin_,      reach_,   builds_, t_build_,   rho_max_, x_build_,
+            clearance_, xq_body_, near_,   near_slot_, cand_start_, cand_};
+  }
+  void restore(Snapshot s) {
+    skin_ = s.skin;
+    reach_ = s.reach;
+    builds_ = static_cast<size_t>(s.builds);
+    t_build_ = s.t_build;
+    rho_max_ = s.rho_max;
+    x_build_ = std::move(s.x_build);
+    clearance_ = std::move(s.clearance);
+    xq_body_ = std::move(s.xq_body);
+    near_ = std::move(s.near);
+    near_slot_ = std::move(s.near_slot);
+    cand_start_ = std::move(s.cand_start);
+    cand_ = std::move(s.cand);
+  }
+
  private:
   double skin_ = 0, reach_ = 0;
+  std::vector<double> type_reach_;
   size_t builds_ = 0;
   double t_build_ = 0;
   double rho_max_ = 0;                  // largest |x - origin| at build (m)

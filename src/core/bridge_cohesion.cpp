@@ -1,0 +1,76 @@
+#include "core/bridge_cohesion.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pellet {
+
+BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(setup.type_radius.size())) {
+  const size_t n = setup.type_radius.size();
+  // V* range of every pair the scene can form, with a margin for interpolation stencils.
+  double pmin = INFINITY, pmax = 0, wmin = INFINITY, wmax = 0;
+  std::vector<double> pr(n * n), pv(n * n), wr(n), wv(n);
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = 0; b < n; ++b) {
+      pr[a * n + b] = liquid::r_eff_pair(setup.type_radius[a], setup.type_radius[b]);
+      pv[a * n + b] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b], setup.bridge_fraction);
+      const double vs = pv[a * n + b] / std::pow(pr[a * n + b], 3);
+      pmin = std::min(pmin, vs);
+      pmax = std::max(pmax, vs);
+    }
+    wr[a] = liquid::r_eff_wall(setup.type_radius[a]);
+    wv[a] = liquid::bridge_volume_wall(setup.type_liquid[a], setup.bridge_fraction);
+    const double vs = wv[a] / std::pow(wr[a], 3);
+    wmin = std::min(wmin, vs);
+    wmax = std::max(wmax, vs);
+  }
+  auto range = [](double lo, double hi) { return std::pair{lo / 1.5, std::max(hi * 1.5, lo * 2.25)}; };
+  const auto [plo, phi] = range(pmin, pmax);
+  pair_table_ = std::make_shared<liquid::BridgeTable>(setup.particle_params, plo, phi);
+  const auto [wlo, whi] = range(wmin, wmax);
+  wall_table_ = std::make_shared<liquid::BridgeTable>(setup.wall_params, wlo, whi);
+  pp_.resize(n * n);
+  pw_.resize(n);
+  for (size_t k = 0; k < n * n; ++k) {
+    pp_[k] = pair_table_->prepare(pr[k], pv[k]);
+    pair_reach_ = std::max(pair_reach_, pp_[k].rupture_gap);
+    const std::string w = liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
+    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
+  }
+  for (size_t a = 0; a < n; ++a) {
+    pw_[a] = wall_table_->prepare(wr[a], wv[a]);
+    wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
+    const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);
+    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
+  }
+}
+
+double BridgeCohesion::table_error() const {
+  return std::max(pair_table_->max_relative_error(), wall_table_->max_relative_error());
+}
+
+BridgeCohesionDirect::BridgeCohesionDirect(const BridgeSetup& setup) : s_(setup), n_(setup.type_radius.size()) {
+  const size_t n = n_;
+  pair_reff_.resize(n * n);
+  pair_v_.resize(n * n);
+  pair_sc_.resize(n * n);
+  wall_reff_.resize(n);
+  wall_v_.resize(n);
+  wall_sc_.resize(n);
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = 0; b < n; ++b) {
+      const size_t k = a * n + b;
+      pair_reff_[k] = liquid::r_eff_pair(setup.type_radius[a], setup.type_radius[b]);
+      pair_v_[k] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b], setup.bridge_fraction);
+      pair_sc_[k] = liquid::rupture_gap(pair_reff_[k], pair_v_[k], setup.particle_params);
+    }
+    wall_reff_[a] = liquid::r_eff_wall(setup.type_radius[a]);
+    wall_v_[a] = liquid::bridge_volume_wall(setup.type_liquid[a], setup.bridge_fraction);
+    wall_sc_[a] = liquid::rupture_gap(wall_reff_[a], wall_v_[a], setup.wall_params);
+  }
+}
+
+double BridgeCohesionDirect::pair_reach() const { return *std::max_element(pair_sc_.begin(), pair_sc_.end()); }
+double BridgeCohesionDirect::wall_reach() const { return *std::max_element(wall_sc_.begin(), wall_sc_.end()); }
+
+}  // namespace pellet

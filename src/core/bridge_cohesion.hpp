@@ -1,0 +1,93 @@
+// Liquid-bridge cohesion for the force stage (model.md section 3), composed in at compile time
+// (see cohesion.hpp). Particle types are size classes: every particle of a type has the same
+// radius and liquid volume, so each (type, type) and (type, wall) pair has one bridge volume
+// and effective radius, prepared once (rupture gap and table stencil) at start-up. The per-
+// contact cost is then one 4 x 4 table stencil (BridgeTable::force(Prepared, gap)).
+// BridgeCohesionDirect solves the closure per contact instead (slow; the accuracy reference).
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "liquid/bridge.hpp"
+#include "liquid/bridge_table.hpp"
+
+namespace pellet {
+
+struct BridgeSetup {
+  liquid::BridgeParams particle_params, wall_params;  // gamma, theta, closure, rupture
+  double bridge_fraction = liquid::kBridgeFraction;
+  std::vector<double> type_radius, type_liquid;  // per type: radius (m), liquid volume (m^3)
+};
+
+class BridgeCohesion {
+ public:
+  static constexpr bool enabled = true;
+  BridgeCohesion() = default;
+  // Builds the tables over the V* range the scene's pairs use.
+  explicit BridgeCohesion(const BridgeSetup& setup);
+
+  double pair_rupture_gap(const ParticleStore& p, uint32_t i, uint32_t j) const {
+    return pp_[p.type[i] * n_ + p.type[j]].rupture_gap;
+  }
+  double pair_force(const ParticleStore& p, uint32_t i, uint32_t j, double gap) const {
+    return pair_table_->force(pp_[p.type[i] * n_ + p.type[j]], gap);
+  }
+  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const { return pw_[p.type[i]].rupture_gap; }
+  double wall_force(const ParticleStore& p, uint32_t i, double gap) const {
+    return wall_table_->force(pw_[p.type[i]], gap);
+  }
+  // Largest rupture gaps (m): how far the neighbour search and wall queries must reach.
+  double pair_reach() const { return pair_reach_; }
+  double wall_reach() const { return wall_reach_; }
+  // Rupture gap per (type, type) pair (n x n, row major) and per type at the wall (m).
+  std::vector<double> pair_reach_table() const {
+    std::vector<double> r(pp_.size());
+    for (size_t k = 0; k < pp_.size(); ++k) r[k] = pp_[k].rupture_gap;
+    return r;
+  }
+  std::vector<double> wall_reach_table() const {
+    std::vector<double> r(pw_.size());
+    for (size_t k = 0; k < pw_.size(); ++k) r[k] = pw_[k].rupture_gap;
+    return r;
+  }
+  int n_types() const { return n_; }
+  double table_error() const;  // measured max relative interpolation error of the tables
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
+ private:
+  int n_ = 0;
+  std::shared_ptr<const liquid::BridgeTable> pair_table_, wall_table_;
+  std::vector<liquid::BridgeTable::Prepared> pp_, pw_;
+  double pair_reach_ = 0, wall_reach_ = 0;
+  std::vector<std::string> warnings_;
+};
+
+// Same law through the direct closure solve (Brent root find per contact and step).
+class BridgeCohesionDirect {
+ public:
+  static constexpr bool enabled = true;
+  BridgeCohesionDirect() = default;
+  explicit BridgeCohesionDirect(const BridgeSetup& setup);
+  double pair_rupture_gap(const ParticleStore& p, uint32_t i, uint32_t j) const {
+    return pair_sc_[p.type[i] * n_ + p.type[j]];
+  }
+  double pair_force(const ParticleStore& p, uint32_t i, uint32_t j, double gap) const {
+    const size_t k = p.type[i] * n_ + p.type[j];
+    return liquid::bridge_force_direct(pair_reff_[k], pair_v_[k], gap, s_.particle_params);
+  }
+  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const { return wall_sc_[p.type[i]]; }
+  double wall_force(const ParticleStore& p, uint32_t i, double gap) const {
+    const size_t k = p.type[i];
+    return liquid::bridge_force_direct(wall_reff_[k], wall_v_[k], gap, s_.wall_params);
+  }
+  double pair_reach() const;
+  double wall_reach() const;
+
+ private:
+  BridgeSetup s_;
+  size_t n_ = 0;
+  std::vector<double> pair_reff_, pair_v_, pair_sc_, wall_reff_, wall_v_, wall_sc_;
+};
+
+}  // namespace pellet

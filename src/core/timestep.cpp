@@ -1,0 +1,50 @@
+#include "core/timestep.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace pellet {
+
+double stable_dt(double k, double mstar, double eta) {
+  const double w0 = std::sqrt(k / mstar);
+  const double z = eta / (2 * std::sqrt(k * mstar));
+  return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
+}
+
+TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass, bool with_walls) {
+  TimestepReport r;
+  r.tc_min = r.dt_stable = std::numeric_limits<double>::infinity();
+  auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
+    const double eta_n = m.cn * std::sqrt(mstar * m.kn);
+    const double tc = law::contact_duration(m.kn, mstar, eta_n);
+    // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
+    const double mt = 2.0 / 7.0 * mstar;
+    const double eta_t = m.ct * std::sqrt(mstar * m.kt);
+    const double st = std::min(stable_dt(m.kn, mstar, eta_n), m.kt > 0 ? stable_dt(m.kt, mt, eta_t) : INFINITY);
+    char line[200];
+    std::snprintf(line, sizeof line, "%-22s t_c = %.3e s, stable dt < %.3e s", name.c_str(), tc, st);
+    r.lines.push_back(line);
+    if (tc < r.tc_min) {
+      r.tc_min = tc;
+      r.tc_min_pair = name;
+    }
+    if (st < r.dt_stable) {
+      r.dt_stable = st;
+      r.stable_pair = name;
+    }
+  };
+  const int n = table.n_types();
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      const double ma = type_mass[a], mb = type_mass[b];
+      consider(table.pair(a, b), ma * mb / (ma + mb), "type " + std::to_string(a) + " - type " + std::to_string(b));
+    }
+  if (with_walls)
+    for (int w = 0; w < table.n_wall_materials(); ++w)
+      for (int a = 0; a < n; ++a)
+        consider(table.wall(w, a), type_mass[a], "type " + std::to_string(a) + " - wall " + std::to_string(w));
+  return r;
+}
+
+}  // namespace pellet

@@ -1,0 +1,110 @@
+#include "scene/diagnostics.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "scene/scene_build.hpp"
+
+namespace pellet {
+
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges) {
+  FrameStats st;
+  const ParticleStore& p = s.particles;
+  const size_t n = p.size();
+  if (coordination) coordination->assign(n, 0);
+  if (bridges) bridges->assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    st.kinetic += 0.5 * p.mass[i] * norm2(p.v[i]);
+    st.rotational += 0.5 * norm2(p.w[i]) / p.inv_inertia[i];
+    st.potential -= p.mass[i] * dot(s.gravity, p.x[i]);
+  }
+  s.pairs.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    const uint8_t state = s.pairs.state[k];
+    if (state & kTouching) {
+      ++st.contacts;
+      const double d = p.radius[i] + p.radius[j] - norm(p.x[i] - p.x[j]);
+      if (d > 0) st.elastic += 0.5 * s.contacts.pair(p.type[i], p.type[j]).kn * d * d;
+      const double kt = s.contacts.pair(p.type[i], p.type[j]).kt;
+      st.elastic += 0.5 * kt * norm2(s.pairs.spring[k]);
+      if (coordination) ++(*coordination)[i], ++(*coordination)[j];
+    }
+    if (state & kBridgeAlive) {
+      ++st.bridges;
+      if (bridges) ++(*bridges)[i], ++(*bridges)[j];
+    }
+  });
+  for (size_t i = 0; i < n; ++i) {
+    const WallSlot* sl = s.wall_history.slots.size() >= (i + 1) * kWallSlots ? s.wall_history.of(i) : nullptr;
+    if (!sl) break;
+    for (int k = 0; k < kWallSlots; ++k) {
+      if (sl[k].state & kTouching) {
+        ++st.wall_contacts;
+        if (coordination) ++(*coordination)[i];
+      }
+      if ((sl[k].state & kBridgeAlive) && bridges) ++(*bridges)[i];
+    }
+  }
+  return st;
+}
+
+GuardLimits guard_limits(const Scene& sc, const BuiltScene& b) {
+  GuardLimits g;
+  g.max_overlap_ratio = sc.run.max_overlap;
+  const double radius = b.bound_radius;
+  const double v_rim = std::fabs(sc.pan.rpm) * 2 * 3.14159265358979323846 / 60 * radius;
+  // Fastest plausible speed: the rim plus a free fall across the whole pan, times 10.
+  g.max_speed = 10 * (v_rim + std::sqrt(2 * std::max(sc.run.gravity, 1.0) * 2 * radius) + 0.1);
+  g.bound_radius = radius;
+  g.origin = b.system.walls.meshes.empty() ? Vec3{} : b.system.walls.meshes[0].motion.origin;
+  return g;
+}
+
+std::string check_guards(const System& s, const GuardLimits& g) {
+  const ParticleStore& p = s.particles;
+  std::ostringstream why;
+  auto where = [&](size_t i) {
+    std::ostringstream o;
+    o << "particle id " << p.id[i] << " (radius " << p.radius[i] << " m) at step " << s.step << ", t = " << s.time
+      << " s, position (" << p.x[i].x << ", " << p.x[i].y << ", " << p.x[i].z << ") m";
+    return o.str();
+  };
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!isfinite(p.x[i]) || !isfinite(p.v[i]) || !isfinite(p.w[i])) {
+      why << "guard: NaN/Inf in the state of " << where(i)
+          << ".\nLikely cause: the time step is too large for the contact stiffness (dt = " << s.dt
+          << " s). Use run.dt=auto or a smaller run.dt; switch off with run.guards=false.";
+      return why.str();
+    }
+    const double speed = norm(p.v[i]);
+    if (speed > g.max_speed) {
+      why << "guard: speed " << speed << " m/s of " << where(i) << " exceeds " << g.max_speed
+          << " m/s: the kinetic energy grows without a physical source (numerical instability).\n"
+          << "Likely cause: dt = " << s.dt << " s too large for contact.kn; use run.dt=auto or a smaller run.dt.";
+      return why.str();
+    }
+    if (norm(p.x[i] - g.origin) > g.bound_radius) {
+      why << "guard: " << where(i) << " has left the pan's bounding region (radius " << g.bound_radius
+          << " m around the pan origin).\nLikely cause: it tunnelled through the mesh (wall overlap deeper than the "
+          << "mesh can push back: raise pan.kn or contact.kn, lower run.dt) or it was ejected by an instability.";
+      return why.str();
+    }
+  }
+  double worst = 0;
+  uint32_t wi = 0, wj = 0;
+  s.pairs.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    if (!(s.pairs.state[k] & kTouching)) return;
+    const double d = p.radius[i] + p.radius[j] - norm(p.x[i] - p.x[j]);
+    const double ratio = d / std::min(p.radius[i], p.radius[j]);
+    if (ratio > worst) worst = ratio, wi = i, wj = j;
+  });
+  if (worst > g.max_overlap_ratio) {
+    why << "guard: overlap of " << worst << " x the smaller radius between particle ids " << p.id[wi] << " and "
+        << p.id[wj] << " at step " << s.step << ", t = " << s.time << " s (limit run.max_overlap = " << g.max_overlap_ratio
+        << ").\nLikely cause: contact.kn too soft for the impact speeds, or dt too large; raise contact.kn, "
+        << "lower run.dt, or raise run.max_overlap.";
+    return why.str();
+  }
+  return {};
+}
+
+}  // namespace pellet

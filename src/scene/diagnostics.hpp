@@ -1,0 +1,39 @@
+// Per-frame statistics (energies, contact counts) and the run's guards: cheap checks every
+// chunk of steps (O(N), plus one pass over the pair list) that stop a run which went unstable
+// and say which particle, which quantity, and what to change.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/system.hpp"
+#include "scene/scene.hpp"
+
+namespace pellet {
+
+struct BuiltScene;
+
+// Fewer steps per shortest contact than this gives a warning (restitution error of several %).
+inline constexpr double kMinStepsPerContact = 10;
+
+struct FrameStats {
+  double kinetic = 0, rotational = 0, potential = 0, elastic = 0;  // J; potential m g z
+  int64_t contacts = 0, bridges = 0, wall_contacts = 0;
+};
+
+// Energies and counts; fills per-particle coordination numbers and bridge counts when asked.
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges);
+
+struct GuardLimits {
+  double max_overlap_ratio = 4;   // overlap / smaller radius
+  double max_speed = 0;           // m/s: beyond it the kinetic energy has no physical source
+  double bound_radius = 0;        // m from the pan origin: beyond it a particle has left the pan
+  Vec3 origin;
+};
+
+GuardLimits guard_limits(const Scene& sc, const BuiltScene& b);
+
+// Empty when all is well; otherwise the diagnostic.
+std::string check_guards(const System& s, const GuardLimits& g);
+
+}  // namespace pellet

@@ -1,0 +1,284 @@
+#include "scene/run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "core/bridge_cohesion.hpp"
+#include "core/stepper.hpp"
+#include "geometry/wall_mesh.hpp"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
+#include "io/csv_log.hpp"
+#include "io/output_series.hpp"
+#include "scene/diagnostics.hpp"
+#include "scene/scene_build.hpp"
+#include "scene/scene_config.hpp"
+
+namespace pellet {
+namespace fs = std::filesystem;
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+std::string human_time(double s) {
+  char buf[64];
+  if (!std::isfinite(s)) return "?";
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  return buf;
+}
+
+struct FrameArrays {
+  std::vector<int32_t> size_class, coordination, bridges;
+};
+
+// Writes one frame of every series and a log row.
+void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvLog& log, bool wet,
+                 double wall_elapsed, double steps_per_s) {
+  System& s = b.system;
+  const ParticleStore& p = s.particles;
+  FrameArrays fa;
+  fa.size_class.assign(p.type.begin(), p.type.end());
+  const FrameStats st = frame_stats(s, &fa.coordination, &fa.bridges);
+  const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
+  io::FieldData field;
+  field.time = s.time;
+  field.add("pan_tilt", s.walls.meshes[0].motion.tilt);
+  field.add("pan_phase", s.walls.meshes[0].motion.phase0 + s.walls.meshes[0].motion.omega * s.time);
+  field.add("pan_origin", s.walls.meshes[0].motion.origin);
+  io::ParticleFrame f;
+  f.n = p.size();
+  f.positions = p.x.data();
+  f.field = field;
+  f.add("id", p.id.data()).add("radius", p.radius.data()).add("size_class", fa.size_class.data());
+  f.add("velocity", p.v.data()).add("angular_velocity", p.w.data()).add("force", p.f.data());
+  f.add("coordination", fa.coordination.data()).add("bridges", fa.bridges.data());
+  out.write_particles(f);
+  out.write_pan(pose.body_to_world, pose.origin, field);
+  if (wet && out.bridges()) {
+    std::vector<io::SegmentIndices> seg;
+    std::vector<double> gap;
+    s.pairs.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+      if (s.pairs.state[k] & kBridgeAlive) {
+        seg.push_back({i, j});
+        gap.push_back(norm(p.x[i] - p.x[j]) - p.radius[i] - p.radius[j]);
+      }
+    });
+    out.write_bridges(io::Span<Vec3>{p.x.data(), p.x.size()}, seg, {{"gap", gap.data()}}, field);
+  }
+  log.row({s.time, st.kinetic, st.rotational, st.potential, st.elastic, double(st.contacts),
+           double(st.bridges), double(st.wall_contacts), wall_elapsed, steps_per_s});
+  (void)sc;
+}
+
+template <class Cohesion>
+int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const RunOptions& opt) {
+  System& s = b.system;
+  const bool wet = Cohesion::enabled;
+  const fs::path dir = sc.output.dir;
+  const fs::path ckpt = dir / "checkpoint.bin";
+  const double dt = s.dt;
+  const int64_t settle_step = std::llround(b.settle_end / dt);
+  const int64_t end_step = std::llround(b.end_time / dt);
+  const double frame_every = sc.output.fps > 0 ? 1.0 / sc.output.fps : std::numeric_limits<double>::infinity();
+  auto frame_step = [&](uint64_t k) {
+    return std::isfinite(frame_every) ? std::llround(k * frame_every / dt) : (k == 0 ? 0 : end_step);
+  };
+  const std::vector<std::string> log_columns = {"time", "kinetic", "rotational", "potential", "elastic",
+                                                "contacts", "bridges", "wall_contacts", "wall_clock", "steps_per_s"};
+  io::CheckpointMeta meta;
+  std::optional<io::OutputSeries> out;
+  std::optional<io::CsvLog> log;
+  uint64_t next_frame = 0;
+  if (opt.resume) {
+    io::load_checkpoint(ckpt.string(), s, meta);
+    if (meta.scene_text != sc.effective_text && !opt.quiet)
+      std::fprintf(stderr, "note: the scene differs from the one the checkpoint was made with\n");
+    set_pan_motion(b, int64_t(s.step) >= settle_step);
+    next_frame = meta.frames_written;
+    out.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, s.time));
+    log.emplace(io::CsvLog::resume(dir / "log.csv", log_columns, s.time));
+    if (!opt.quiet) std::fprintf(stderr, "resumed at t = %.6g s (step %llu)\n", s.time, (unsigned long long)s.step);
+  } else {
+    fs::create_directories(dir);
+    out.emplace(dir, wet && sc.output.bridges);
+    log.emplace(dir / "log.csv", log_columns);
+  }
+  {
+    const TriangleMesh& m = b.mesh->mesh();
+    out->set_pan_mesh(m.vertices, m.triangles);
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  double last_ckpt = 0, last_progress = -1;
+  const uint64_t step0 = s.step;
+  const bool tty = isatty(2);
+  auto save = [&] {
+    meta.scene_text = sc.effective_text;
+    meta.frames_written = next_frame;
+    io::save_checkpoint(ckpt.string(), s, meta);
+  };
+  const GuardLimits limits = guard_limits(sc, b);
+  if (!s.primed) stepper.prime(s);
+  for (;;) {
+    const int64_t step = int64_t(s.step);
+    if (step == settle_step) set_pan_motion(b, true);
+    if (next_frame == 0 || frame_step(next_frame) <= step) {
+      if (frame_step(next_frame) <= step) {
+        const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
+        write_frame(sc, b, *out, *log, wet, elapsed(), rate);
+        ++next_frame;
+        if (!tty && sc.output.progress && !opt.quiet)
+          std::fprintf(stderr, "frame %llu  t = %.4f s  %.3g particle-steps/s\n", (unsigned long long)next_frame - 1,
+                       s.time, rate * s.particles.size());
+      }
+    }
+    if (step >= end_step) break;
+    if (g_stop) {
+      save();
+      std::fprintf(stderr, "\ninterrupted at t = %.6g s: checkpoint written to %s; continue with --resume\n", s.time,
+                   ckpt.c_str());
+      return 130;
+    }
+    // Advance to the next event: frame, spin-up, end, or a guard/progress check (<= 200 steps).
+    int64_t target = std::min<int64_t>(end_step, frame_step(next_frame));
+    if (step < settle_step) target = std::min(target, settle_step);
+    target = std::min<int64_t>(target, step + 200);
+    stepper.run(s, uint64_t(std::max<int64_t>(1, target - step)));
+    if (sc.run.guards) {
+      const std::string why = check_guards(s, limits);
+      if (!why.empty()) {
+        std::fprintf(stderr, "\n%s\n", why.c_str());
+        try {
+          const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
+          write_frame(sc, b, *out, *log, wet, elapsed(), rate);
+          ++next_frame;
+          save();
+          std::fprintf(stderr, "last frame and checkpoint written to %s for inspection\n", dir.c_str());
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "could not write the last frame: %s\n", e.what());
+        }
+        return 3;
+      }
+    }
+    const double now = elapsed();
+    if (now - last_ckpt > sc.output.checkpoint_every) {
+      save();
+      last_ckpt = now;
+    }
+    if (tty && sc.output.progress && !opt.quiet && now - last_progress > 0.5) {
+      last_progress = now;
+      const double rate = (s.step - step0) / std::max(now, 1e-9);
+      const double eta = (end_step - int64_t(s.step)) / std::max(rate, 1e-9);
+      std::fprintf(stderr, "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ", s.time,
+                   b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning", rate,
+                   rate * s.particles.size(), human_time(eta).c_str());
+    }
+  }
+  save();
+  if (!opt.quiet) {
+    const double wall = elapsed();
+    const StageTimes& t = s.times;
+    std::fprintf(stderr, "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: predict %.0f%%, neighbours %.0f%%, "
+                 "pairs %.0f%%, walls %.0f%%, correct %.0f%%\n",
+                 (unsigned long long)(s.step - step0), human_time(wall).c_str(),
+                 (s.step - step0) * double(s.particles.size()) / std::max(wall, 1e-9), 100 * t.predict / t.total(),
+                 100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
+                 100 * t.correct / t.total());
+    std::fprintf(stderr, "output: %s (open particles.pvd and pan.pvd in ParaView)\n", dir.c_str());
+  }
+  return 0;
+}
+
+liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {
+  liquid::BridgeParams p;
+  p.gamma = sc.liquid.surface_tension;
+  p.theta = theta_deg * 3.14159265358979323846 / 180;
+  p.closure = sc.liquid.closure == "gorge" ? liquid::Closure::Gorge
+              : sc.liquid.closure == "willett" ? liquid::Closure::Willett : liquid::Closure::Toroidal;
+  p.rupture = sc.liquid.rupture == "lian" ? liquid::Rupture::Lian : liquid::Rupture::ZeroSuction;
+  return p;
+}
+
+}  // namespace
+
+void request_stop() { g_stop = true; }
+
+BridgeSetup bridge_setup(const Scene& sc, const BuiltScene& b) {
+  BridgeSetup bs;
+  bs.particle_params = bridge_params(sc, sc.liquid.contact_angle_deg);
+  bs.wall_params = bridge_params(sc, sc.pan.contact_angle_deg);
+  bs.bridge_fraction = sc.liquid.bridge_fraction;
+  bs.type_radius = b.type_radius;
+  for (double m : b.type_mass) bs.type_liquid.push_back(liquid::particle_liquid_volume(sc.liquid.water_content, m, sc.liquid.liquid_density));
+  return bs;
+}
+
+int run_scene(const Scene& sc, const RunOptions& opt) {
+  if (sc.run.threads > 0) omp_set_num_threads(sc.run.threads);
+  const fs::path dir = sc.output.dir;
+  if (opt.resume && !fs::exists(dir / "checkpoint.bin"))
+    throw SceneError("--resume: no checkpoint at " + (dir / "checkpoint.bin").string());
+  BuiltScene b = build_scene(sc, !opt.resume);
+  System& s = b.system;
+  // Time step: report, warn, refuse.
+  const TimestepReport& ts = b.timestep;
+  if (!opt.quiet) {
+    std::fprintf(stderr, "pelletizer run %s\n", sc.source.c_str());
+    for (const auto& n : b.notes) std::fprintf(stderr, "  %s\n", n.c_str());
+    std::fprintf(stderr, "  particles: %zu in %zu size classes; threads: %d\n", s.particles.size(),
+                 b.type_radius.size(), omp_get_max_threads());
+    std::fprintf(stderr, "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability limit %.3e s\n",
+                 ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable);
+  }
+  for (const auto& w : b.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (s.dt > ts.dt_stable) {
+    if (!sc.run.force_dt)
+      throw SceneError("run.dt = " + std::to_string(s.dt) + " s is beyond the integrator's stability limit " +
+                       std::to_string(ts.dt_stable) + " s (" + ts.stable_pair +
+                       "); use run.dt <= that or run.dt=auto, or run.force_dt=true to run anyway");
+    std::fprintf(stderr, "warning: run.dt beyond the stability limit (forced): expect the guards to stop the run\n");
+  } else if (s.dt > ts.tc_min / kMinStepsPerContact) {
+    std::fprintf(stderr, "warning: dt = %.3e s resolves the shortest contact with only %.1f steps (< %.0f): "
+                 "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
+                 s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
+  }
+  fs::create_directories(dir);
+  io::write_text_atomically(dir / "scene.cfg", sc.effective_text);
+  if (!opt.quiet) std::fprintf(stderr, "  effective scene saved to %s\n", (dir / "scene.cfg").c_str());
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  if (sc.liquid.wet()) {
+    BridgeCohesion coh(bridge_setup(sc, b));
+    for (const auto& w : coh.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (!opt.quiet)
+      std::fprintf(stderr, "  liquid bridges: %s closure, largest rupture gap %.3e m (pairs), %.3e m (wall); "
+                   "table error %.2e\n", sc.liquid.closure.c_str(), coh.pair_reach(), coh.wall_reach(), coh.table_error());
+    s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
+    s.walls.configure(s.walls.skin(), coh.wall_reach_table());
+    if (sc.liquid.table) {
+      Stepper<BridgeCohesion> st(std::move(coh));
+      return run_loop(sc, b, st, opt);
+    }
+    Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
+    return run_loop(sc, b, st, opt);
+  }
+  Stepper<NoCohesion> st;
+  return run_loop(sc, b, st, opt);
+}
+
+}  // namespace pellet

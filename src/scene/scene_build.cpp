@@ -1,0 +1,174 @@
+#include "scene/scene_build.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+
+#include "geometry/mesh_generators.hpp"
+#include "geometry/wall_mesh.hpp"
+#include "liquid/bridge.hpp"
+#include "scene/scene_config.hpp"
+
+namespace pellet {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Random sequential addition of spheres into the body-frame cylinder r <= rho, z in [z0, z1],
+// largest first; a hash grid of cell `cell` holds every placed sphere in each cell it covers.
+void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, double z1) {
+  const auto& ps = sc.particles;
+  std::vector<int> order(ps.diameters.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = int(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int c) { return ps.diameters[a] > ps.diameters[c]; });
+  const double rmin = *std::min_element(ps.diameters.begin(), ps.diameters.end()) / 2;
+  const double cell = 4 * rmin, gap = 0.02 * rmin;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+  auto key = [&](int64_t i, int64_t j, int64_t k) {
+    return (uint64_t(i + (1 << 20)) << 42) | (uint64_t(j + (1 << 20)) << 21) | uint64_t(k + (1 << 20));
+  };
+  auto ci = [&](double v) { return int64_t(std::floor(v / cell)); };
+  std::vector<Vec3> pos;
+  std::vector<double> rad;
+  std::mt19937_64 rng(ps.seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  ParticleStore& p = b.system.particles;
+  const PanPose pose0 = pan_pose_at(b.system.walls.meshes[0].motion, 0);
+  for (int cls : order) {
+    const double r = ps.diameters[cls] / 2;
+    if (rho - r <= 0 || z1 - r <= z0 + r)
+      throw SceneError(sc.source + ": particles of diameter " + std::to_string(ps.diameters[cls]) +
+                       " m do not fit in the pan's fill region");
+    for (int64_t n = 0; n < ps.counts[cls]; ++n) {
+      bool placed = false;
+      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+        const double a = 2 * kPi * u01(rng), q = (rho - r) * std::sqrt(u01(rng));
+        const Vec3 x{q * std::cos(a), q * std::sin(a), z0 + r + (z1 - z0 - 2 * r) * u01(rng)};
+        bool free = true;
+        for (int64_t i = ci(x.x - r - gap); i <= ci(x.x + r + gap) && free; ++i)
+          for (int64_t j = ci(x.y - r - gap); j <= ci(x.y + r + gap) && free; ++j)
+            for (int64_t k = ci(x.z - r - gap); k <= ci(x.z + r + gap) && free; ++k) {
+              auto it = grid.find(key(i, j, k));
+              if (it == grid.end()) continue;
+              for (uint32_t o : it->second) {
+                const double d = r + rad[o] + gap;
+                if (norm2(x - pos[o]) < d * d) {
+                  free = false;
+                  break;
+                }
+              }
+            }
+        if (!free) continue;
+        const uint32_t id = uint32_t(pos.size());
+        pos.push_back(x);
+        rad.push_back(r);
+        for (int64_t i = ci(x.x - r); i <= ci(x.x + r); ++i)
+          for (int64_t j = ci(x.y - r); j <= ci(x.y + r); ++j)
+            for (int64_t k = ci(x.z - r); k <= ci(x.z + r); ++k) grid[key(i, j, k)].push_back(id);
+        p.add(pose0.to_world(x), r, ps.density, uint16_t(cls));
+        placed = true;
+      }
+      if (!placed)
+        throw SceneError((sc.source.empty() ? std::string("scene") : sc.source) +
+                         ": could not place particle " + std::to_string(n + 1) + " of diameter " +
+                         std::to_string(ps.diameters[cls]) + " m without overlap after 20000 tries; raise "
+                         "particles.fill_height or lower particles.counts");
+    }
+  }
+  // Ids in the order of the size classes as given (class 0 first), whatever the placement order.
+  std::vector<uint32_t> by_class(p.size());
+  for (size_t k = 0; k < by_class.size(); ++k) by_class[k] = uint32_t(k);
+  std::stable_sort(by_class.begin(), by_class.end(), [&](uint32_t a, uint32_t c) { return p.type[a] < p.type[c]; });
+  p.permute(by_class);
+  for (size_t k = 0; k < p.size(); ++k) p.id[k] = int64_t(k);
+}
+
+}  // namespace
+
+void set_pan_motion(BuiltScene& b, bool spinning) {
+  PanMotion m = b.spinning;
+  if (!spinning) m.omega = 0;
+  for (auto& mw : b.system.walls.meshes) mw.motion = m;
+}
+
+BuiltScene build_scene(const Scene& sc, bool place_particles) {
+  BuiltScene b;
+  System& s = b.system;
+  // Pan mesh.
+  TriangleMesh mesh;
+  if (sc.pan.mesh.empty()) {
+    mesh = make_pan(sc.pan.diameter, sc.pan.rim_height, sc.pan.segments, std::max(2, sc.pan.segments / 16));
+    b.notes.push_back("pan: generated flat pan " + std::to_string(sc.pan.diameter) + " m x " +
+                      std::to_string(sc.pan.rim_height) + " m, " + std::to_string(mesh.triangles.size()) + " triangles");
+  } else {
+    MeshReport report;
+    mesh = read_stl(sc.pan.mesh_resolved, sc.pan.mesh_scale, &report);
+    for (const auto& w : report.warnings) b.warnings.push_back(w);
+    b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " + std::to_string(mesh.triangles.size()) + " triangles");
+  }
+  const Aabb box = bounding_box(mesh);
+  b.mesh = std::make_shared<const WallMesh>(std::move(mesh));
+
+  // Motion: tilt by the gradient angle, spin at rpm after settling.
+  b.spinning.tilt = sc.pan.tilt_deg * kPi / 180;
+  b.spinning.omega = sc.pan.rpm * 2 * kPi / 60;
+  b.settle_end = place_particles ? sc.particles.settle_time : sc.particles.settle_time;
+  b.spinning.phase0 = -b.spinning.omega * b.settle_end;
+  b.end_time = b.settle_end + sc.run.duration;
+  s.walls.meshes.push_back({b.mesh, b.spinning, 0});
+  set_pan_motion(b, false);
+  const Vec3 half = 0.5 * (box.hi - box.lo);
+  b.bound_radius = norm(half) + norm(0.5 * (box.hi + box.lo)) +
+                   *std::max_element(sc.particles.diameters.begin(), sc.particles.diameters.end()) * 2 + 0.01;
+
+  // Contact tables: one type per size class, one wall material (the pan).
+  const auto& c = sc.contact;
+  const double kt = c.kt > 0 ? c.kt : 2.0 / 7.0 * c.kn;
+  const law::PairMaterial pm = law::make_material(c.kn, kt, c.restitution, c.friction, c.clamp_attractive);
+  const int ntypes = int(sc.particles.diameters.size());
+  s.contacts = ContactTable(ntypes, 1, pm);
+  const double wkn = sc.pan.kn > 0 ? sc.pan.kn : c.kn;
+  const double wkt = sc.pan.kn > 0 ? (c.kt > 0 ? c.kt * wkn / c.kn : 2.0 / 7.0 * wkn) : kt;
+  const law::PairMaterial wm = law::make_material(wkn, wkt, sc.pan.restitution > 0 ? sc.pan.restitution : c.restitution,
+                                                  sc.pan.friction >= 0 ? sc.pan.friction : c.friction, c.clamp_attractive);
+  for (int t = 0; t < ntypes; ++t) s.contacts.set_wall(0, t, wm);
+  for (double d : sc.particles.diameters) {
+    b.type_radius.push_back(d / 2);
+    b.type_mass.push_back(sc.particles.density * 4.0 / 3.0 * kPi * std::pow(d / 2, 3));
+  }
+  s.gravity = {0, 0, -sc.run.gravity};
+
+  // Time step.
+  b.timestep = analyse_timestep(s.contacts, b.type_mass, true);
+  s.dt = sc.run.dt > 0 ? sc.run.dt : b.timestep.tc_min / sc.run.steps_per_contact;
+  const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
+  const double skin = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;
+  s.pairs.configure(skin, 0);
+  s.walls.configure(std::max(4 * skin, 1e-3), 0);
+
+  if (place_particles) {
+    // Fill region: the body-frame cylinder inside the mesh, from its bottom up.
+    // Radius: the nearest wall vertex off the bottom plane (the rim), so a flared lip does not
+    // widen the region.
+    double rho = std::min(half.x, half.y);
+    for (const Vec3& v : b.mesh->mesh().vertices)
+      if (v.z > box.lo.z + 1e-6) rho = std::min(rho, std::hypot(v.x - box.centre().x, v.y - box.centre().y));
+    rho -= 1e-3;
+    double solid = 0;
+    for (size_t k = 0; k < b.type_mass.size(); ++k) solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
+    const double dmax = 2 * *std::max_element(b.type_radius.begin(), b.type_radius.end());
+    const double h = sc.particles.fill_height > 0 ? sc.particles.fill_height
+                                                  : solid / (0.2 * kPi * rho * rho) + 2 * dmax;
+    place_in_cylinder(sc, b, rho, box.lo.z + 1e-3, box.lo.z + 1e-3 + h);
+    if (h > box.hi.z - box.lo.z)
+      b.warnings.push_back("fill region (" + std::to_string(h) + " m) is higher than the pan; particles start above the rim");
+    for (size_t i = 0; i < s.particles.size(); ++i)
+      s.particles.liquid[i] =
+          liquid::particle_liquid_volume(sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
+  }
+  s.wall_history.resize(s.particles.size());
+  return b;
+}
+
+}  // namespace pellet

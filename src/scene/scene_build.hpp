@@ -1,0 +1,35 @@
+// Turns a validated Scene into a System ready to run: the pan mesh (read or generated) with its
+// AABB tree and motion, the contact tables, the time step, and the particles placed without
+// overlap in the pan (largest first, random sequential addition, seeded).
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/system.hpp"
+#include "core/timestep.hpp"
+#include "geometry/stl.hpp"
+#include "scene/scene.hpp"
+
+namespace pellet {
+
+struct BuiltScene {
+  System system;
+  std::shared_ptr<const WallMesh> mesh;
+  PanMotion spinning;        // the pan's motion once settling is over
+  double settle_end = 0;     // s
+  double end_time = 0;       // settle_end + duration (s)
+  double bound_radius = 0;   // a particle farther than this from the pan origin has left (m)
+  TimestepReport timestep;
+  std::vector<double> type_radius, type_mass;
+  std::vector<std::string> notes, warnings;  // printed at start
+};
+
+// Throws SceneError (bad values found only now, e.g. an unplaceable fill) or MeshError.
+// With place_particles = false the system has no particles (a checkpoint supplies them).
+BuiltScene build_scene(const Scene& scene, bool place_particles = true);
+
+// The pan's motion at time t: at rest until settle_end, then spinning with phase 0 there.
+void set_pan_motion(BuiltScene& b, bool spinning);
+
+}  // namespace pellet
