@@ -1,0 +1,108 @@
+// Sphere-wall contacts against a triangulated wall, in the wall's body frame (m).
+//
+// The mesh is the pan (or any wall) in its body frame; the engine moves the query points into
+// that frame each step (style.md 7). One CGAL AABB tree is built in the constructor, with
+// accelerate_distance_queries(), so every const member is safe to call from many threads at once
+// (no lazy state, no mutable members). CGAL stays in wall_mesh.cpp.
+//
+// Contact rule (model.md section 4), sphere of centre c and radius r:
+//  1. For each candidate triangle, the closest point q and its feature (face, edge or vertex;
+//     Ericson, "Real-Time Collision Detection", 2005, sec. 5.1.5, region method).
+//  2. A candidate is kept only if q is a local minimum of the distance to the whole surface:
+//     an edge point must be the closest point of every triangle on that edge, a vertex the
+//     closest point of every triangle around it (its normal cone / Voronoi region test).
+//     On a flat or smooth surface this leaves one contact whatever the triangulation; at a
+//     concave corner (pan bottom meets rim) it leaves one per face, as a real corner does.
+//  3. Front contact: c on the particle side of the feature (in front of its face, or of at least
+//     one face of its edge/vertex) or the feature lies on an open boundary (the rim top, treated
+//     as a thin two-sided edge): overlap = r - |c - q| > 0, normal = (c - q) / |c - q|, or the
+//     face normal for face contacts (so a flat wall is exact).
+//  4. Back-side (tunnelled) contact: c behind the face (negative signed distance -depth), or
+//     behind every face around an interior edge/vertex, with depth <= r + backside_margin:
+//     overlap = r + depth, normal = the face normal (for edges/vertices (q - c)/|q - c|), so a
+//     particle pushed through the soft wall is pushed back to the inside.
+//  5. Candidates are taken back-side first (deepest first), then by increasing distance; a
+//     candidate whose edge/vertex belongs to an already accepted triangle, or whose point
+//     coincides with an accepted point, is dropped (guards against round-off in 2).
+//  6. A candidate whose normal is within smooth_angle_deg of an accepted contact's normal is
+//     dropped: the facets of a curved wall (the rim polygon meets at 180 - 360/segments deg,
+//     a concave edge) then give one contact, the nearest, instead of two nearly parallel ones
+//     that would double the force. Corners sharper than that (the 90 deg bottom-rim corner)
+//     keep one contact per face.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "geometry/stl.hpp"
+
+namespace pellet {
+
+struct WallContact {
+  Vec3 point;      // contact point on the mesh (body frame, m)
+  Vec3 normal;     // unit vector from the wall towards the sphere centre (body frame)
+  double overlap;  // > 0 (m)
+  uint32_t triangle;
+  uint8_t feature;  // 0 face, 1..3 edge (v0v1, v1v2, v2v0), 4..6 vertex v0, v1, v2
+};
+
+enum : uint8_t { kFeatureFace = 0, kFeatureEdge0 = 1, kFeatureVertex0 = 4 };
+
+// Closest point on triangle (a, b, c) to p, Ericson's region method. `feature` gets the region
+// with the numbering of WallContact::feature.
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                               uint8_t* feature);
+
+struct WallMeshOptions {
+  // Depth beyond the radius within which a tunnelled centre is still pushed back (m).
+  double backside_margin = 0.005;
+  // Contacts whose normals differ by less than this belong to one smooth surface (deg).
+  double smooth_angle_deg = 20;
+};
+
+class WallMesh {
+ public:
+  // sphere_contacts keeps at most this many candidates (the closest ones) on its stack.
+  static constexpr int kMaxCandidates = 256;
+
+  // Takes a validated, oriented mesh (read_stl or a generator). Throws MeshError if it is empty,
+  // holds a degenerate triangle or the options are out of range.
+  explicit WallMesh(TriangleMesh mesh, WallMeshOptions options = WallMeshOptions());
+  ~WallMesh();
+  WallMesh(WallMesh&&) noexcept;
+  WallMesh& operator=(WallMesh&&) noexcept;
+  WallMesh(const WallMesh&) = delete;
+  WallMesh& operator=(const WallMesh&) = delete;
+
+  const TriangleMesh& mesh() const;
+  size_t triangle_count() const;
+  const Vec3& normal(uint32_t triangle) const;  // unit, towards the particle side
+  double backside_margin() const;
+  const WallMeshOptions& options() const;
+
+  // All triangles with distance(p, triangle) <= range, ascending ids (AABB box query, then
+  // the exact point-triangle distance). `out` is cleared first; reuse it to avoid allocations.
+  void triangles_near(const Vec3& p, double range, std::vector<uint32_t>& out) const;
+
+  // Contacts of the sphere (centre, radius) with the candidate triangles tris[0..n) (typically
+  // from triangles_near with range >= radius + backside_margin). Writes at most max_out
+  // contacts and returns their number. No heap allocation.
+  int sphere_contacts(const Vec3& centre, double radius, const uint32_t* tris, size_t n,
+                      WallContact* out, int max_out) const;
+
+  // Unsigned distance to the mesh and the closest point on it (CGAL accelerated).
+  double distance(const Vec3& p) const;
+  Vec3 closest_point(const Vec3& p) const;
+  Vec3 closest_point(const Vec3& p, uint32_t* triangle) const;
+
+  const Aabb& bounds() const;
+  // True if p lies in the bounding box grown by `margin` on every side.
+  bool near_bounds(const Vec3& p, double margin) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pellet
