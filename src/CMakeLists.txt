@@ -5,7 +5,7 @@ list(FILTER core_sources EXCLUDE REGEX ".*/cli/.*")
 add_library(pellet_core STATIC ${core_sources})
 target_include_directories(pellet_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(Boost REQUIRED COMPONENTS program_options)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc CommonExecutionModel IOCore IOXML)
 target_link_libraries(pellet_core PUBLIC pellet_geometry OpenMP::OpenMP_CXX Boost::program_options PRIVATE ${VTK_LIBRARIES})
 
 file(GLOB cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")

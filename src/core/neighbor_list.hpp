@@ -90,13 +90,17 @@ class NeighborList {
   // for bit. The public arrays above are saved directly; the scratch buffers need not be.
   struct Snapshot {
     double skin = 0, reach = 0;
+    std::vector<double> type_reach;
+    int n_types = 0;
     uint64_t builds = 0;
     std::vector<Vec3> x_at_build;
   };
-  Snapshot snapshot() const { return {skin_, reach_, builds_, x_at_build_}; }
+  Snapshot snapshot() const { return {skin_, reach_, type_reach_, n_types_, builds_, x_at_build_}; }
   void restore(Snapshot s) {
     skin_ = s.skin;
     reach_ = s.reach;
+    type_reach_ = std::move(s.type_reach);
+    n_types_ = s.n_types;
     builds_ = static_cast<size_t>(s.builds);
     x_at_build_ = std::move(s.x_at_build);
   }

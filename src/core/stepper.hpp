@@ -107,7 +107,8 @@ class Stepper {
     s.pair_force_j.resize(s.pairs.num_pairs());
     s.pair_torque_j.resize(s.pairs.num_pairs());
     if (s.wall_history.slots.size() != p.size() * kWallSlots) s.wall_history.resize(p.size());
-    rebuild_walls(s);
+    // The wall candidates have their own (larger) skin; a reordering invalidates them.
+    if (!order.empty() || s.walls.needs_rebuild(p, s.time)) rebuild_walls(s);
   }
 
   static void rebuild_walls(System& s) {

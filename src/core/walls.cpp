@@ -11,6 +11,8 @@ namespace pellet {
 
 WallSet::WallSet() = default;
 WallSet::~WallSet() = default;
+WallSet::WallSet(const WallSet&) = default;
+WallSet& WallSet::operator=(const WallSet&) = default;
 WallSet::WallSet(WallSet&&) noexcept = default;
 WallSet& WallSet::operator=(WallSet&&) noexcept = default;
 

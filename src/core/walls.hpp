@@ -52,6 +52,8 @@ class WallSet {
 
   WallSet();
   ~WallSet();
+  WallSet(const WallSet&);
+  WallSet& operator=(const WallSet&);
   WallSet(WallSet&&) noexcept;
   WallSet& operator=(WallSet&&) noexcept;
 
@@ -101,6 +103,7 @@ class WallSet {
   // continue bit for bit (the poses are recomputed by prepare()).
   struct Snapshot {
     double skin = 0, reach = 0;
+    std::vector<double> type_reach;
     uint64_t builds = 0;
     double t_build = 0, rho_max = 0;
     std::vector<Vec3> x_build;
@@ -111,12 +114,13 @@ class WallSet {
     std::vector<uint32_t> cand_start, cand;
   };
   Snapshot snapshot() const {
-    return {skin_,      reach_,   builds_, t_build_,   rho_max_, x_build_,
-            clearance_, xq_body_, near_,   near_slot_, cand_start_, cand_};
+    return {skin_,    reach_,    type_reach_, builds_, t_build_,   rho_max_,    x_build_,
+            clearance_, xq_body_, near_,       near_slot_, cand_start_, cand_};
   }
   void restore(Snapshot s) {
     skin_ = s.skin;
     reach_ = s.reach;
+    type_reach_ = std::move(s.type_reach);
     builds_ = static_cast<size_t>(s.builds);
     t_build_ = s.t_build;
     rho_max_ = s.rho_max;
