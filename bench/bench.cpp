@@ -35,6 +35,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   System& s = b.system;
   const uint64_t settle = uint64_t(std::llround(b.settle_end / s.dt));
   const uint64_t warm = uint64_t(std::llround(sc.run.duration / s.dt));
+  omp_set_num_threads(threads.back());
   const auto t0 = std::chrono::steady_clock::now();
   st.run(s, settle);
   set_pan_motion(b, true);

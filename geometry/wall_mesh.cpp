@@ -235,6 +235,10 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
   for (size_t i = 0; i < n; ++i) {
     const uint32_t t = tris[i];
     const TriData& d = m.tri[t];
+    // Cheap reject: every point of the triangle is at least |plane distance| away, so a sphere
+    // clear of the plane in front (s >= r) or beyond the back-side reach cannot touch it.
+    const double s_plane = m.plane_distance(t, c);
+    if (s_plane >= radius || s_plane < -reach) continue;
     Candidate cand;
     cand.point = closest_point_on_triangle(c, d.v[0], d.v[1], d.v[2], &cand.feature);
     const Vec3 diff = c - cand.point;

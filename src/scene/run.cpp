@@ -104,7 +104,15 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   std::optional<io::CsvLog> log;
   uint64_t next_frame = 0;
   if (opt.resume) {
-    io::load_checkpoint(ckpt.string(), s, meta);
+    // The checkpoint holds the pan's motion at its time: at rest (settling) or spinning.
+    try {
+      set_pan_motion(b, false);
+      io::load_checkpoint(ckpt.string(), s, meta);
+    } catch (const std::runtime_error& e) {
+      if (std::string(e.what()).find("motion omega") == std::string::npos) throw;
+      set_pan_motion(b, true);
+      io::load_checkpoint(ckpt.string(), s, meta);
+    }
     if (meta.scene_text != sc.effective_text && !opt.quiet)
       std::fprintf(stderr, "note: the scene differs from the one the checkpoint was made with\n");
     set_pan_motion(b, int64_t(s.step) >= settle_step);

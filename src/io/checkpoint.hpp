@@ -1,0 +1,41 @@
+// Checkpoints: the complete dynamic state of a System in one versioned binary file, so that a
+// run resumed from it is bit-identical to the uninterrupted run, given the same executable (the
+// thread count may differ: the stepper's results do not depend on it).
+//
+// Saved: every particle array, clock (time, step), dt, gravity, reorder_every, the stepper's
+// scratch that carries over between steps (primed, kick_v/kick_w, pair_force_j/pair_torque_j),
+// the neighbour list with its history and build bookkeeping, the wall history, the wall
+// candidate bookkeeping, StageTimes, and CheckpointMeta. Not saved (they come from the scene and
+// are only verified): the walls' geometry and motion, the contact table's dimensions.
+// Layout and error behaviour: io/README.md, "Checkpoints".
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "core/system.hpp"
+
+namespace pellet::io {
+
+// Run bookkeeping outside the System, restored together with it. A new field goes at the end of
+// the META section in checkpoint.cpp, with a format version bump.
+struct CheckpointMeta {
+  std::string scene_text;           // effective scene configuration, verbatim
+  uint64_t frames_written = 0;      // output frames written so far
+  double next_frame_time = 0;       // (s)
+  double next_checkpoint_time = 0;  // (s)
+};
+
+// Writes the state of `s` to `path` atomically (temp file + rename). Throws std::runtime_error
+// naming `path` on failure (the previous file, if any, is then left untouched).
+void save_checkpoint(const std::string& path, const System& s, const CheckpointMeta& meta);
+
+// Restores the dynamic state saved by save_checkpoint into `s`, which must already hold the
+// scene's walls and contact table. Throws std::runtime_error naming `path` when the file is
+// missing, is not a checkpoint, has an unsupported version or byte order, is truncated or
+// corrupted (checksum), or does not fit the scene (wall count, wall geometry or motion, mesh
+// triangle count, contact table size, the lists' skin and reach as configured by the scene). On
+// error `s` and `meta` are left unchanged. Contact parameters are not compared: compare
+// meta.scene_text with the scene if that matters.
+void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta);
+
+}  // namespace pellet::io
