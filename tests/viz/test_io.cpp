@@ -1,0 +1,241 @@
+// Reading series back: round trips through the VTK writer, a hand-written ASCII VTU, bad input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "synthetic.hpp"
+#include "viz/analysis_io.hpp"
+#include "viz/plot.hpp"
+#include "viz/series_io.hpp"
+
+using namespace pellet;
+using namespace pellet::viz;
+using namespace pellet::viz::test;
+namespace fs = std::filesystem;
+
+namespace {
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// Runs `fn`, expects std::runtime_error whose message contains every one of `parts`.
+template <class F>
+void expect_error(F fn, std::vector<std::string> parts) {
+  try {
+    fn();
+    ADD_FAILURE() << "no error thrown";
+  } catch (const std::runtime_error& e) {
+    for (const auto& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
+          << "'" << p << "' not in: " << e.what();
+  }
+}
+
+ParticleFrame sample_frame(double t) {
+  ParticleFrame f = empty_frame(t);
+  f.pan_phase = 0.25;
+  add_tilt(f, 7, 0, 8e-3, {0.01, 0.02, 8e-3}, {0.1, 0.2, 0.3});
+  add_tilt(f, 3000000000LL, 1, 4e-3, {-0.03, -0.05, 4e-3}, {-0.1, 0, 0});
+  f.angular_velocity = {{1, 2, 3}, {4, 5, 6}};
+  f.force = {{0, 0, -1}, {0, 0, -2}};
+  f.coordination = {3, 4};
+  f.bridges = {1, 2};
+  return f;
+}
+}  // namespace
+
+TEST(SeriesIO, RoundTripThroughRunDirectory) {
+  const std::string dir = scratch_dir("roundtrip");
+  std::vector<ParticleFrame> frames = {sample_frame(0.5), sample_frame(0.25)};  // out of order
+  frames[0].id[1] = 12;  // Int32 ids in write_run
+  frames[1].id[1] = 12;
+  write_run(dir, frames, {pan_mesh(kBeta, 0, kOrigin)});
+  const RunSeries run = open_run(dir);
+  ASSERT_EQ(run.particles.size(), 2u);
+  ASSERT_EQ(run.pan.size(), 2u);
+  EXPECT_TRUE(run.bridges.empty());
+  EXPECT_DOUBLE_EQ(run.particles[0].time, 0.25);  // sorted by time
+  EXPECT_EQ(fs::path(run.particles[0].file).filename(), "particles_000001.vtu");
+  const ParticleFrame f = read_particle_frame(run.particles[0].file);
+  const ParticleFrame& ref = frames[1];
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.time, 0.25);
+  EXPECT_TRUE(f.has_pan_pose);
+  EXPECT_DOUBLE_EQ(f.pan_tilt, kBeta);
+  EXPECT_DOUBLE_EQ(f.pan_phase, 0.25);
+  EXPECT_EQ(f.pan_origin, kOrigin);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(f.position[i], ref.position[i]);
+    EXPECT_EQ(f.velocity[i], ref.velocity[i]);
+    EXPECT_EQ(f.angular_velocity[i], ref.angular_velocity[i]);
+    EXPECT_EQ(f.force[i], ref.force[i]);
+    EXPECT_EQ(f.radius[i], ref.radius[i]);
+    EXPECT_EQ(f.id[i], ref.id[i]);
+    EXPECT_EQ(f.size_class[i], ref.size_class[i]);
+    EXPECT_EQ(f.coordination[i], ref.coordination[i]);
+    EXPECT_EQ(f.bridges[i], ref.bridges[i]);
+  }
+  const TriMesh m = read_pan_mesh(run.pan[0].file);
+  EXPECT_EQ(m.triangles.size(), 3u * 48);
+  EXPECT_EQ(m.points.size(), 1u + 2 * 48);
+  // A .pvd path works as well as the directory.
+  EXPECT_EQ(open_run(dir + "/particles.pvd").particles.size(), 2u);
+}
+
+TEST(SeriesIO, Int64Ids) {
+  const std::string dir = scratch_dir("int64");
+  const ParticleFrame ref = sample_frame(1);
+  write_particle_vtu(ref, dir + "/p.vtu", true);
+  const ParticleFrame f = read_particle_frame(dir + "/p.vtu");
+  EXPECT_EQ(f.id[1], 3000000000LL);
+}
+
+// An ASCII VTU written by hand (not by VTK), as another writer might produce it.
+TEST(SeriesIO, HandWrittenAsciiVtu) {
+  const std::string dir = scratch_dir("ascii");
+  write_text(dir + "/particles_000000.vtu", R"(<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
+  <UnstructuredGrid>
+    <FieldData>
+      <DataArray type="Float64" Name="TIME" NumberOfTuples="1" format="ascii">0.125</DataArray>
+      <DataArray type="Float64" Name="pan_tilt" NumberOfTuples="1" format="ascii">0.8726646259971648</DataArray>
+      <DataArray type="Float64" Name="pan_phase" NumberOfTuples="1" format="ascii">1.5</DataArray>
+      <DataArray type="Float64" Name="pan_origin" NumberOfComponents="3" NumberOfTuples="1" format="ascii">0 0 0.2</DataArray>
+    </FieldData>
+    <Piece NumberOfPoints="2" NumberOfCells="0">
+      <Points>
+        <DataArray type="Float64" NumberOfComponents="3" format="ascii">0.01 0.02 0.03 -0.01 0 0.25</DataArray>
+      </Points>
+      <PointData>
+        <DataArray type="Int64" Name="id" format="ascii">5 6</DataArray>
+        <DataArray type="Float64" Name="radius" format="ascii">0.008 0.004</DataArray>
+        <DataArray type="Int32" Name="size_class" format="ascii">0 1</DataArray>
+        <DataArray type="Float64" Name="velocity" NumberOfComponents="3" format="ascii">1 0 0 0 2 0</DataArray>
+      </PointData>
+      <Cells>
+        <DataArray type="Int64" Name="connectivity" format="ascii"></DataArray>
+        <DataArray type="Int64" Name="offsets" format="ascii"></DataArray>
+        <DataArray type="UInt8" Name="types" format="ascii"></DataArray>
+      </Cells>
+    </Piece>
+  </UnstructuredGrid>
+</VTKFile>
+)");
+  write_text(dir + "/particles.pvd", R"(<?xml version="1.0"?>
+<VTKFile type="Collection" version="0.1">
+  <Collection>
+    <DataSet timestep="0.125" group="" part="0" file="particles_000000.vtu"/>
+  </Collection>
+</VTKFile>
+)");
+  const RunSeries run = open_run(dir);
+  ASSERT_EQ(run.particles.size(), 1u);
+  const ParticleFrame f = read_particle_frame(run.particles[0].file, 99);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.time, 0.125);
+  EXPECT_DOUBLE_EQ(f.pan_tilt, 0.8726646259971648);
+  EXPECT_DOUBLE_EQ(f.pan_phase, 1.5);
+  EXPECT_EQ(f.pan_origin, (Vec3{0, 0, 0.2}));
+  EXPECT_EQ(f.position[1], (Vec3{-0.01, 0, 0.25}));
+  EXPECT_EQ(f.id[1], 6);
+  EXPECT_EQ(f.size_class[1], 1);
+  EXPECT_DOUBLE_EQ(f.radius[0], 0.008);
+  EXPECT_EQ(f.velocity[1], (Vec3{0, 2, 0}));
+  EXPECT_TRUE(f.coordination.empty());
+  // The analysis runs on it: both particles are coarse.
+  EXPECT_EQ(max_heights_of_run(dir).all.count, 2u);
+}
+
+TEST(SeriesIO, BadInputNamesFileAndArray) {
+  const std::string dir = scratch_dir("bad");
+  expect_error([&] { read_pvd(dir + "/nothere.pvd"); }, {"nothere.pvd", "no such file"});
+  expect_error([&] { open_run(dir); }, {dir, "no particles.pvd"});
+  write_text(dir + "/empty.pvd", "");
+  expect_error([&] { read_pvd(dir + "/empty.pvd"); }, {"empty.pvd", "empty"});
+  write_text(dir + "/broken.pvd", "<VTKFile type=\"Collection\"><Collection><DataSet ");
+  expect_error([&] { read_pvd(dir + "/broken.pvd"); }, {"broken.pvd", "not valid XML"});
+  write_text(dir + "/none.pvd", "<VTKFile type=\"Collection\"><Collection></Collection></VTKFile>");
+  expect_error([&] { read_pvd(dir + "/none.pvd"); }, {"none.pvd", "lists no <DataSet>"});
+  write_text(dir + "/wrong.pvd", "<VTKFile type=\"UnstructuredGrid\"></VTKFile>");
+  expect_error([&] { read_pvd(dir + "/wrong.pvd"); }, {"wrong.pvd", "Collection"});
+  write_text(
+      dir + "/notime.pvd",
+      "<VTKFile type=\"Collection\"><Collection><DataSet file=\"a.vtu\"/></Collection></VTKFile>");
+  expect_error([&] { read_pvd(dir + "/notime.pvd"); }, {"notime.pvd", "timestep"});
+
+  // A PVD that points at a missing VTU: the analysis names the VTU.
+  write_text(dir + "/particles.pvd",
+             "<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"0\" "
+             "file=\"particles_000000.vtu\"/>"
+             "</Collection></VTKFile>");
+  expect_error([&] { analyze_run(dir); }, {"particles_000000.vtu", "no such file"});
+  write_text(dir + "/particles_000000.vtu", "this is not xml");
+  expect_error([&] { analyze_run(dir); }, {"particles_000000.vtu", "not a readable VTU"});
+
+  // Missing arrays.
+  ParticleFrame f = sample_frame(0);
+  f.radius.clear();
+  write_particle_vtu(f, dir + "/particles_000000.vtu");
+  expect_error([&] { analyze_run(dir); }, {"particles_000000.vtu", "missing point array 'radius'"});
+  f = sample_frame(0);
+  f.velocity.clear();
+  write_particle_vtu(f, dir + "/particles_000000.vtu");
+  expect_error([&] { analyze_run(dir); },
+               {"particles_000000.vtu", "missing point array 'velocity'"});
+  f = sample_frame(0);
+  f.has_pan_pose = false;
+  write_particle_vtu(f, dir + "/particles_000000.vtu");
+  expect_error([&] { analyze_run(dir); },
+               {"particles_000000.vtu", "missing field data 'pan_tilt'"});
+}
+
+TEST(AnalysisIO, WritesTablesAndReport) {
+  const std::string dir = scratch_dir("analysis");
+  std::vector<ParticleFrame> frames;
+  for (int k = 0; k < 12; ++k) {
+    ParticleFrame f = empty_frame(0.1 * k);
+    const double a = 2 * kPi * k / 12;
+    add_tilt(f, 1, 0, 8e-3, {0.1 * std::cos(a), 0.1 * std::sin(a), 8e-3},
+             {-0.3 * std::sin(a), 0.3 * std::cos(a), 0});
+    add_tilt(f, 2, 1, 4e-3, {0.05 * std::cos(a), 0.05 * std::sin(a), 4e-3},
+             {-0.15 * std::sin(a), 0.15 * std::cos(a), 0});
+    add_tilt(f, 3, 3, 1e-3, {0.0, -0.1, 1e-3}, {0.01, 0, 0});
+    frames.push_back(f);
+  }
+  write_run(dir + "/wet", frames, {pan_mesh(kBeta, 0, kOrigin)});
+  frames.pop_back();
+  write_run(dir + "/dry", frames);
+  const RunAnalysis r = analyze_run(dir + "/wet");
+  EXPECT_EQ(r.frames_used, 12u);
+  EXPECT_NEAR(r.heights.particles[0].max_height, 0.1 * std::sin(kBeta) + 8e-3 * std::cos(kBeta),
+              1e-12);
+  EXPECT_EQ(analyze_run(dir + "/wet", {}, 5).frames_used, 3u);  // stride
+  write_analysis(r, dir + "/out", "wet");
+  for (const char* f :
+       {"trajectories.csv", "max_heights.csv", "max_height_stats.csv", "velocity_class0.csv",
+        "velocity_class3.csv", "segregation.csv", "summary.md"})
+    EXPECT_TRUE(fs::exists(dir + "/out/" + std::string(f))) << f;
+  std::ifstream stats(dir + "/out/max_height_stats.csv");
+  std::string header, row;
+  std::getline(stats, header);
+  std::getline(stats, row);
+  EXPECT_EQ(header, "group,count,mean_m,min_m,max_m,p50_m,p90_m,p95_m");
+  EXPECT_EQ(row.rfind("coarse,2,", 0), 0u) << row;
+  std::ifstream traj(dir + "/out/trajectories.csv");
+  int lines = 0;
+  for (std::string l; std::getline(traj, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 2 * 12);
+  if (gnuplot_available()) {
+    EXPECT_TRUE(fs::exists(dir + "/out/trajectories.png"));
+    EXPECT_TRUE(fs::exists(dir + "/out/velocity_class1.png"));
+    EXPECT_TRUE(fs::exists(dir + "/out/segregation_depth.png"));
+  }
+  write_report(dir + "/wet", dir + "/dry", dir + "/report", "wet", "dry");
+  EXPECT_TRUE(fs::exists(dir + "/report/report.md"));
+  EXPECT_TRUE(fs::exists(dir + "/report/report.html"));
+  EXPECT_TRUE(fs::exists(dir + "/report/run_b/segregation.csv"));
+  std::ifstream html(dir + "/report/report.html");
+  const std::string text((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("S_depth"), std::string::npos);
+  if (gnuplot_available()) {
+    EXPECT_NE(text.find("run_b/velocity_class0.png"), std::string::npos);
+  }
+}

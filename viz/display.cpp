@@ -1,0 +1,91 @@
+#include "viz/display.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace pellet::viz {
+
+VirtualDisplay::~VirtualDisplay() {
+  if (pid_ > 0) {
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+  }
+}
+
+bool xvfb_available() { return std::system("command -v Xvfb >/dev/null 2>&1") == 0; }
+
+bool display_usable() {
+  const char* d = std::getenv("DISPLAY");
+  if (!d || !*d) return false;
+  const std::string s(d);
+  if (s[0] != ':') return true;  // remote / forwarded display: trust it
+  const std::string number =
+      s.substr(1, s.find('.') == std::string::npos ? std::string::npos : s.find('.') - 1);
+  struct stat st;
+  return stat(("/tmp/.X11-unix/X" + number).c_str(), &st) == 0;
+}
+
+std::unique_ptr<VirtualDisplay> ensure_display(double timeout_s) {
+  if (display_usable()) return nullptr;
+  if (!xvfb_available())
+    throw std::runtime_error(
+        "no X display for rendering: DISPLAY is unset and Xvfb is not installed "
+        "(Debian: apt-get install xvfb xauth), or run under an X server");
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("cannot start Xvfb: pipe() failed");
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start Xvfb: fork() failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the process that wanted the display
+    if (getppid() != parent) _exit(0);
+    close(fds[0]);
+    const int devnull = open("/dev/null", O_RDWR);
+    if (devnull >= 0) {
+      dup2(devnull, 0);
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+    }
+    const std::string fd = std::to_string(fds[1]);
+    execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "2560x2048x24", "-nolisten",
+           "tcp", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  std::string number;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (true) {
+    const double left =
+        timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (left <= 0) break;
+    pollfd p{fds[0], POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(left * 1000)) <= 0) break;
+    char c;
+    const ssize_t n = read(fds[0], &c, 1);
+    if (n <= 0 || c == '\n') break;
+    number += c;
+  }
+  close(fds[0]);
+  if (number.empty()) {
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    throw std::runtime_error("Xvfb did not start (no display number reported within " +
+                             std::to_string(static_cast<int>(timeout_s)) + " s)");
+  }
+  const std::string display = ":" + number;
+  setenv("DISPLAY", display.c_str(), 1);
+  return std::make_unique<VirtualDisplay>(pid, display);
+}
+
+}  // namespace pellet::viz
