@@ -6,7 +6,7 @@ include(GoogleTest)
 set(PELLET_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(PELLET_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
 
-foreach(area core geometry liquid io viz)
+foreach(area core geometry liquid io scene viz)
   file(GLOB area_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
   if(area_sources)
     add_executable(test_${area} ${area_sources})

@@ -15,15 +15,29 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(s
       pr[a * n + b] = liquid::r_eff_pair(setup.type_radius[a], setup.type_radius[b]);
       pv[a * n + b] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b], setup.bridge_fraction);
       const double vs = pv[a * n + b] / std::pow(pr[a * n + b], 3);
-      pmin = std::min(pmin, vs);
-      pmax = std::max(pmax, vs);
+      if (vs > 0) {  // a pair without liquid has no bridge and stays out of the table's range
+        pmin = std::min(pmin, vs);
+        pmax = std::max(pmax, vs);
+      }
     }
     wr[a] = liquid::r_eff_wall(setup.type_radius[a]);
     wv[a] = liquid::bridge_volume_wall(setup.type_liquid[a], setup.bridge_fraction);
     const double vs = wv[a] / std::pow(wr[a], 3);
-    wmin = std::min(wmin, vs);
-    wmax = std::max(wmax, vs);
+    if (vs > 0) {
+      wmin = std::min(wmin, vs);
+      wmax = std::max(wmax, vs);
+    }
   }
+  // No liquid at all (w = 0): any valid table range; every bridge is then the empty one below.
+  if (!(pmax > 0)) pmin = pmax = 1e-3;
+  if (!(wmax > 0)) wmin = wmax = 1e-3;
+  // Zero liquid volume: no bridge (rupture gap 0, force 0), on a valid stencil of the table.
+  auto prepare = [](const liquid::BridgeTable& t, double r_eff, double volume) {
+    if (volume > 0) return t.prepare(r_eff, volume);
+    liquid::BridgeTable::Prepared b = t.prepare(r_eff, t.vstar_min() * r_eff * r_eff * r_eff);
+    b.rupture_gap = b.t_scale = b.force_scale = 0;
+    return b;
+  };
   auto range = [](double lo, double hi) { return std::pair{lo / 1.5, std::max(hi * 1.5, lo * 2.25)}; };
   const auto [plo, phi] = range(pmin, pmax);
   pair_table_ = std::make_shared<liquid::BridgeTable>(setup.particle_params, plo, phi);
@@ -32,13 +46,13 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(s
   pp_.resize(n * n);
   pw_.resize(n);
   for (size_t k = 0; k < n * n; ++k) {
-    pp_[k] = pair_table_->prepare(pr[k], pv[k]);
+    pp_[k] = prepare(*pair_table_, pr[k], pv[k]);
     pair_reach_ = std::max(pair_reach_, pp_[k].rupture_gap);
     const std::string w = liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
     if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
   }
   for (size_t a = 0; a < n; ++a) {
-    pw_[a] = wall_table_->prepare(wr[a], wv[a]);
+    pw_[a] = prepare(*wall_table_, wr[a], wv[a]);
     wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
     const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);
     if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);

@@ -33,6 +33,8 @@ struct PairMaterial {
   double ct = 0;      // tangential damping factor; eta_t = ct sqrt(m* kt)
   double mu = 0.5;    // Coulomb friction coefficient
   bool clamp_attractive = true;  // clamp k delta - eta v_n at >= 0 (no dashpot suction)
+  // Derived once (make_material): eta = c sqrt(k) sqrt(m*), so a contact takes one sqrt.
+  double cn_sqrt_kn = 0, ct_sqrt_kt = 0;
 };
 
 inline PairMaterial make_material(double kn, double kt, double restitution, double mu,
@@ -44,6 +46,8 @@ inline PairMaterial make_material(double kn, double kt, double restitution, doub
   m.ct = m.cn;  // eta_t from the same formula with k_t (model.md section 2)
   m.mu = mu;
   m.clamp_attractive = clamp_attractive;
+  m.cn_sqrt_kn = m.cn * std::sqrt(kn);
+  m.ct_sqrt_kt = m.ct * std::sqrt(kt);
   return m;
 }
 
@@ -65,7 +69,7 @@ inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Ve
   ContactForce c;
   const double vn = dot(vc, n);
   const double sqrt_m = std::sqrt(mstar);
-  const double eta_n = m.cn * sqrt_m * std::sqrt(m.kn);
+  const double eta_n = m.cn_sqrt_kn * sqrt_m;
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
   const Vec3 vt = vc - vn * n;
@@ -79,7 +83,7 @@ inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Ve
   }
   xi += dt * vt;
 
-  const double eta_t = m.ct * sqrt_m * std::sqrt(m.kt);
+  const double eta_t = m.ct_sqrt_kt * sqrt_m;
   Vec3 ft = -m.kt * xi - eta_t * vt;
   const double ft_max = m.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);

@@ -239,7 +239,7 @@ class Stepper {
       if (slot_of[h] >= 0) used[k] = true;
     }
     for (int k = 0; k < kWallSlots; ++k)
-      if (!used[k]) slots[k] = WallSlot{};
+      if (!used[k] && slots[k].state) slots[k] = WallSlot{};
     Vec3 f{}, tq{};
     const Vec3 vi = p.v[i], wi = p.w[i];
     const double mi = p.mass[i];
