@@ -143,9 +143,11 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   }
   std::vector<uint8_t> level(n);
   std::vector<std::vector<uint32_t>> level_members(kMaxLevels);
+  double threshold[kMaxLevels];
+  for (int k = 0; k < kMaxLevels; ++k) threshold[k] = rmax * std::ldexp(1.0, -(k + 1));
   for (size_t i = 0; i < n; ++i) {
     int k = 0;
-    while (k + 1 < kMaxLevels && r[i] <= rmax * std::ldexp(1.0, -(k + 1))) ++k;
+    while (k + 1 < kMaxLevels && r[i] <= threshold[k]) ++k;
     level[i] = static_cast<uint8_t>(k);
     level_members[k].push_back(static_cast<uint32_t>(i));
   }
@@ -221,6 +223,23 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   for (int64_t ii = 0; ii < nn; ++ii) {
     const uint32_t i = static_cast<uint32_t>(ii);
     const uint32_t* src = buf[owner_thread[i]].data() + owner_offset[i];
+    if (had_list && !remap && i + 1 < old_start_.size()) {
+      // Same indices as at the last build: a pair keeps its owner, and both lists of i are
+      // sorted by partner, so one merge walk carries the history over.
+      uint32_t o = old_start_[i];
+      const uint32_t oe = old_start_[i + 1];
+      for (uint32_t k = 0; k < count_[i]; ++k) {
+        const uint32_t j = src[k];
+        const uint32_t pk = start[i] + k;
+        partner[pk] = j;
+        while (o < oe && old_partner_[o] < j) ++o;
+        if (o < oe && old_partner_[o] == j) {
+          spring[pk] = old_spring_[o];
+          state[pk] = old_state_[o];
+        }
+      }
+      continue;
+    }
     for (uint32_t k = 0; k < count_[i]; ++k) {
       const uint32_t j = src[k];
       const uint32_t pk = start[i] + k;

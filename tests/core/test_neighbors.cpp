@@ -74,6 +74,21 @@ TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
     nl.spring[k] = {double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j])), 1};
     nl.state[k] = kTouching;
   });
+  // Rebuild in place after a small move (the merge path), then check the tags.
+  for (auto& x : p.x) x += Vec3{3e-5, -2e-5, 1e-5};
+  nl.build(p);
+  size_t kept = 0;
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    if (nl.state[k] != kTouching) return;  // pairs new to the list start empty
+    EXPECT_EQ(nl.spring[k].x, double(std::min(p.id[i], p.id[j])));
+    EXPECT_EQ(nl.spring[k].y, double(std::max(p.id[i], p.id[j])));
+    ++kept;
+  });
+  EXPECT_GT(kept, 100u);
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    nl.spring[k] = {double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j])), 1};
+    nl.state[k] = kTouching;
+  });
   // Reverse the particle order and rebuild: the tags must follow the pairs.
   std::vector<uint32_t> order(p.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<uint32_t>(order.size() - 1 - k);

@@ -1,0 +1,100 @@
+// End to end: a tiny pan scene through the `pelletizer` executable. A run killed at any moment
+// leaves a series that opens; resumed from its checkpoint it ends bit-identical to an
+// uninterrupted run.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "io/pvd_series.hpp"
+#include "io/vtu_reader.hpp"
+
+namespace pellet {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kDir = fs::temp_directory_path() / ("pellet_run_" + std::to_string(::getpid()));
+
+std::string tiny_scene() {
+  fs::create_directories(kDir);
+  const fs::path cfg = kDir / "tiny.cfg";
+  std::ofstream(cfg) << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
+                     << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
+                     << "[liquid]\nwater_content = 0.08\n"
+                     << "[run]\nduration = 0.6\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
+  return cfg.string();
+}
+
+int pelletizer(const std::string& args) {
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1);
+}
+
+io::VtuContents last_frame(const fs::path& dir) {
+  const auto entries = io::PvdSeries::read(dir / "particles.pvd");
+  EXPECT_FALSE(entries.empty());
+  return io::read_vtu(dir / entries.back().file);
+}
+
+TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
+  const std::string cfg = tiny_scene();
+  const fs::path full = kDir / "full", cut = kDir / "cut";
+  ASSERT_EQ(pelletizer("run " + cfg + " --quiet --output.dir=" + full.string()), 0);
+  // Kill hard (SIGKILL: no chance to clean up) part way, once a periodic checkpoint exists.
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " + cfg + " --quiet --output.dir=" +
+                          cut.string() + " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  long pid = 0;
+  ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
+  pclose(p);
+  for (int k = 0; k < 3000 && !fs::exists(cut / "checkpoint.bin"); ++k) usleep(10000);
+  usleep(150000);  // into the next stretch of frames
+  ASSERT_EQ(::kill(pid_t(pid), SIGKILL), 0) << "the run ended before it could be killed";
+  usleep(100000);
+  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin")) << "the run was killed before its first checkpoint";
+  EXPECT_LT(io::PvdSeries::read(cut / "particles.pvd").size(), io::PvdSeries::read(full / "particles.pvd").size())
+      << "the kill came after the end";
+  // The series of the killed run is complete as far as it goes: every listed frame reads.
+  const auto entries = io::PvdSeries::read(cut / "particles.pvd");
+  for (const auto& e : entries) EXPECT_NO_THROW(io::read_vtu(cut / e.file)) << e.file;
+  for (const auto& f : fs::directory_iterator(cut)) EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos);
+  // Resume and compare the final frame with the uninterrupted run.
+  ASSERT_EQ(pelletizer("run " + cfg + " --quiet --resume --output.dir=" + cut.string()), 0);
+  const io::VtuContents a = last_frame(full), b = last_frame(cut);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  ASSERT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)));
+  EXPECT_EQ(io::PvdSeries::read(full / "particles.pvd").size(), io::PvdSeries::read(cut / "particles.pvd").size());
+  const io::VtuArray* va = a.point_array("velocity");
+  const io::VtuArray* vb = b.point_array("velocity");
+  ASSERT_TRUE(va && vb);
+  EXPECT_EQ(va->reals, vb->reals);
+  for (const char* name : {"id", "radius", "size_class", "angular_velocity", "force", "coordination", "bridges"})
+    EXPECT_NE(a.point_array(name), nullptr) << name;
+  EXPECT_TRUE(fs::exists(full / "scene.cfg"));
+  EXPECT_TRUE(fs::exists(full / "log.csv"));
+  EXPECT_TRUE(fs::exists(full / "bridges.pvd"));
+  fs::remove_all(kDir);
+}
+
+// The shipped cases parse, build and run (shortened here; the full runs are the examples).
+TEST(RunEndToEnd, ShippedCasesRunShortened) {
+  for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
+    const fs::path out = kDir / name;
+    EXPECT_EQ(pelletizer(std::string("run ") + PELLET_SOURCE_DIR + "/cases/" + name +
+                         " --quiet --particles.settle_time=0.01 --run.duration=0.01 --output.dir=" + out.string()),
+              0)
+        << name;
+    EXPECT_GE(io::PvdSeries::read(out / "particles.pvd").size(), 1u) << name;
+    EXPECT_GE(io::PvdSeries::read(out / "pan.pvd").size(), 1u) << name;
+  }
+}
+
+}  // namespace
+}  // namespace pellet
