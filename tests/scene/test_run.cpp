@@ -83,6 +83,39 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   fs::remove_all(kDir);
 }
 
+std::string pelletizer_output(const std::string& args, int* rc) {
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  const int status = pclose(p);
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+// A dt past the integrator's stability limit is refused with the limit in the message; forced,
+// the run is stopped by a guard with a diagnostic, and a last frame is left for inspection.
+TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
+  const std::string cfg = tiny_scene();
+  const fs::path out = kDir / "unstable";
+  int rc = 0;
+  const std::string refused = pelletizer_output("run " + cfg + " --quiet --run.dt=1e-3 --output.dir=" + out.string(), &rc);
+  EXPECT_EQ(rc, 2);
+  const size_t at = refused.find("stability limit ");
+  ASSERT_NE(at, std::string::npos) << refused;
+  const double limit = std::stod(refused.substr(at + 16));
+  ASSERT_GT(limit, 0);
+  const std::string forced = pelletizer_output("run " + cfg + " --quiet --run.force_dt=true --run.dt=" +
+                                                   std::to_string(1.2 * limit) + " --output.dir=" + out.string(), &rc);
+  EXPECT_EQ(rc, 3) << forced;
+  EXPECT_NE(forced.find("guard: "), std::string::npos) << forced;
+  EXPECT_NE(forced.find("particle id"), std::string::npos) << forced;
+  EXPECT_NE(forced.find("Likely cause"), std::string::npos) << forced;
+  EXPECT_TRUE(fs::exists(out / "checkpoint.bin"));
+  EXPECT_GE(io::PvdSeries::read(out / "particles.pvd").size(), 1u);
+}
+
 // The shipped cases parse, build and run (shortened here; the full runs are the examples).
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
