@@ -9,9 +9,9 @@
 namespace pellet {
 
 struct PanMotion {
-  double tilt = 0;       // gradient angle beta (rad): angle of the pan bottom to the horizontal
-  double omega = 0;      // spin rate about the pan axis (rad/s), positive = right-handed about +z_body
-  double phase0 = 0;     // spin phase at t = 0 (rad)
+  double tilt = 0;    // gradient angle beta (rad): angle of the pan bottom to the horizontal
+  double omega = 0;   // spin rate about the pan axis (rad/s), positive = right-handed about +z_body
+  double phase0 = 0;  // spin phase at t = 0 (rad)
   Vec3 origin{0, 0, 0};  // world position of the body-frame origin (centre of the pan bottom) (m)
 };
 
@@ -19,7 +19,7 @@ struct PanPose {
   Mat3 body_to_world;  // rotation part
   Mat3 world_to_body;  // its transpose
   Vec3 origin;
-  Vec3 omega_world;    // angular velocity vector of the pan in the world frame (rad/s)
+  Vec3 omega_world;  // angular velocity vector of the pan in the world frame (rad/s)
 
   Vec3 to_body(const Vec3& x_world) const { return world_to_body * (x_world - origin); }
   Vec3 to_world(const Vec3& x_body) const { return origin + body_to_world * x_body; }

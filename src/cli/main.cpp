@@ -10,6 +10,7 @@
 
 #include "cli/bridge_probe.hpp"
 #include "geometry/stl.hpp"
+#include "scene/accuracy.hpp"
 #include "scene/run.hpp"
 #include "scene/scene_config.hpp"
 
@@ -21,7 +22,11 @@ const char* kUsage =
     "commands:\n"
     "  run SCENE.cfg [--section.key=value ...] [--resume] [--quiet]\n"
     "        simulate a pan scene; writes VTU/PVD series, log.csv and checkpoints to output.dir\n"
-    "  bridge [options]   print liquid-bridge force, geometry and rupture distance (CSV); --help for options\n"
+    "  bridge [options]   print liquid-bridge force, geometry and rupture distance (CSV); --help "
+    "for options\n"
+    "  accuracy [SCENE.cfg] [--out DIR] [--section.key=value ...]\n"
+    "        error against run time report (dt ladder, restitution, bridges, mesh); --help for "
+    "options\n"
     "\n"
     "pelletizer run --help lists every scene key with its unit and default.\n";
 
@@ -32,19 +37,26 @@ int run_command(int argc, char** argv) {
   for (int k = 2; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--help" || a == "-h") {
-      std::printf("usage: pelletizer run SCENE.cfg [--section.key=value ...] [--resume] [--quiet]\n\n"
-                  "Scene keys (in the file as `key = value` under [section], or on the command line as\n"
-                  "--section.key=value, which overrides the file):\n%s",
-                  pellet::scene_help().c_str());
+      std::printf(
+          "usage: pelletizer run SCENE.cfg [--section.key=value ...] [--resume] [--quiet]\n\n"
+          "Scene keys (in the file as `key = value` under [section], or on the command line as\n"
+          "--section.key=value, which overrides the file):\n%s",
+          pellet::scene_help().c_str());
       return 0;
     }
-    if (a == "--resume") opt.resume = true;
-    else if (a == "--quiet") opt.quiet = true;
-    else if (a.rfind("--", 0) == 0) overrides.push_back(a);
-    else if (scene_file.empty()) scene_file = a;
-    else throw pellet::SceneError("unexpected argument '" + a + "' (one scene file only)");
+    if (a == "--resume")
+      opt.resume = true;
+    else if (a == "--quiet")
+      opt.quiet = true;
+    else if (a.rfind("--", 0) == 0)
+      overrides.push_back(a);
+    else if (scene_file.empty())
+      scene_file = a;
+    else
+      throw pellet::SceneError("unexpected argument '" + a + "' (one scene file only)");
   }
-  if (scene_file.empty()) throw pellet::SceneError("pelletizer run: no scene file given (see pelletizer run --help)");
+  if (scene_file.empty())
+    throw pellet::SceneError("pelletizer run: no scene file given (see pelletizer run --help)");
   const pellet::Scene scene = pellet::load_scene(scene_file, overrides);
   if (!opt.quiet) std::fprintf(stderr, "effective scene:\n%s\n", scene.effective_text.c_str());
   return pellet::run_scene(scene, opt);
@@ -53,7 +65,8 @@ int run_command(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+      !std::strcmp(argv[1], "help")) {
     std::printf("%s", kUsage);
     if (argc >= 2) std::printf("\nScene keys:\n%s", pellet::scene_help().c_str());
     return argc < 2 ? 2 : 0;
@@ -62,6 +75,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "run") return run_command(argc, argv);
     if (cmd == "bridge") return bridge_probe_main(argc - 1, argv + 1);
+    if (cmd == "accuracy") return pellet::accuracy_main(argc - 1, argv + 1);
     std::fprintf(stderr, "pelletizer: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const pellet::SceneError& e) {

@@ -5,7 +5,8 @@
 
 namespace pellet {
 
-BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(setup.type_radius.size())) {
+BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
+    : n_(static_cast<int>(setup.type_radius.size())) {
   const size_t n = setup.type_radius.size();
   // V* range of every pair the scene can form, with a margin for interpolation stencils.
   double pmin = INFINITY, pmax = 0, wmin = INFINITY, wmax = 0;
@@ -13,7 +14,8 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(s
   for (size_t a = 0; a < n; ++a) {
     for (size_t b = 0; b < n; ++b) {
       pr[a * n + b] = liquid::r_eff_pair(setup.type_radius[a], setup.type_radius[b]);
-      pv[a * n + b] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b], setup.bridge_fraction);
+      pv[a * n + b] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b],
+                                                 setup.bridge_fraction);
       const double vs = pv[a * n + b] / std::pow(pr[a * n + b], 3);
       if (vs > 0) {  // a pair without liquid has no bridge and stays out of the table's range
         pmin = std::min(pmin, vs);
@@ -38,7 +40,9 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(s
     b.rupture_gap = b.t_scale = b.force_scale = 0;
     return b;
   };
-  auto range = [](double lo, double hi) { return std::pair{lo / 1.5, std::max(hi * 1.5, lo * 2.25)}; };
+  auto range = [](double lo, double hi) {
+    return std::pair{lo / 1.5, std::max(hi * 1.5, lo * 2.25)};
+  };
   const auto [plo, phi] = range(pmin, pmax);
   pair_table_ = std::make_shared<liquid::BridgeTable>(setup.particle_params, plo, phi);
   const auto [wlo, whi] = range(wmin, wmax);
@@ -48,14 +52,17 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup) : n_(static_cast<int>(s
   for (size_t k = 0; k < n * n; ++k) {
     pp_[k] = prepare(*pair_table_, pr[k], pv[k]);
     pair_reach_ = std::max(pair_reach_, pp_[k].rupture_gap);
-    const std::string w = liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
-    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
+    const std::string w =
+        liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
+    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())
+      warnings_.push_back(w);
   }
   for (size_t a = 0; a < n; ++a) {
     pw_[a] = prepare(*wall_table_, wr[a], wv[a]);
     wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
     const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);
-    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(w);
+    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())
+      warnings_.push_back(w);
   }
 }
 
@@ -63,7 +70,8 @@ double BridgeCohesion::table_error() const {
   return std::max(pair_table_->max_relative_error(), wall_table_->max_relative_error());
 }
 
-BridgeCohesionDirect::BridgeCohesionDirect(const BridgeSetup& setup) : s_(setup), n_(setup.type_radius.size()) {
+BridgeCohesionDirect::BridgeCohesionDirect(const BridgeSetup& setup)
+    : s_(setup), n_(setup.type_radius.size()) {
   const size_t n = n_;
   pair_reff_.resize(n * n);
   pair_v_.resize(n * n);
@@ -75,7 +83,8 @@ BridgeCohesionDirect::BridgeCohesionDirect(const BridgeSetup& setup) : s_(setup)
     for (size_t b = 0; b < n; ++b) {
       const size_t k = a * n + b;
       pair_reff_[k] = liquid::r_eff_pair(setup.type_radius[a], setup.type_radius[b]);
-      pair_v_[k] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b], setup.bridge_fraction);
+      pair_v_[k] = liquid::bridge_volume_pair(setup.type_liquid[a], setup.type_liquid[b],
+                                              setup.bridge_fraction);
       pair_sc_[k] = liquid::rupture_gap(pair_reff_[k], pair_v_[k], setup.particle_params);
     }
     wall_reff_[a] = liquid::r_eff_wall(setup.type_radius[a]);
@@ -84,7 +93,11 @@ BridgeCohesionDirect::BridgeCohesionDirect(const BridgeSetup& setup) : s_(setup)
   }
 }
 
-double BridgeCohesionDirect::pair_reach() const { return *std::max_element(pair_sc_.begin(), pair_sc_.end()); }
-double BridgeCohesionDirect::wall_reach() const { return *std::max_element(wall_sc_.begin(), wall_sc_.end()); }
+double BridgeCohesionDirect::pair_reach() const {
+  return *std::max_element(pair_sc_.begin(), pair_sc_.end());
+}
+double BridgeCohesionDirect::wall_reach() const {
+  return *std::max_element(wall_sc_.begin(), wall_sc_.end());
+}
 
 }  // namespace pellet

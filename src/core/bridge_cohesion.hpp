@@ -33,7 +33,9 @@ class BridgeCohesion {
   double pair_force(const ParticleStore& p, uint32_t i, uint32_t j, double gap) const {
     return pair_table_->force(pp_[p.type[i] * n_ + p.type[j]], gap);
   }
-  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const { return pw_[p.type[i]].rupture_gap; }
+  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const {
+    return pw_[p.type[i]].rupture_gap;
+  }
   double wall_force(const ParticleStore& p, uint32_t i, double gap) const {
     return wall_table_->force(pw_[p.type[i]], gap);
   }

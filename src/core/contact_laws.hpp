@@ -27,11 +27,11 @@ inline double contact_duration(double k, double mstar, double eta) {
 
 // Material of one contact (one pair of particle types, or a particle type and a wall).
 struct PairMaterial {
-  double kn = 1000;   // normal spring (N/m)
-  double kt = 2000.0 / 7.0;  // tangential spring (N/m), default (2/7) kn
-  double cn = 0;      // normal damping factor c(e_n); eta_n = cn sqrt(m* kn)
-  double ct = 0;      // tangential damping factor; eta_t = ct sqrt(m* kt)
-  double mu = 0.5;    // Coulomb friction coefficient
+  double kn = 1000;              // normal spring (N/m)
+  double kt = 2000.0 / 7.0;      // tangential spring (N/m), default (2/7) kn
+  double cn = 0;                 // normal damping factor c(e_n); eta_n = cn sqrt(m* kn)
+  double ct = 0;                 // tangential damping factor; eta_t = ct sqrt(m* kt)
+  double mu = 0.5;               // Coulomb friction coefficient
   bool clamp_attractive = true;  // clamp k delta - eta v_n at >= 0 (no dashpot suction)
   // Derived once (make_material): eta = c sqrt(k) sqrt(m*), so a contact takes one sqrt.
   double cn_sqrt_kn = 0, ct_sqrt_kt = 0;
@@ -64,12 +64,23 @@ struct ContactForce {
 //  contact point (m/s); xi: tangential spring (m), updated in place: rotated into the current
 //  tangent plane (length kept), advanced by v_t dt, and reset on slip to the length that
 //  gives the Coulomb force: xi = -(F_t + eta_t v_t) / k_t.
-inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Vec3& n,
-                                   double delta, const Vec3& vc, double dt, Vec3& xi) {
+//  first_step: the surfaces were apart at the previous step. The contact then began part way
+//  through the step, tau = delta / (approach speed) before its end. The spring increment
+//  covers tau only, and the dashpot force, which kick-drift-kick applies over the interval
+//  (t - dt/2, t + dt/2), is weighted (tau + dt/2) / dt so its impulse covers the time the
+//  contact really existed. Without this, a dashpot switching on at full strength biases the
+//  restitution by O(dt / t_c), depending on where in the step the contact began.
+inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Vec3& n, double delta,
+                                   const Vec3& vc, double dt, Vec3& xi, bool first_step = false) {
   ContactForce c;
   const double vn = dot(vc, n);
+  double onset = 1, damp = 1;
+  if (first_step && vn < 0) {
+    onset = std::min(1.0, delta / (-vn * dt));
+    damp = onset + 0.5;
+  }
   const double sqrt_m = std::sqrt(mstar);
-  const double eta_n = m.cn_sqrt_kn * sqrt_m;
+  const double eta_n = damp * m.cn_sqrt_kn * sqrt_m;
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
   const Vec3 vt = vc - vn * n;
@@ -81,9 +92,9 @@ inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Ve
     const double p_len2 = norm2(p);
     xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : Vec3{};
   }
-  xi += dt * vt;
+  xi += (onset * dt) * vt;
 
-  const double eta_t = m.ct_sqrt_kt * sqrt_m;
+  const double eta_t = damp * m.ct_sqrt_kt * sqrt_m;
   Vec3 ft = -m.kt * xi - eta_t * vt;
   const double ft_max = m.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);

@@ -94,7 +94,8 @@ struct LevelGrid {
 };
 
 // Index of `j` in the sorted range partner[b, e), or -1.
-inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uint32_t e, uint32_t j) {
+inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uint32_t e,
+                           uint32_t j) {
   auto first = partner.begin() + b, last = partner.begin() + e;
   auto it = std::lower_bound(first, last, j);
   return (it != last && *it == j) ? int64_t(it - partner.begin()) : -1;
@@ -247,7 +248,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       if (!had_list) continue;
       const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
       int64_t ok = -1;
-      if (oi + 1 < old_start_.size()) ok = find_sorted(old_partner_, old_start_[oi], old_start_[oi + 1], oj);
+      if (oi + 1 < old_start_.size())
+        ok = find_sorted(old_partner_, old_start_[oi], old_start_[oi + 1], oj);
       if (ok < 0 && oj + 1 < old_start_.size())
         ok = find_sorted(old_partner_, old_start_[oj], old_start_[oj + 1], oi);
       if (ok >= 0) {

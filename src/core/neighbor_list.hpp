@@ -19,8 +19,8 @@ namespace pellet {
 
 // Bits of the per-pair state byte.
 enum PairStateBits : uint8_t {
-  kTouching = 1,      // surfaces overlapped at the last force evaluation
-  kBridgeAlive = 2,   // a liquid bridge exists (formed at first touch, see liquid/)
+  kTouching = 1,     // surfaces overlapped at the last force evaluation
+  kBridgeAlive = 2,  // a liquid bridge exists (formed at first touch, see liquid/)
 };
 
 class NeighborList {
@@ -67,8 +67,8 @@ class NeighborList {
   // CSR list: pairs of particle i are [start[i], start[i+1]), partner[k] is j.
   std::vector<uint32_t> start, partner;
   // Per-pair history, parallel to `partner`.
-  std::vector<Vec3> spring;     // tangential spring xi (m), world frame
-  std::vector<uint8_t> state;   // PairStateBits
+  std::vector<Vec3> spring;    // tangential spring xi (m), world frame
+  std::vector<uint8_t> state;  // PairStateBits
   // Transpose: pairs in which particle j is the partner: tpair[tstart[j] .. tstart[j+1]).
   std::vector<uint32_t> tstart, tpair;
 
@@ -77,7 +77,8 @@ class NeighborList {
   void for_each_pair(Fn&& fn) const {
     const size_t n = num_particles();
     for (size_t i = 0; i < n; ++i)
-      for (uint32_t k = start[i]; k < start[i + 1]; ++k) fn(static_cast<uint32_t>(i), partner[k], k);
+      for (uint32_t k = start[i]; k < start[i + 1]; ++k)
+        fn(static_cast<uint32_t>(i), partner[k], k);
   }
 
   // Pair index of (i, j) in the list, or -1.

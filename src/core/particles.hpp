@@ -11,17 +11,17 @@ namespace pellet {
 
 struct ParticleStore {
   // Hot: read or written every step.
-  std::vector<Vec3> x;            // centre position (m), world frame
-  std::vector<Vec3> v;            // velocity (m/s)
-  std::vector<Vec3> w;            // angular velocity (rad/s)
-  std::vector<Vec3> f;            // force (N), valid after the force stage
-  std::vector<Vec3> t;            // torque (N m)
-  std::vector<double> radius;     // (m)
-  std::vector<double> mass;       // (kg)
-  std::vector<double> inv_mass;   // 1/m (1/kg)
+  std::vector<Vec3> x;              // centre position (m), world frame
+  std::vector<Vec3> v;              // velocity (m/s)
+  std::vector<Vec3> w;              // angular velocity (rad/s)
+  std::vector<Vec3> f;              // force (N), valid after the force stage
+  std::vector<Vec3> t;              // torque (N m)
+  std::vector<double> radius;       // (m)
+  std::vector<double> mass;         // (kg)
+  std::vector<double> inv_mass;     // 1/m (1/kg)
   std::vector<double> inv_inertia;  // 1/I, I = 2/5 m R^2 for a solid sphere (1/(kg m^2))
-  std::vector<double> liquid;     // liquid volume carried (m^3); w m / rho_l (model.md sec. 3)
-  std::vector<uint16_t> type;     // material / size-class index into the contact tables
+  std::vector<double> liquid;       // liquid volume carried (m^3); w m / rho_l (model.md sec. 3)
+  std::vector<uint16_t> type;       // material / size-class index into the contact tables
   // Cold.
   std::vector<int64_t> id;
 

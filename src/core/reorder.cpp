@@ -17,7 +17,8 @@ uint64_t spread3(uint64_t v) {
 }
 }  // namespace
 
-std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x, const std::vector<double>& radius) {
+std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x,
+                                          const std::vector<double>& radius) {
   const size_t n = x.size();
   std::vector<uint32_t> order(n);
   if (n == 0) return order;
@@ -33,8 +34,9 @@ std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x, const std:
   };
   std::vector<std::pair<uint64_t, uint32_t>> key(n);
   for (size_t i = 0; i < n; ++i)
-    key[i] = {spread3(q(x[i].x, lo.x)) | spread3(q(x[i].y, lo.y)) << 1 | spread3(q(x[i].z, lo.z)) << 2,
-              static_cast<uint32_t>(i)};
+    key[i] = {
+        spread3(q(x[i].x, lo.x)) | spread3(q(x[i].y, lo.y)) << 1 | spread3(q(x[i].z, lo.z)) << 2,
+        static_cast<uint32_t>(i)};
   std::sort(key.begin(), key.end());
   for (size_t k = 0; k < n; ++k) order[k] = key[k].second;
   return order;
@@ -44,7 +46,8 @@ void permute_wall_history(WallHistory& h, const std::vector<uint32_t>& order) {
   if (h.slots.size() != order.size() * kWallSlots) return;
   std::vector<WallSlot> out(h.slots.size());
   for (size_t k = 0; k < order.size(); ++k)
-    for (int s = 0; s < kWallSlots; ++s) out[k * kWallSlots + s] = h.slots[order[k] * kWallSlots + s];
+    for (int s = 0; s < kWallSlots; ++s)
+      out[k * kWallSlots + s] = h.slots[order[k] * kWallSlots + s];
   h.slots.swap(out);
 }
 

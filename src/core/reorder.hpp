@@ -11,7 +11,8 @@ namespace pellet {
 
 // Order (new index k holds old particle order[k]) sorting particles by the Morton code of
 // their position on a grid of the smallest diameter.
-std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x, const std::vector<double>& radius);
+std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x,
+                                          const std::vector<double>& radius);
 
 void permute_wall_history(WallHistory& h, const std::vector<uint32_t>& order);
 

@@ -7,7 +7,11 @@
 // Forces are evaluated at x(t+dt). The velocity-dependent terms (dashpots, tangential spring
 // increment) use the predicted full-step velocity v(t) + dt a(t) instead of the half-step
 // velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
-// e = 0.1 at 100 steps per contact), the predictor makes it O((dt/t_c)^2).
+// e = 0.1 at 100 steps per contact). The contact's first step weights the dashpot by the part
+// of the step the contact existed (law::spring_dashpot), so where in a step a contact begins
+// no longer matters: with the clamped normal force the restitution at t_c/20 spreads over
+// 0.2449-0.2460 (e = 0.1 input) across onset phases, against 0.08-0.10 without. The unclamped
+// law still ends with a force jump between steps (O(dt/t_c), +-2 % of e at t_c/100).
 // Determinism: every particle's force is summed in one fixed order (own pairs, walls, then the
 // pairs it is partner of, by pair index), so 1 and N threads give bit-identical results.
 #pragma once
@@ -188,8 +192,8 @@ class Stepper {
         const Vec3 vc = law::contact_velocity(vi, wi, ai, p.v[j], p.w[j], aj, nrm);
         const double mj = p.mass[j];
         const double mstar = mi * mj / (mi + mj);
-        const law::ContactForce c =
-            law::spring_dashpot(table.pair(ti, p.type[j]), mstar, nrm, delta, vc, dt, nl.spring[k]);
+        const law::ContactForce c = law::spring_dashpot(
+            table.pair(ti, p.type[j]), mstar, nrm, delta, vc, dt, nl.spring[k], !(st & kTouching));
         Vec3 f = c.force;
         st = kTouching;
         if constexpr (Cohesion::enabled) {
@@ -226,7 +230,11 @@ class Stepper {
 
   void wall_forces_of(System& s, uint32_t i, int64_t near_slot) const {
     ParticleStore& p = s.particles;
-    WallHit hits[kMaxWallHits];
+    union HitBuffer {  // uninitialised: zeroing 8 hits per particle and step is measurable
+      WallHit h[kMaxWallHits];
+      HitBuffer() {}
+    } buffer;
+    WallHit* hits = buffer.h;
     const double ri = p.radius[i];
     const int nh = s.walls.hits(p.x[i], ri, p.type[i], near_slot, hits, kMaxWallHits);
     WallSlot* slots = s.wall_history.of(i);
@@ -269,8 +277,9 @@ class Stepper {
         continue;
       }
       const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
-      const law::ContactForce c = law::spring_dashpot(s.contacts.wall(hit.material, p.type[i]), mi,
-                                                      hit.normal, hit.overlap, vc, s.dt, sl.spring);
+      const law::ContactForce c =
+          law::spring_dashpot(s.contacts.wall(hit.material, p.type[i]), mi, hit.normal, hit.overlap,
+                              vc, s.dt, sl.spring, !(sl.state & kTouching));
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);
       sl.state = kTouching;

@@ -28,7 +28,8 @@ struct System {
   double dt = 1e-6;           // time step (s)
   double time = 0;            // simulated time (s)
   uint64_t step = 0;
-  int reorder_every = 16;     // reorder particles along a space-filling curve every k list builds (0: never)
+  int reorder_every =
+      16;  // reorder particles along a space-filling curve every k list builds (0: never)
 
   // Scratch of the force stage: contribution of each listed pair to its partner j.
   std::vector<Vec3> pair_force_j, pair_torque_j;

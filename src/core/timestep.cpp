@@ -1,5 +1,6 @@
 #include "core/timestep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,7 +13,25 @@ double stable_dt(double k, double mstar, double eta) {
   return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
 }
 
-TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass, bool with_walls) {
+double clamped_restitution(double restitution) {
+  const double z = 0.5 * law::damping_factor(restitution);  // eta = 2 z sqrt(k m*)
+  double x = 0, u = 1;
+  const double h = 1e-4;  // of 1/w0; the contact lasts about pi
+  auto acc = [&](double xx, double uu) { return -std::max(xx + 2 * z * uu, 0.0); };
+  for (int i = 0; i < 1000000; ++i) {
+    const double k1x = u, k1u = acc(x, u);
+    const double k2x = u + 0.5 * h * k1u, k2u = acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u);
+    const double k3x = u + 0.5 * h * k2u, k3u = acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u);
+    const double k4x = u + h * k3u, k4u = acc(x + h * k3x, u + h * k3u);
+    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    if (x < 0 || (u < 0 && x + 2 * z * u <= 0)) break;  // parted, or force zero and separating
+  }
+  return -u;
+}
+
+TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
+                                bool with_walls) {
   TimestepReport r;
   r.tc_min = r.dt_stable = std::numeric_limits<double>::infinity();
   auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
@@ -21,9 +40,11 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
     const double mt = 2.0 / 7.0 * mstar;
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);
-    const double st = std::min(stable_dt(m.kn, mstar, eta_n), m.kt > 0 ? stable_dt(m.kt, mt, eta_t) : INFINITY);
+    const double st =
+        std::min(stable_dt(m.kn, mstar, eta_n), m.kt > 0 ? stable_dt(m.kt, mt, eta_t) : INFINITY);
     char line[200];
-    std::snprintf(line, sizeof line, "%-22s t_c = %.3e s, stable dt < %.3e s", name.c_str(), tc, st);
+    std::snprintf(line, sizeof line, "%-22s t_c = %.3e s, stable dt < %.3e s", name.c_str(), tc,
+                  st);
     r.lines.push_back(line);
     if (tc < r.tc_min) {
       r.tc_min = tc;
@@ -38,12 +59,14 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
   for (int a = 0; a < n; ++a)
     for (int b = a; b < n; ++b) {
       const double ma = type_mass[a], mb = type_mass[b];
-      consider(table.pair(a, b), ma * mb / (ma + mb), "type " + std::to_string(a) + " - type " + std::to_string(b));
+      consider(table.pair(a, b), ma * mb / (ma + mb),
+               "type " + std::to_string(a) + " - type " + std::to_string(b));
     }
   if (with_walls)
     for (int w = 0; w < table.n_wall_materials(); ++w)
       for (int a = 0; a < n; ++a)
-        consider(table.wall(w, a), type_mass[a], "type " + std::to_string(a) + " - wall " + std::to_string(w));
+        consider(table.wall(w, a), type_mass[a],
+                 "type " + std::to_string(a) + " - wall " + std::to_string(w));
   return r;
 }
 

@@ -14,10 +14,10 @@ namespace pellet {
 constexpr int kWallSlots = 4;
 
 struct WallSlot {
-  Vec3 normal;           // last contact normal (world)
-  Vec3 spring;           // tangential spring xi (m)
+  Vec3 normal;  // last contact normal (world)
+  Vec3 spring;  // tangential spring xi (m)
   uint16_t wall = 0;
-  uint8_t state = 0;     // PairStateBits; 0 = free slot
+  uint8_t state = 0;  // PairStateBits; 0 = free slot
 };
 
 struct WallHistory {

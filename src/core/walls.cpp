@@ -47,7 +47,9 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
   if (nm == 0) return;
   rho_max_ = 0;
   for (size_t m = 0; m < nm; ++m)
-    for (size_t i = 0; i < n; ++i) rho_max_ = std::max(rho_max_, norm(p.x[i] - meshes[m].motion.origin));
+    for (size_t i = 0; i < n; ++i)
+      if (p.mass[i] > 0)  // massless = parked out of the run (see scene/diagnostics.hpp)
+        rho_max_ = std::max(rho_max_, norm(p.x[i] - meshes[m].motion.origin));
   const bool first = clearance_.size() != n * nm;
   if (first) {
     clearance_.assign(n * nm, -1.0);  // negative: query now
@@ -128,7 +130,8 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
   x_build_.clear();  // forces a candidate rebuild
 }
 
-int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max) const {
+int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out,
+                  int max) const {
   int count = 0;
   const double reach = reach_of(type);
   for (size_t k = 0; k < planes.size() && count < max; ++k) {
@@ -146,7 +149,11 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
   }
   if (near_slot < 0) return count;
   const size_t nm = meshes.size();
-  WallContact local[kMaxWallHits];
+  union ContactBuffer {  // uninitialised scratch
+    WallContact c[kMaxWallHits];
+    ContactBuffer() {}
+  } buffer;
+  WallContact* local = buffer.c;
   for (size_t m = 0; m < nm && count < max; ++m) {
     const uint32_t b = cand_start_[near_slot * nm + m], e = cand_start_[near_slot * nm + m + 1];
     if (b == e) continue;

@@ -35,11 +35,11 @@ struct MeshWall {
 
 // One wall contact as the force stage sees it.
 struct WallHit {
-  Vec3 normal;      // unit, world frame, wall -> particle
-  Vec3 point;       // contact point on the wall, world frame (m)
+  Vec3 normal;         // unit, world frame, wall -> particle
+  Vec3 point;          // contact point on the wall, world frame (m)
   Vec3 wall_velocity;  // velocity of the wall material at `point` (m/s)
-  double overlap;   // > 0 touching; <= 0 a gap of -overlap (only reported within `reach`)
-  uint16_t wall;    // wall index: planes first, then meshes
+  double overlap;      // > 0 touching; <= 0 a gap of -overlap (only reported within `reach`)
+  uint16_t wall;       // wall index: planes first, then meshes
   uint16_t material;
 };
 
@@ -114,7 +114,7 @@ class WallSet {
     std::vector<uint32_t> cand_start, cand;
   };
   Snapshot snapshot() const {
-    return {skin_,    reach_,    type_reach_, builds_, t_build_,   rho_max_,    x_build_,
+    return {skin_,      reach_,   type_reach_, builds_,    t_build_,    rho_max_, x_build_,
             clearance_, xq_body_, near_,       near_slot_, cand_start_, cand_};
   }
   void restore(Snapshot s) {
@@ -138,15 +138,16 @@ class WallSet {
   std::vector<double> type_reach_;
   size_t builds_ = 0;
   double t_build_ = 0;
-  double rho_max_ = 0;                  // largest |x - origin| at build (m)
-  std::vector<Vec3> x_build_;           // world positions at the last build
-  std::vector<double> clearance_;       // per particle & mesh: centre-mesh distance at its last query (m)
-  std::vector<Vec3> xq_body_;           // per particle & mesh: body position at that query
-  std::vector<uint32_t> near_;          // particles with candidates
-  std::vector<int64_t> near_slot_;      // per particle: index into near_, or -1
-  std::vector<uint32_t> cand_start_;    // CSR into cand_, one range per (near particle, mesh)
-  std::vector<uint32_t> cand_;          // triangle indices
-  std::vector<PanPose> poses_;          // per mesh, at the prepared time
+  double rho_max_ = 0;         // largest |x - origin| at build (m)
+  std::vector<Vec3> x_build_;  // world positions at the last build
+  std::vector<double>
+      clearance_;               // per particle & mesh: centre-mesh distance at its last query (m)
+  std::vector<Vec3> xq_body_;   // per particle & mesh: body position at that query
+  std::vector<uint32_t> near_;  // particles with candidates
+  std::vector<int64_t> near_slot_;    // per particle: index into near_, or -1
+  std::vector<uint32_t> cand_start_;  // CSR into cand_, one range per (near particle, mesh)
+  std::vector<uint32_t> cand_;        // triangle indices
+  std::vector<PanPose> poses_;        // per mesh, at the prepared time
 };
 
 }  // namespace pellet

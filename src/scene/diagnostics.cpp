@@ -3,11 +3,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "geometry/stl.hpp"
+#include "geometry/wall_mesh.hpp"
 #include "scene/scene_build.hpp"
 
 namespace pellet {
 
-FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges) {
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
+                       std::vector<int32_t>* bridges) {
   FrameStats st;
   const ParticleStore& p = s.particles;
   const size_t n = p.size();
@@ -34,7 +37,8 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vecto
     }
   });
   for (size_t i = 0; i < n; ++i) {
-    const WallSlot* sl = s.wall_history.slots.size() >= (i + 1) * kWallSlots ? s.wall_history.of(i) : nullptr;
+    const WallSlot* sl =
+        s.wall_history.slots.size() >= (i + 1) * kWallSlots ? s.wall_history.of(i) : nullptr;
     if (!sl) break;
     for (int k = 0; k < kWallSlots; ++k) {
       if (sl[k].state & kTouching) {
@@ -47,6 +51,33 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vecto
   return st;
 }
 
+bool is_parked(const ParticleStore& p, size_t i) { return p.mass[i] == 0 && p.inv_mass[i] == 0; }
+
+std::vector<std::string> park_spilled(System& s, const GuardLimits& g) {
+  std::vector<std::string> reports;
+  if (!g.has_pan || s.walls.meshes.empty()) return reports;
+  ParticleStore& p = s.particles;
+  const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (is_parked(p, i)) continue;
+    const Vec3 xb = pose.to_body(p.x[i]);
+    const double m = p.radius[i];
+    const bool outside_xy = std::hypot(xb.x, xb.y) > g.pan_radius + m;
+    if (!outside_xy || xb.z <= g.box_hi.z - 4 * m) continue;
+    std::ostringstream o;
+    o << "particle id " << p.id[i] << " (radius " << m
+      << " m) spilled over the rim at t = " << s.time << " s (body-frame position " << xb.x << ", "
+      << xb.y << ", " << xb.z
+      << " m); it is taken out of the run (parked, massless, far below the pan)";
+    reports.push_back(o.str());
+    // Parked: no mass, no motion, far from everything, so no contact and no energy.
+    p.x[i] = g.origin + Vec3{0, 0, -100.0 - 0.05 * double(p.id[i])};
+    p.v[i] = p.w[i] = p.f[i] = p.t[i] = Vec3{};
+    p.mass[i] = p.inv_mass[i] = p.inv_inertia[i] = 0;
+  }
+  return reports;
+}
+
 GuardLimits guard_limits(const Scene& sc, const BuiltScene& b) {
   GuardLimits g;
   g.max_overlap_ratio = sc.run.max_overlap;
@@ -56,6 +87,14 @@ GuardLimits guard_limits(const Scene& sc, const BuiltScene& b) {
   g.max_speed = 10 * (v_rim + std::sqrt(2 * std::max(sc.run.gravity, 1.0) * 2 * radius) + 0.1);
   g.bound_radius = radius;
   g.origin = b.system.walls.meshes.empty() ? Vec3{} : b.system.walls.meshes[0].motion.origin;
+  if (b.mesh) {
+    const Aabb box = bounding_box(b.mesh->mesh());
+    g.has_pan = true;
+    g.box_lo = box.lo;
+    g.box_hi = box.hi;
+    for (const Vec3& v : b.mesh->mesh().vertices)
+      g.pan_radius = std::max(g.pan_radius, std::hypot(v.x, v.y));
+  }
   return g;
 }
 
@@ -64,11 +103,38 @@ std::string check_guards(const System& s, const GuardLimits& g) {
   std::ostringstream why;
   auto where = [&](size_t i) {
     std::ostringstream o;
-    o << "particle id " << p.id[i] << " (radius " << p.radius[i] << " m) at step " << s.step << ", t = " << s.time
-      << " s, position (" << p.x[i].x << ", " << p.x[i].y << ", " << p.x[i].z << ") m";
+    o << "particle id " << p.id[i] << " (radius " << p.radius[i] << " m) at step " << s.step
+      << ", t = " << s.time << " s, position (" << p.x[i].x << ", " << p.x[i].y << ", " << p.x[i].z
+      << ") m";
     return o.str();
   };
+  const bool pan = g.has_pan && !s.walls.meshes.empty();
+  const PanPose pose = pan ? pan_pose_at(s.walls.meshes[0].motion, s.time) : PanPose{};
   for (size_t i = 0; i < p.size(); ++i) {
+    if (is_parked(p, i)) continue;
+    if (pan) {
+      const Vec3 xb = pose.to_body(p.x[i]);
+      const double m = p.radius[i];
+      // Above the opening a particle may still fall back in; beside the pan it has left, over
+      // the rim if it is above the rim top, through the wall if not.
+      const bool outside_xy = std::hypot(xb.x, xb.y) > g.pan_radius + m;
+      const bool above = outside_xy && xb.z > g.box_hi.z - 4 * m;  // went over the rim's edge
+      const bool beside = (outside_xy && !above) || xb.z < g.box_lo.z - m;
+      if (above || beside) {
+        why << "guard: " << where(i) << " has left the pan: body-frame position (" << xb.x << ", "
+            << xb.y << ", " << xb.z << ") m is "
+            << (above ? "beside the pan, above its rim" : "outside the pan wall") << ".\n";
+        if (above)
+          why << "Likely cause: it spilled over the open rim (a cascade or a bounce threw it out). "
+                 "Raise pan.rim_height, use a deeper pan STL, or lower the charge; "
+                 "run.guards=false lets it go.";
+        else
+          why << "Likely cause: it tunnelled through the mesh (the wall overlap got deeper than "
+                 "the "
+                 "back-side push-back reaches): raise pan.kn or contact.kn, or lower run.dt.";
+        return why.str();
+      }
+    }
     if (!isfinite(p.x[i]) || !isfinite(p.v[i]) || !isfinite(p.w[i])) {
       why << "guard: NaN/Inf in the state of " << where(i)
           << ".\nLikely cause: the time step is too large for the contact stiffness (dt = " << s.dt
@@ -79,13 +145,17 @@ std::string check_guards(const System& s, const GuardLimits& g) {
     if (speed > g.max_speed) {
       why << "guard: speed " << speed << " m/s of " << where(i) << " exceeds " << g.max_speed
           << " m/s: the kinetic energy grows without a physical source (numerical instability).\n"
-          << "Likely cause: dt = " << s.dt << " s too large for contact.kn; use run.dt=auto or a smaller run.dt.";
+          << "Likely cause: dt = " << s.dt
+          << " s too large for contact.kn; use run.dt=auto or a smaller run.dt.";
       return why.str();
     }
     if (norm(p.x[i] - g.origin) > g.bound_radius) {
-      why << "guard: " << where(i) << " has left the pan's bounding region (radius " << g.bound_radius
-          << " m around the pan origin).\nLikely cause: it tunnelled through the mesh (wall overlap deeper than the "
-          << "mesh can push back: raise pan.kn or contact.kn, lower run.dt) or it was ejected by an instability.";
+      why << "guard: " << where(i) << " has left the pan's bounding region (radius "
+          << g.bound_radius
+          << " m around the pan origin).\nLikely cause: it tunnelled through the mesh (wall "
+             "overlap deeper than the "
+          << "mesh can push back: raise pan.kn or contact.kn, lower run.dt) or it was ejected by "
+             "an instability.";
       return why.str();
     }
   }
@@ -98,9 +168,11 @@ std::string check_guards(const System& s, const GuardLimits& g) {
     if (ratio > worst) worst = ratio, wi = i, wj = j;
   });
   if (worst > g.max_overlap_ratio) {
-    why << "guard: overlap of " << worst << " x the smaller radius between particle ids " << p.id[wi] << " and "
-        << p.id[wj] << " at step " << s.step << ", t = " << s.time << " s (limit run.max_overlap = " << g.max_overlap_ratio
-        << ").\nLikely cause: contact.kn too soft for the impact speeds, or dt too large; raise contact.kn, "
+    why << "guard: overlap of " << worst << " x the smaller radius between particle ids "
+        << p.id[wi] << " and " << p.id[wj] << " at step " << s.step << ", t = " << s.time
+        << " s (limit run.max_overlap = " << g.max_overlap_ratio
+        << ").\nLikely cause: contact.kn too soft for the impact speeds, or dt too large; raise "
+           "contact.kn, "
         << "lower run.dt, or raise run.max_overlap.";
     return why.str();
   }

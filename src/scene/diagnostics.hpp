@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/system.hpp"
+#include "geometry/pan_motion.hpp"
 #include "scene/scene.hpp"
 
 namespace pellet {
@@ -22,16 +23,27 @@ struct FrameStats {
 };
 
 // Energies and counts; fills per-particle coordination numbers and bridge counts when asked.
-FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges);
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
+                       std::vector<int32_t>* bridges);
 
 struct GuardLimits {
-  double max_overlap_ratio = 4;   // overlap / smaller radius
-  double max_speed = 0;           // m/s: beyond it the kinetic energy has no physical source
-  double bound_radius = 0;        // m from the pan origin: beyond it a particle has left the pan
+  double max_overlap_ratio = 4;  // overlap / smaller radius
+  double max_speed = 0;          // m/s: beyond it the kinetic energy has no physical source
+  double bound_radius = 0;       // m from the pan origin: beyond it a particle has left the pan
   Vec3 origin;
+  // The pan's body-frame box: a particle outside it has left the pan, over the open rim (above
+  // the box) or through the wall (beside or below it).
+  bool has_pan = false;
+  Vec3 box_lo, box_hi;
+  double pan_radius = 0;  // largest distance of a mesh vertex from the body axis (m)
 };
 
 GuardLimits guard_limits(const Scene& sc, const BuiltScene& b);
+
+// Particles that went over the pan's open rim are reported and parked (taken out of the run:
+// massless, at rest, far below the pan): a pan that spills is physics, not a failure.
+std::vector<std::string> park_spilled(System& s, const GuardLimits& g);
+bool is_parked(const ParticleStore& p, size_t i);
 
 // Empty when all is well; otherwise the diagnostic.
 std::string check_guards(const System& s, const GuardLimits& g);

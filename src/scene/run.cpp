@@ -35,9 +35,12 @@ extern "C" void on_signal(int) { g_stop = true; }
 std::string human_time(double s) {
   char buf[64];
   if (!std::isfinite(s)) return "?";
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
   return buf;
 }
 
@@ -93,12 +96,15 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   const double dt = s.dt;
   const int64_t settle_step = std::llround(b.settle_end / dt);
   const int64_t end_step = std::llround(b.end_time / dt);
-  const double frame_every = sc.output.fps > 0 ? 1.0 / sc.output.fps : std::numeric_limits<double>::infinity();
+  const double frame_every =
+      sc.output.fps > 0 ? 1.0 / sc.output.fps : std::numeric_limits<double>::infinity();
   auto frame_step = [&](uint64_t k) {
-    return std::isfinite(frame_every) ? std::llround(k * frame_every / dt) : (k == 0 ? 0 : end_step);
+    return std::isfinite(frame_every) ? std::llround(k * frame_every / dt)
+                                      : (k == 0 ? 0 : end_step);
   };
-  const std::vector<std::string> log_columns = {"time", "kinetic", "rotational", "potential", "elastic",
-                                                "contacts", "bridges", "wall_contacts", "wall_clock", "steps_per_s"};
+  const std::vector<std::string> log_columns = {
+      "time",     "kinetic", "rotational",    "potential",  "elastic",
+      "contacts", "bridges", "wall_contacts", "wall_clock", "steps_per_s"};
   io::CheckpointMeta meta;
   std::optional<io::OutputSeries> out;
   std::optional<io::CsvLog> log;
@@ -119,7 +125,9 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
     next_frame = meta.frames_written;
     out.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, s.time));
     log.emplace(io::CsvLog::resume(dir / "log.csv", log_columns, s.time));
-    if (!opt.quiet) std::fprintf(stderr, "resumed at t = %.6g s (step %llu)\n", s.time, (unsigned long long)s.step);
+    if (!opt.quiet)
+      std::fprintf(stderr, "resumed at t = %.6g s (step %llu)\n", s.time,
+                   (unsigned long long)s.step);
   } else {
     fs::create_directories(dir);
     out.emplace(dir, wet && sc.output.bridges);
@@ -130,7 +138,9 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
     out->set_pan_mesh(m.vertices, m.triangles);
   }
   const auto t_start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
   double last_ckpt = 0, last_progress = -1;
   const uint64_t step0 = s.step;
   const bool tty = isatty(2);
@@ -140,6 +150,7 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
     io::save_checkpoint(ckpt.string(), s, meta);
   };
   const GuardLimits limits = guard_limits(sc, b);
+  int spilled = 0;
   if (!s.primed) stepper.prime(s);
   for (;;) {
     const int64_t step = int64_t(s.step);
@@ -150,15 +161,16 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
         write_frame(sc, b, *out, *log, wet, elapsed(), rate);
         ++next_frame;
         if (!tty && sc.output.progress && !opt.quiet)
-          std::fprintf(stderr, "frame %llu  t = %.4f s  %.3g particle-steps/s\n", (unsigned long long)next_frame - 1,
-                       s.time, rate * s.particles.size());
+          std::fprintf(stderr, "frame %llu  t = %.4f s  %.3g particle-steps/s\n",
+                       (unsigned long long)next_frame - 1, s.time, rate * s.particles.size());
       }
     }
     if (step >= end_step) break;
     if (g_stop) {
       save();
-      std::fprintf(stderr, "\ninterrupted at t = %.6g s: checkpoint written to %s; continue with --resume\n", s.time,
-                   ckpt.c_str());
+      std::fprintf(
+          stderr, "\ninterrupted at t = %.6g s: checkpoint written to %s; continue with --resume\n",
+          s.time, ckpt.c_str());
       return 130;
     }
     // Advance to the next event: frame, spin-up, end, or a guard/progress check (<= 200 steps).
@@ -166,6 +178,10 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
     if (step < settle_step) target = std::min(target, settle_step);
     target = std::min<int64_t>(target, step + 200);
     stepper.run(s, uint64_t(std::max<int64_t>(1, target - step)));
+    for (const std::string& r : park_spilled(s, limits)) {
+      std::fprintf(stderr, "\nnote: %s\n", r.c_str());
+      ++spilled;
+    }
     if (sc.run.guards) {
       const std::string why = check_guards(s, limits);
       if (!why.empty()) {
@@ -175,7 +191,8 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
           write_frame(sc, b, *out, *log, wet, elapsed(), rate);
           ++next_frame;
           save();
-          std::fprintf(stderr, "last frame and checkpoint written to %s for inspection\n", dir.c_str());
+          std::fprintf(stderr, "last frame and checkpoint written to %s for inspection\n",
+                       dir.c_str());
         } catch (const std::exception& e) {
           std::fprintf(stderr, "could not write the last frame: %s\n", e.what());
         }
@@ -191,21 +208,29 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
       last_progress = now;
       const double rate = (s.step - step0) / std::max(now, 1e-9);
       const double eta = (end_step - int64_t(s.step)) / std::max(rate, 1e-9);
-      std::fprintf(stderr, "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ", s.time,
-                   b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning", rate,
-                   rate * s.particles.size(), human_time(eta).c_str());
+      std::fprintf(stderr,
+                   "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ",
+                   s.time, b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning",
+                   rate, rate * s.particles.size(), human_time(eta).c_str());
     }
   }
   save();
   if (!opt.quiet) {
     const double wall = elapsed();
     const StageTimes& t = s.times;
-    std::fprintf(stderr, "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: predict %.0f%%, neighbours %.0f%%, "
+    std::fprintf(stderr,
+                 "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: predict %.0f%%, "
+                 "neighbours %.0f%%, "
                  "pairs %.0f%%, walls %.0f%%, correct %.0f%%\n",
                  (unsigned long long)(s.step - step0), human_time(wall).c_str(),
-                 (s.step - step0) * double(s.particles.size()) / std::max(wall, 1e-9), 100 * t.predict / t.total(),
-                 100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
+                 (s.step - step0) * double(s.particles.size()) / std::max(wall, 1e-9),
+                 100 * t.predict / t.total(), 100 * t.neighbors / t.total(),
+                 100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
                  100 * t.correct / t.total());
+    if (spilled)
+      std::fprintf(
+          stderr, "%d particle(s) spilled over the rim and were taken out of the run (see above)\n",
+          spilled);
     std::fprintf(stderr, "output: %s (open particles.pvd and pan.pvd in ParaView)\n", dir.c_str());
   }
   return 0;
@@ -215,8 +240,9 @@ liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {
   liquid::BridgeParams p;
   p.gamma = sc.liquid.surface_tension;
   p.theta = theta_deg * 3.14159265358979323846 / 180;
-  p.closure = sc.liquid.closure == "gorge" ? liquid::Closure::Gorge
-              : sc.liquid.closure == "willett" ? liquid::Closure::Willett : liquid::Closure::Toroidal;
+  p.closure = sc.liquid.closure == "gorge"     ? liquid::Closure::Gorge
+              : sc.liquid.closure == "willett" ? liquid::Closure::Willett
+                                               : liquid::Closure::Toroidal;
   p.rupture = sc.liquid.rupture == "lian" ? liquid::Rupture::Lian : liquid::Rupture::ZeroSuction;
   return p;
 }
@@ -231,7 +257,9 @@ BridgeSetup bridge_setup(const Scene& sc, const BuiltScene& b) {
   bs.wall_params = bridge_params(sc, sc.pan.contact_angle_deg);
   bs.bridge_fraction = sc.liquid.bridge_fraction;
   bs.type_radius = b.type_radius;
-  for (double m : b.type_mass) bs.type_liquid.push_back(liquid::particle_liquid_volume(sc.liquid.water_content, m, sc.liquid.liquid_density));
+  for (double m : b.type_mass)
+    bs.type_liquid.push_back(
+        liquid::particle_liquid_volume(sc.liquid.water_content, m, sc.liquid.liquid_density));
   return bs;
 }
 
@@ -249,24 +277,40 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     for (const auto& n : b.notes) std::fprintf(stderr, "  %s\n", n.c_str());
     std::fprintf(stderr, "  particles: %zu in %zu size classes; threads: %d\n", s.particles.size(),
                  b.type_radius.size(), omp_get_max_threads());
-    std::fprintf(stderr, "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability limit %.3e s\n",
+    std::fprintf(stderr,
+                 "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability "
+                 "limit %.3e s\n",
                  ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable);
   }
   for (const auto& w : b.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (sc.contact.clamp_attractive && sc.contact.restitution < 1 && !opt.quiet)
+    std::fprintf(stderr,
+                 "note: contact.clamp_attractive = true: the damping is derived from "
+                 "contact.restitution = %g "
+                 "for the unclamped law (model.md), so the clamped law's restitution is %.3g; use "
+                 "--contact.clamp_attractive=false for exactly %g\n",
+                 sc.contact.restitution, clamped_restitution(sc.contact.restitution),
+                 sc.contact.restitution);
   if (s.dt > ts.dt_stable) {
     if (!sc.run.force_dt)
-      throw SceneError("run.dt = " + std::to_string(s.dt) + " s is beyond the integrator's stability limit " +
+      throw SceneError("run.dt = " + std::to_string(s.dt) +
+                       " s is beyond the integrator's stability limit " +
                        std::to_string(ts.dt_stable) + " s (" + ts.stable_pair +
                        "); use run.dt <= that or run.dt=auto, or run.force_dt=true to run anyway");
-    std::fprintf(stderr, "warning: run.dt beyond the stability limit (forced): expect the guards to stop the run\n");
+    std::fprintf(
+        stderr,
+        "warning: run.dt beyond the stability limit (forced): expect the guards to stop the run\n");
   } else if (s.dt > ts.tc_min / kMinStepsPerContact) {
-    std::fprintf(stderr, "warning: dt = %.3e s resolves the shortest contact with only %.1f steps (< %.0f): "
-                 "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
-                 s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
+    std::fprintf(
+        stderr,
+        "warning: dt = %.3e s resolves the shortest contact with only %.1f steps (< %.0f): "
+        "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
+        s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
   }
   fs::create_directories(dir);
   io::write_text_atomically(dir / "scene.cfg", sc.effective_text);
-  if (!opt.quiet) std::fprintf(stderr, "  effective scene saved to %s\n", (dir / "scene.cfg").c_str());
+  if (!opt.quiet)
+    std::fprintf(stderr, "  effective scene saved to %s\n", (dir / "scene.cfg").c_str());
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -274,8 +318,11 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     BridgeCohesion coh(bridge_setup(sc, b));
     for (const auto& w : coh.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (!opt.quiet)
-      std::fprintf(stderr, "  liquid bridges: %s closure, largest rupture gap %.3e m (pairs), %.3e m (wall); "
-                   "table error %.2e\n", sc.liquid.closure.c_str(), coh.pair_reach(), coh.wall_reach(), coh.table_error());
+      std::fprintf(
+          stderr,
+          "  liquid bridges: %s closure, largest rupture gap %.3e m (pairs), %.3e m (wall); "
+          "table error %.2e\n",
+          sc.liquid.closure.c_str(), coh.pair_reach(), coh.wall_reach(), coh.table_error());
     s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
     s.walls.configure(s.walls.skin(), coh.wall_reach_table());
     if (sc.liquid.table) {

@@ -13,8 +13,8 @@
 namespace pellet {
 
 struct RunOptions {
-  bool resume = false;   // continue from output.dir/checkpoint.bin
-  bool quiet = false;    // no progress or start-up report
+  bool resume = false;  // continue from output.dir/checkpoint.bin
+  bool quiet = false;   // no progress or start-up report
 };
 
 int run_scene(const Scene& scene, const RunOptions& options);

@@ -9,68 +9,79 @@
 namespace pellet {
 
 struct PanSpec {
-  std::string mesh;        // STL path ("" = generate from diameter/rim_height/segments)
+  std::string mesh;           // STL path ("" = generate from diameter/rim_height/segments)
   std::string mesh_resolved;  // the path actually read (after resolving relative paths)
-  double mesh_scale = 1.0; // multiply STL coordinates by this (0.001 for a file in mm)
+  double mesh_scale = 1.0;    // multiply STL coordinates by this (0.001 for a file in mm)
   double diameter = 0.28, rim_height = 0.07;  // generated pan (m)
   int segments = 128;
-  double tilt_deg = 50;    // gradient angle: pan bottom to horizontal (deg)
-  double rpm = 39;         // spin (rev/min)
+  double tilt_deg = 50;  // gradient angle: pan bottom to horizontal (deg)
+  double rpm = 39;       // spin (rev/min)
   double kn = -1, restitution = -1, friction = -1;  // wall material; < 0 = the particles'
-  double contact_angle_deg = 0;  // liquid contact angle on the pan surface (deg)
+  double contact_angle_deg = 0;                     // liquid contact angle on the pan surface (deg)
 };
 
 struct ParticleSpec {
   std::vector<double> diameters{0.016, 0.008, 0.004, 0.002, 0.001};  // m, one size class each
   std::vector<int64_t> counts{2, 43, 1466, 11868, 41823};
-  double density = 2600;    // kg/m^3
-  uint64_t seed = 1;        // random placement
-  double fill_height = 0;   // body-frame height of the fill region (m); 0 = auto
-  double settle_time = 0.3; // s of settling in the resting pan before the timed run
+  double density = 2600;     // kg/m^3
+  uint64_t seed = 1;         // random placement
+  double fill_height = 0;    // body-frame height of the fill region (m); 0 = auto
+  double settle_time = 0.3;  // s of settling in the resting pan before the timed run
 };
 
 struct ContactSpec {
-  double kn = 1000;          // N/m
-  double kt = -1;            // N/m; < 0 = 2/7 kn
+  double kn = 1000;  // N/m
+  double kt = -1;    // N/m; < 0 = 2/7 kn
   double restitution = 0.1;
   double friction = 0.484;
   bool clamp_attractive = true;
 };
 
 struct LiquidSpec {
-  double water_content = 0;      // kg water / kg solid
-  double surface_tension = 0.0725;  // N/m
-  double contact_angle_deg = 0;  // particle surfaces (deg)
-  double bridge_fraction = 0.05; // f_b in V_b = f_b (V_i + V_j)
-  double liquid_density = 1000;  // kg/m^3
-  std::string closure = "toroidal";   // toroidal | gorge | willett
+  double water_content = 0;              // kg water / kg solid
+  double surface_tension = 0.0725;       // N/m
+  double contact_angle_deg = 0;          // particle surfaces (deg)
+  double bridge_fraction = 0.05;         // f_b in V_b = f_b (V_i + V_j)
+  double liquid_density = 1000;          // kg/m^3
+  std::string closure = "toroidal";      // toroidal | gorge | willett
   std::string rupture = "zero-suction";  // zero-suction | lian
-  bool table = true;             // precomputed force table (fast path) instead of direct solve
+  bool table = true;  // precomputed force table (fast path) instead of direct solve
   bool wet() const { return water_content > 0; }
 };
 
 struct RunSpec {
-  double duration = 1.54;   // s of simulated time after settling
-  double dt = 0;            // s; 0 = auto from the contact time
-  double steps_per_contact = 20;  // for dt = auto
-  bool force_dt = false;    // accept a dt beyond the stability limit
-  int threads = 0;          // 0 = all cores
-  double skin = 0;          // neighbour skin (m); 0 = auto (half the smallest radius)
-  double gravity = 9.81;    // m/s^2
-  bool guards = true;       // stop on NaN, excessive overlap, energy blow-up, escaped particle
-  double max_overlap = 4;   // guard: overlap / smaller radius (4: the small sphere is engulfed twice over)
+  double duration = 1.54;  // s of simulated time after settling
+  double dt = 0;           // s; 0 = auto from the contact time
+  // For dt = auto. 20, from `pelletizer accuracy` on cases/quick.cfg (0.3 s settle + 0.2 s spin):
+  // at t_c/20 the centre-of-mass and coarse max-height errors against t_c/80 (0.35 mm, 0.21 mm)
+  // are below the chaos floor (1.9 mm, 0.32 mm: a 1e-12 m perturbation); t_c/10 lets 5 spheres
+  // escape and t_c/5 goes unstable. Head-on restitution (e = 0.1) is within 1 % when a contact
+  // starts at a step boundary, but 0.080..0.101 over the onset phase (first-order dashpot error).
+  // Default 20, from `pelletizer accuracy` on cases/quick.cfg (0.3 s settle + 0.2 s spin): at
+  // t_c/20 the centre-of-mass and coarse max-height errors against t_c/80 (0.35 mm, 0.21 mm) are
+  // below the chaos floor (1.9 mm, 0.32 mm, from a 1e-12 m perturbation); t_c/10 let 5 spheres
+  // escape, t_c/5 went unstable. Head-on restitution (e = 0.1) is within 1 % for a contact that
+  // starts at a step boundary, 0.080..0.101 over the onset phase (first-order dashpot error).
+  double steps_per_contact = 20;
+  bool force_dt = false;  // accept a dt beyond the stability limit
+  int threads = 0;        // 0 = all cores
+  double skin = 0;        // neighbour skin (m); 0 = auto (half the smallest radius)
+  double gravity = 9.81;  // m/s^2
+  bool guards = true;     // stop on NaN, excessive overlap, energy blow-up, escaped particle
+  double max_overlap =
+      4;  // guard: overlap / smaller radius (4: the small sphere is engulfed twice over)
 };
 
 struct OutputSpec {
   std::string dir = "out";
-  double fps = 30;                 // frames per simulated second
-  double checkpoint_every = 300;   // wall-clock seconds between checkpoints
-  bool bridges = true;             // write the bridge series (only in wet scenes)
+  double fps = 30;                // frames per simulated second
+  double checkpoint_every = 300;  // wall-clock seconds between checkpoints
+  bool bridges = true;            // write the bridge series (only in wet scenes)
   bool progress = true;
 };
 
 struct Scene {
-  std::string source;        // config file path ("" = defaults only)
+  std::string source;  // config file path ("" = defaults only)
   PanSpec pan;
   ParticleSpec particles;
   ContactSpec contact;

@@ -21,12 +21,14 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
   const auto& ps = sc.particles;
   std::vector<int> order(ps.diameters.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = int(k);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int c) { return ps.diameters[a] > ps.diameters[c]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int c) { return ps.diameters[a] > ps.diameters[c]; });
   const double rmin = *std::min_element(ps.diameters.begin(), ps.diameters.end()) / 2;
   const double cell = 4 * rmin, gap = 0.02 * rmin;
   std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
   auto key = [&](int64_t i, int64_t j, int64_t k) {
-    return (uint64_t(i + (1 << 20)) << 42) | (uint64_t(j + (1 << 20)) << 21) | uint64_t(k + (1 << 20));
+    return (uint64_t(i + (1 << 20)) << 42) | (uint64_t(j + (1 << 20)) << 21) |
+           uint64_t(k + (1 << 20));
   };
   auto ci = [&](double v) { return int64_t(std::floor(v / cell)); };
   std::vector<Vec3> pos;
@@ -72,14 +74,16 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
       if (!placed)
         throw SceneError((sc.source.empty() ? std::string("scene") : sc.source) +
                          ": could not place particle " + std::to_string(n + 1) + " of diameter " +
-                         std::to_string(ps.diameters[cls]) + " m without overlap after 20000 tries; raise "
+                         std::to_string(ps.diameters[cls]) +
+                         " m without overlap after 20000 tries; raise "
                          "particles.fill_height or lower particles.counts");
     }
   }
   // Ids in the order of the size classes as given (class 0 first), whatever the placement order.
   std::vector<uint32_t> by_class(p.size());
   for (size_t k = 0; k < by_class.size(); ++k) by_class[k] = uint32_t(k);
-  std::stable_sort(by_class.begin(), by_class.end(), [&](uint32_t a, uint32_t c) { return p.type[a] < p.type[c]; });
+  std::stable_sort(by_class.begin(), by_class.end(),
+                   [&](uint32_t a, uint32_t c) { return p.type[a] < p.type[c]; });
   p.permute(by_class);
   for (size_t k = 0; k < p.size(); ++k) p.id[k] = int64_t(k);
 }
@@ -98,14 +102,17 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   // Pan mesh.
   TriangleMesh mesh;
   if (sc.pan.mesh.empty()) {
-    mesh = make_pan(sc.pan.diameter, sc.pan.rim_height, sc.pan.segments, std::max(2, sc.pan.segments / 16));
+    mesh = make_pan(sc.pan.diameter, sc.pan.rim_height, sc.pan.segments,
+                    std::max(2, sc.pan.segments / 16));
     b.notes.push_back("pan: generated flat pan " + std::to_string(sc.pan.diameter) + " m x " +
-                      std::to_string(sc.pan.rim_height) + " m, " + std::to_string(mesh.triangles.size()) + " triangles");
+                      std::to_string(sc.pan.rim_height) + " m, " +
+                      std::to_string(mesh.triangles.size()) + " triangles");
   } else {
     MeshReport report;
     mesh = read_stl(sc.pan.mesh_resolved, sc.pan.mesh_scale, &report);
     for (const auto& w : report.warnings) b.warnings.push_back(w);
-    b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " + std::to_string(mesh.triangles.size()) + " triangles");
+    b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " +
+                      std::to_string(mesh.triangles.size()) + " triangles");
   }
   const Aabb box = bounding_box(mesh);
   b.mesh = std::make_shared<const WallMesh>(std::move(mesh));
@@ -119,19 +126,22 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   s.walls.meshes.push_back({b.mesh, b.spinning, 0});
   set_pan_motion(b, false);
   const Vec3 half = 0.5 * (box.hi - box.lo);
-  b.bound_radius = norm(half) + norm(0.5 * (box.hi + box.lo)) +
-                   *std::max_element(sc.particles.diameters.begin(), sc.particles.diameters.end()) * 2 + 0.01;
+  b.bound_radius =
+      norm(half) + norm(0.5 * (box.hi + box.lo)) +
+      *std::max_element(sc.particles.diameters.begin(), sc.particles.diameters.end()) * 2 + 0.01;
 
   // Contact tables: one type per size class, one wall material (the pan).
   const auto& c = sc.contact;
   const double kt = c.kt > 0 ? c.kt : 2.0 / 7.0 * c.kn;
-  const law::PairMaterial pm = law::make_material(c.kn, kt, c.restitution, c.friction, c.clamp_attractive);
+  const law::PairMaterial pm =
+      law::make_material(c.kn, kt, c.restitution, c.friction, c.clamp_attractive);
   const int ntypes = int(sc.particles.diameters.size());
   s.contacts = ContactTable(ntypes, 1, pm);
   const double wkn = sc.pan.kn > 0 ? sc.pan.kn : c.kn;
   const double wkt = sc.pan.kn > 0 ? (c.kt > 0 ? c.kt * wkn / c.kn : 2.0 / 7.0 * wkn) : kt;
-  const law::PairMaterial wm = law::make_material(wkn, wkt, sc.pan.restitution > 0 ? sc.pan.restitution : c.restitution,
-                                                  sc.pan.friction >= 0 ? sc.pan.friction : c.friction, c.clamp_attractive);
+  const law::PairMaterial wm =
+      law::make_material(wkn, wkt, sc.pan.restitution > 0 ? sc.pan.restitution : c.restitution,
+                         sc.pan.friction >= 0 ? sc.pan.friction : c.friction, c.clamp_attractive);
   for (int t = 0; t < ntypes; ++t) s.contacts.set_wall(0, t, wm);
   for (double d : sc.particles.diameters) {
     b.type_radius.push_back(d / 2);
@@ -153,19 +163,22 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
     // widen the region.
     double rho = std::min(half.x, half.y);
     for (const Vec3& v : b.mesh->mesh().vertices)
-      if (v.z > box.lo.z + 1e-6) rho = std::min(rho, std::hypot(v.x - box.centre().x, v.y - box.centre().y));
+      if (v.z > box.lo.z + 1e-6)
+        rho = std::min(rho, std::hypot(v.x - box.centre().x, v.y - box.centre().y));
     rho -= 1e-3;
     double solid = 0;
-    for (size_t k = 0; k < b.type_mass.size(); ++k) solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
+    for (size_t k = 0; k < b.type_mass.size(); ++k)
+      solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
     const double dmax = 2 * *std::max_element(b.type_radius.begin(), b.type_radius.end());
     const double h = sc.particles.fill_height > 0 ? sc.particles.fill_height
                                                   : solid / (0.2 * kPi * rho * rho) + 2 * dmax;
     place_in_cylinder(sc, b, rho, box.lo.z + 1e-3, box.lo.z + 1e-3 + h);
     if (h > box.hi.z - box.lo.z)
-      b.warnings.push_back("fill region (" + std::to_string(h) + " m) is higher than the pan; particles start above the rim");
+      b.warnings.push_back("fill region (" + std::to_string(h) +
+                           " m) is higher than the pan; particles start above the rim");
     for (size_t i = 0; i < s.particles.size(); ++i)
-      s.particles.liquid[i] =
-          liquid::particle_liquid_volume(sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
+      s.particles.liquid[i] = liquid::particle_liquid_volume(
+          sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
   }
   s.wall_history.resize(s.particles.size());
   return b;

@@ -16,10 +16,10 @@ namespace pellet {
 struct BuiltScene {
   System system;
   std::shared_ptr<const WallMesh> mesh;
-  PanMotion spinning;        // the pan's motion once settling is over
-  double settle_end = 0;     // s
-  double end_time = 0;       // settle_end + duration (s)
-  double bound_radius = 0;   // a particle farther than this from the pan origin has left (m)
+  PanMotion spinning;       // the pan's motion once settling is over
+  double settle_end = 0;    // s
+  double end_time = 0;      // settle_end + duration (s)
+  double bound_radius = 0;  // a particle farther than this from the pan origin has left (m)
   TimestepReport timestep;
   std::vector<double> type_radius, type_mass;
   std::vector<std::string> notes, warnings;  // printed at start

@@ -38,7 +38,8 @@ double parse_double(const std::string& key, const std::string& text) {
 }
 int64_t parse_int(const std::string& key, const std::string& text) {
   const double v = parse_double(key, text);
-  if (v != std::floor(v) || std::fabs(v) > 9e15) throw SceneError("'" + text + "' is not an integer");
+  if (v != std::floor(v) || std::fabs(v) > 9e15)
+    throw SceneError("'" + text + "' is not an integer");
   return static_cast<int64_t>(v);
 }
 bool parse_bool(const std::string& text) {
@@ -64,8 +65,8 @@ Key dbl(std::string name, std::string unit, std::string help, std::function<doub
   k.get = [ref](const Scene& s) { return fmt(ref(const_cast<Scene&>(s))); };
   return k;
 }
-Key integer(std::string name, std::string unit, std::string help, std::function<int64_t(const Scene&)> get,
-            std::function<void(Scene&, int64_t)> put) {
+Key integer(std::string name, std::string unit, std::string help,
+            std::function<int64_t(const Scene&)> get, std::function<void(Scene&, int64_t)> put) {
   Key k{name, unit, help, nullptr, nullptr};
   k.set = [put, name](Scene& s, const std::string& v) { put(s, parse_int(name, v)); };
   k.get = [get](const Scene& s) { return std::to_string(get(s)); };
@@ -74,7 +75,9 @@ Key integer(std::string name, std::string unit, std::string help, std::function<
 Key boolean(std::string name, std::string help, std::function<bool&(Scene&)> ref) {
   Key k{name, "", help, nullptr, nullptr};
   k.set = [ref](Scene& s, const std::string& v) { ref(s) = parse_bool(v); };
-  k.get = [ref](const Scene& s) { return ref(const_cast<Scene&>(s)) ? std::string("true") : "false"; };
+  k.get = [ref](const Scene& s) {
+    return ref(const_cast<Scene&>(s)) ? std::string("true") : "false";
+  };
   return k;
 }
 Key text(std::string name, std::string help, std::function<std::string&(Scene&)> ref) {
@@ -88,25 +91,40 @@ const std::vector<Key>& keys() {
   static const std::vector<Key> all = [] {
     std::vector<Key> k;
     // [pan]
-    k.push_back(text("pan.mesh", "pan STL file (ASCII or binary; relative to the scene file); empty = generate a flat pan",
-                     [](Scene& s) -> std::string& { return s.pan.mesh; }));
-    k.push_back(dbl("pan.mesh_scale", "-", "factor applied to STL coordinates (0.001 for a file in mm)",
+    k.push_back(text(
+        "pan.mesh",
+        "pan STL file (ASCII or binary; relative to the scene file); empty = generate a flat pan",
+        [](Scene& s) -> std::string& { return s.pan.mesh; }));
+    k.push_back(dbl("pan.mesh_scale", "-",
+                    "factor applied to STL coordinates (0.001 for a file in mm)",
                     [](Scene& s) -> double& { return s.pan.mesh_scale; }));
-    k.push_back(dbl("pan.diameter", "m", "inner diameter of the generated pan", [](Scene& s) -> double& { return s.pan.diameter; }));
-    k.push_back(dbl("pan.rim_height", "m", "rim height of the generated pan", [](Scene& s) -> double& { return s.pan.rim_height; }));
-    k.push_back(integer("pan.segments", "-", "segments around the generated pan", [](const Scene& s) { return int64_t(s.pan.segments); },
-                        [](Scene& s, int64_t v) { s.pan.segments = int(v); }));
-    k.push_back(dbl("pan.gradient_angle", "deg", "tilt of the pan bottom from the horizontal", [](Scene& s) -> double& { return s.pan.tilt_deg; }));
-    k.push_back(dbl("pan.rpm", "rev/min", "spin about the pan axis", [](Scene& s) -> double& { return s.pan.rpm; }));
-    k.push_back(dbl("pan.kn", "N/m", "wall normal spring (-1 = contact.kn)", [](Scene& s) -> double& { return s.pan.kn; }));
-    k.push_back(dbl("pan.restitution", "-", "wall restitution (-1 = contact.restitution)", [](Scene& s) -> double& { return s.pan.restitution; }));
-    k.push_back(dbl("pan.friction", "-", "wall friction coefficient (-1 = contact.friction)", [](Scene& s) -> double& { return s.pan.friction; }));
-    k.push_back(dbl("pan.contact_angle", "deg", "liquid contact angle on the pan", [](Scene& s) -> double& { return s.pan.contact_angle_deg; }));
+    k.push_back(dbl("pan.diameter", "m", "inner diameter of the generated pan",
+                    [](Scene& s) -> double& { return s.pan.diameter; }));
+    k.push_back(dbl("pan.rim_height", "m", "rim height of the generated pan",
+                    [](Scene& s) -> double& { return s.pan.rim_height; }));
+    k.push_back(integer(
+        "pan.segments", "-", "segments around the generated pan",
+        [](const Scene& s) { return int64_t(s.pan.segments); },
+        [](Scene& s, int64_t v) { s.pan.segments = int(v); }));
+    k.push_back(dbl("pan.gradient_angle", "deg", "tilt of the pan bottom from the horizontal",
+                    [](Scene& s) -> double& { return s.pan.tilt_deg; }));
+    k.push_back(dbl("pan.rpm", "rev/min", "spin about the pan axis",
+                    [](Scene& s) -> double& { return s.pan.rpm; }));
+    k.push_back(dbl("pan.kn", "N/m", "wall normal spring (-1 = contact.kn)",
+                    [](Scene& s) -> double& { return s.pan.kn; }));
+    k.push_back(dbl("pan.restitution", "-", "wall restitution (-1 = contact.restitution)",
+                    [](Scene& s) -> double& { return s.pan.restitution; }));
+    k.push_back(dbl("pan.friction", "-", "wall friction coefficient (-1 = contact.friction)",
+                    [](Scene& s) -> double& { return s.pan.friction; }));
+    k.push_back(dbl("pan.contact_angle", "deg", "liquid contact angle on the pan",
+                    [](Scene& s) -> double& { return s.pan.contact_angle_deg; }));
     // [particles]
-    Key dia{"particles.diameters", "m", "diameter of each size class, comma separated", nullptr, nullptr};
+    Key dia{"particles.diameters", "m", "diameter of each size class, comma separated", nullptr,
+            nullptr};
     dia.set = [](Scene& s, const std::string& v) {
       s.particles.diameters.clear();
-      for (const auto& item : split_list(v)) s.particles.diameters.push_back(parse_double("particles.diameters", item));
+      for (const auto& item : split_list(v))
+        s.particles.diameters.push_back(parse_double("particles.diameters", item));
     };
     dia.get = [](const Scene& s) {
       std::string out;
@@ -114,10 +132,12 @@ const std::vector<Key>& keys() {
       return out;
     };
     k.push_back(dia);
-    Key cnt{"particles.counts", "-", "number of particles of each size class, comma separated", nullptr, nullptr};
+    Key cnt{"particles.counts", "-", "number of particles of each size class, comma separated",
+            nullptr, nullptr};
     cnt.set = [](Scene& s, const std::string& v) {
       s.particles.counts.clear();
-      for (const auto& item : split_list(v)) s.particles.counts.push_back(parse_int("particles.counts", item));
+      for (const auto& item : split_list(v))
+        s.particles.counts.push_back(parse_int("particles.counts", item));
     };
     cnt.get = [](const Scene& s) {
       std::string out;
@@ -125,52 +145,88 @@ const std::vector<Key>& keys() {
       return out;
     };
     k.push_back(cnt);
-    k.push_back(dbl("particles.density", "kg/m^3", "solid density", [](Scene& s) -> double& { return s.particles.density; }));
-    k.push_back(integer("particles.seed", "-", "seed of the random placement", [](const Scene& s) { return int64_t(s.particles.seed); },
-                        [](Scene& s, int64_t v) { s.particles.seed = uint64_t(v); }));
-    k.push_back(dbl("particles.fill_height", "m", "height above the pan bottom of the fill region (0 = auto)",
+    k.push_back(dbl("particles.density", "kg/m^3", "solid density",
+                    [](Scene& s) -> double& { return s.particles.density; }));
+    k.push_back(integer(
+        "particles.seed", "-", "seed of the random placement",
+        [](const Scene& s) { return int64_t(s.particles.seed); },
+        [](Scene& s, int64_t v) { s.particles.seed = uint64_t(v); }));
+    k.push_back(dbl("particles.fill_height", "m",
+                    "height above the pan bottom of the fill region (0 = auto)",
                     [](Scene& s) -> double& { return s.particles.fill_height; }));
-    k.push_back(dbl("particles.settle_time", "s", "settling in the resting pan before the timed run",
+    k.push_back(dbl("particles.settle_time", "s",
+                    "settling in the resting pan before the timed run",
                     [](Scene& s) -> double& { return s.particles.settle_time; }));
     // [contact]
-    k.push_back(dbl("contact.kn", "N/m", "normal spring constant", [](Scene& s) -> double& { return s.contact.kn; }));
-    k.push_back(dbl("contact.kt", "N/m", "tangential spring constant (-1 = 2/7 kn)", [](Scene& s) -> double& { return s.contact.kt; }));
-    k.push_back(dbl("contact.restitution", "-", "coefficient of restitution, in (0, 1]", [](Scene& s) -> double& { return s.contact.restitution; }));
-    k.push_back(dbl("contact.friction", "-", "Coulomb friction coefficient", [](Scene& s) -> double& { return s.contact.friction; }));
-    k.push_back(boolean("contact.clamp_attractive", "clamp the normal force at zero (no dashpot suction)",
+    k.push_back(dbl("contact.kn", "N/m", "normal spring constant",
+                    [](Scene& s) -> double& { return s.contact.kn; }));
+    k.push_back(dbl("contact.kt", "N/m", "tangential spring constant (-1 = 2/7 kn)",
+                    [](Scene& s) -> double& { return s.contact.kt; }));
+    k.push_back(dbl("contact.restitution", "-", "coefficient of restitution, in (0, 1]",
+                    [](Scene& s) -> double& { return s.contact.restitution; }));
+    k.push_back(dbl("contact.friction", "-", "Coulomb friction coefficient",
+                    [](Scene& s) -> double& { return s.contact.friction; }));
+    k.push_back(boolean("contact.clamp_attractive",
+                        "clamp the normal force at zero (no dashpot suction)",
                         [](Scene& s) -> bool& { return s.contact.clamp_attractive; }));
     // [liquid]
-    k.push_back(dbl("liquid.water_content", "kg/kg", "water per dry solid mass (0 = dry, no bridge code)",
+    k.push_back(dbl("liquid.water_content", "kg/kg",
+                    "water per dry solid mass (0 = dry, no bridge code)",
                     [](Scene& s) -> double& { return s.liquid.water_content; }));
-    k.push_back(dbl("liquid.surface_tension", "N/m", "surface tension", [](Scene& s) -> double& { return s.liquid.surface_tension; }));
-    k.push_back(dbl("liquid.contact_angle", "deg", "contact angle on the particles", [](Scene& s) -> double& { return s.liquid.contact_angle_deg; }));
-    k.push_back(dbl("liquid.bridge_fraction", "-", "f_b: bridge volume = f_b (V_i + V_j)", [](Scene& s) -> double& { return s.liquid.bridge_fraction; }));
-    k.push_back(dbl("liquid.density", "kg/m^3", "liquid density", [](Scene& s) -> double& { return s.liquid.liquid_density; }));
-    k.push_back(text("liquid.closure", "toroidal | gorge | willett", [](Scene& s) -> std::string& { return s.liquid.closure; }));
-    k.push_back(text("liquid.rupture", "zero-suction | lian", [](Scene& s) -> std::string& { return s.liquid.rupture; }));
-    k.push_back(boolean("liquid.table", "tabulated bridge force (fast path) instead of the direct solve",
+    k.push_back(dbl("liquid.surface_tension", "N/m", "surface tension",
+                    [](Scene& s) -> double& { return s.liquid.surface_tension; }));
+    k.push_back(dbl("liquid.contact_angle", "deg", "contact angle on the particles",
+                    [](Scene& s) -> double& { return s.liquid.contact_angle_deg; }));
+    k.push_back(dbl("liquid.bridge_fraction", "-", "f_b: bridge volume = f_b (V_i + V_j)",
+                    [](Scene& s) -> double& { return s.liquid.bridge_fraction; }));
+    k.push_back(dbl("liquid.density", "kg/m^3", "liquid density",
+                    [](Scene& s) -> double& { return s.liquid.liquid_density; }));
+    k.push_back(text("liquid.closure", "toroidal | gorge | willett",
+                     [](Scene& s) -> std::string& { return s.liquid.closure; }));
+    k.push_back(text("liquid.rupture", "zero-suction | lian",
+                     [](Scene& s) -> std::string& { return s.liquid.rupture; }));
+    k.push_back(boolean("liquid.table",
+                        "tabulated bridge force (fast path) instead of the direct solve",
                         [](Scene& s) -> bool& { return s.liquid.table; }));
     // [run]
-    k.push_back(dbl("run.duration", "s", "simulated time after settling", [](Scene& s) -> double& { return s.run.duration; }));
-    Key dt{"run.dt", "s", "time step, or auto (from the smallest contact time and run.steps_per_contact)", nullptr, nullptr};
-    dt.set = [](Scene& s, const std::string& v) { s.run.dt = (v == "auto") ? 0.0 : parse_double("run.dt", v); };
+    k.push_back(dbl("run.duration", "s", "simulated time after settling",
+                    [](Scene& s) -> double& { return s.run.duration; }));
+    Key dt{"run.dt", "s",
+           "time step, or auto (from the smallest contact time and run.steps_per_contact)", nullptr,
+           nullptr};
+    dt.set = [](Scene& s, const std::string& v) {
+      s.run.dt = (v == "auto") ? 0.0 : parse_double("run.dt", v);
+    };
     dt.get = [](const Scene& s) { return s.run.dt == 0 ? std::string("auto") : fmt(s.run.dt); };
     k.push_back(dt);
     k.push_back(dbl("run.steps_per_contact", "-", "steps per smallest contact time for dt = auto",
                     [](Scene& s) -> double& { return s.run.steps_per_contact; }));
-    k.push_back(boolean("run.force_dt", "run even if dt is beyond the stability limit", [](Scene& s) -> bool& { return s.run.force_dt; }));
-    k.push_back(integer("run.threads", "-", "threads (0 = all cores)", [](const Scene& s) { return int64_t(s.run.threads); },
-                        [](Scene& s, int64_t v) { s.run.threads = int(v); }));
-    k.push_back(dbl("run.skin", "m", "neighbour-list skin (0 = auto: half the smallest radius)", [](Scene& s) -> double& { return s.run.skin; }));
-    k.push_back(dbl("run.gravity", "m/s^2", "gravitational acceleration", [](Scene& s) -> double& { return s.run.gravity; }));
-    k.push_back(boolean("run.guards", "stop on NaN, deep overlap, energy blow-up or escaped particles", [](Scene& s) -> bool& { return s.run.guards; }));
-    k.push_back(dbl("run.max_overlap", "-", "guard: largest overlap / smaller radius", [](Scene& s) -> double& { return s.run.max_overlap; }));
+    k.push_back(boolean("run.force_dt", "run even if dt is beyond the stability limit",
+                        [](Scene& s) -> bool& { return s.run.force_dt; }));
+    k.push_back(integer(
+        "run.threads", "-", "threads (0 = all cores)",
+        [](const Scene& s) { return int64_t(s.run.threads); },
+        [](Scene& s, int64_t v) { s.run.threads = int(v); }));
+    k.push_back(dbl("run.skin", "m", "neighbour-list skin (0 = auto: half the smallest radius)",
+                    [](Scene& s) -> double& { return s.run.skin; }));
+    k.push_back(dbl("run.gravity", "m/s^2", "gravitational acceleration",
+                    [](Scene& s) -> double& { return s.run.gravity; }));
+    k.push_back(boolean("run.guards",
+                        "stop on NaN, deep overlap, energy blow-up or escaped particles",
+                        [](Scene& s) -> bool& { return s.run.guards; }));
+    k.push_back(dbl("run.max_overlap", "-", "guard: largest overlap / smaller radius",
+                    [](Scene& s) -> double& { return s.run.max_overlap; }));
     // [output]
-    k.push_back(text("output.dir", "output directory (VTU/PVD series, log, checkpoints)", [](Scene& s) -> std::string& { return s.output.dir; }));
-    k.push_back(dbl("output.fps", "1/s", "frames per simulated second (0 = first and last only)", [](Scene& s) -> double& { return s.output.fps; }));
-    k.push_back(dbl("output.checkpoint_every", "s", "wall-clock seconds between checkpoints", [](Scene& s) -> double& { return s.output.checkpoint_every; }));
-    k.push_back(boolean("output.bridges", "write the liquid-bridge series (wet scenes)", [](Scene& s) -> bool& { return s.output.bridges; }));
-    k.push_back(boolean("output.progress", "print progress", [](Scene& s) -> bool& { return s.output.progress; }));
+    k.push_back(text("output.dir", "output directory (VTU/PVD series, log, checkpoints)",
+                     [](Scene& s) -> std::string& { return s.output.dir; }));
+    k.push_back(dbl("output.fps", "1/s", "frames per simulated second (0 = first and last only)",
+                    [](Scene& s) -> double& { return s.output.fps; }));
+    k.push_back(dbl("output.checkpoint_every", "s", "wall-clock seconds between checkpoints",
+                    [](Scene& s) -> double& { return s.output.checkpoint_every; }));
+    k.push_back(boolean("output.bridges", "write the liquid-bridge series (wet scenes)",
+                        [](Scene& s) -> bool& { return s.output.bridges; }));
+    k.push_back(boolean("output.progress", "print progress",
+                        [](Scene& s) -> bool& { return s.output.progress; }));
     return k;
   }();
   return all;
@@ -184,8 +240,10 @@ const Key* find_key(const std::string& name) {
 
 void apply(Scene& s, const std::string& name, const std::string& value, const std::string& where) {
   const Key* k = find_key(name);
-  if (!k) throw SceneError(where + ": unknown key '" + name + "' (pelletizer run --help lists the keys)");
-  if (value.empty() && name != "pan.mesh") throw SceneError(where + ": key '" + name + "' has no value");
+  if (!k)
+    throw SceneError(where + ": unknown key '" + name + "' (pelletizer run --help lists the keys)");
+  if (value.empty() && name != "pan.mesh")
+    throw SceneError(where + ": key '" + name + "' has no value");
   try {
     k->set(s, value);
   } catch (const SceneError& e) {
@@ -194,34 +252,46 @@ void apply(Scene& s, const std::string& name, const std::string& value, const st
 }
 
 void require(bool ok, const std::string& key, const std::string& why, const Scene& s) {
-  if (!ok) throw SceneError(s.source.empty() ? key + ": " + why : s.source + ": key '" + key + "': " + why);
+  if (!ok)
+    throw SceneError(s.source.empty() ? key + ": " + why
+                                      : s.source + ": key '" + key + "': " + why);
 }
 
 void validate(Scene& s) {
   const auto& p = s.particles;
   require(!p.diameters.empty(), "particles.diameters", "at least one size class is needed", s);
   require(p.diameters.size() == p.counts.size(), "particles.counts",
-          "has " + std::to_string(p.counts.size()) + " entries but particles.diameters has " + std::to_string(p.diameters.size()), s);
-  for (double d : p.diameters) require(d > 0 && std::isfinite(d), "particles.diameters", "diameter " + fmt(d) + " must be > 0", s);
-  for (int64_t c : p.counts) require(c >= 0, "particles.counts", "count " + std::to_string(c) + " must be >= 0", s);
+          "has " + std::to_string(p.counts.size()) + " entries but particles.diameters has " +
+              std::to_string(p.diameters.size()),
+          s);
+  for (double d : p.diameters)
+    require(d > 0 && std::isfinite(d), "particles.diameters", "diameter " + fmt(d) + " must be > 0",
+            s);
+  for (int64_t c : p.counts)
+    require(c >= 0, "particles.counts", "count " + std::to_string(c) + " must be >= 0", s);
   require(p.density > 0, "particles.density", "must be > 0 (is " + fmt(p.density) + ")", s);
   require(p.settle_time >= 0, "particles.settle_time", "must be >= 0", s);
   require(p.fill_height >= 0, "particles.fill_height", "must be >= 0", s);
   const auto& c = s.contact;
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn", "must be > 0 (is " + fmt(c.kn) + ")", s);
   require(c.kt < 0 || c.kt > 0, "contact.kt", "must be > 0 or -1 for 2/7 kn", s);
-  require(c.restitution > 0 && c.restitution <= 1, "contact.restitution", "must be in (0, 1] (is " + fmt(c.restitution) + ")", s);
+  require(c.restitution > 0 && c.restitution <= 1, "contact.restitution",
+          "must be in (0, 1] (is " + fmt(c.restitution) + ")", s);
   require(c.friction >= 0, "contact.friction", "must be >= 0 (is " + fmt(c.friction) + ")", s);
   const auto& pan = s.pan;
   require(pan.kn == -1 || pan.kn > 0, "pan.kn", "must be > 0 or -1", s);
-  require(pan.restitution == -1 || (pan.restitution > 0 && pan.restitution <= 1), "pan.restitution", "must be in (0, 1] or -1", s);
+  require(pan.restitution == -1 || (pan.restitution > 0 && pan.restitution <= 1), "pan.restitution",
+          "must be in (0, 1] or -1", s);
   require(pan.friction == -1 || pan.friction >= 0, "pan.friction", "must be >= 0 or -1", s);
   require(pan.mesh_scale > 0, "pan.mesh_scale", "must be > 0", s);
-  require(pan.diameter > 0 && pan.rim_height > 0, "pan.diameter", "pan diameter and rim height must be > 0", s);
+  require(pan.diameter > 0 && pan.rim_height > 0, "pan.diameter",
+          "pan diameter and rim height must be > 0", s);
   require(pan.segments >= 8, "pan.segments", "must be >= 8", s);
-  require(pan.tilt_deg >= 0 && pan.tilt_deg <= 90, "pan.gradient_angle", "must be in [0, 90] deg", s);
+  require(pan.tilt_deg >= 0 && pan.tilt_deg <= 90, "pan.gradient_angle", "must be in [0, 90] deg",
+          s);
   require(std::isfinite(pan.rpm), "pan.rpm", "must be a finite number", s);
-  require(pan.contact_angle_deg >= 0 && pan.contact_angle_deg < 90, "pan.contact_angle", "must be in [0, 90) deg", s);
+  require(pan.contact_angle_deg >= 0 && pan.contact_angle_deg < 90, "pan.contact_angle",
+          "must be in [0, 90) deg", s);
   if (!pan.mesh.empty()) {
     namespace fs = std::filesystem;
     fs::path m(pan.mesh);
@@ -233,14 +303,18 @@ void validate(Scene& s) {
     s.pan.mesh_resolved = m.string();
   }
   const auto& l = s.liquid;
-  require(l.water_content >= 0, "liquid.water_content", "must be >= 0 (is " + fmt(l.water_content) + ")", s);
+  require(l.water_content >= 0, "liquid.water_content",
+          "must be >= 0 (is " + fmt(l.water_content) + ")", s);
   require(l.surface_tension > 0, "liquid.surface_tension", "must be > 0", s);
-  require(l.contact_angle_deg >= 0 && l.contact_angle_deg < 90, "liquid.contact_angle", "must be in [0, 90) deg", s);
-  require(l.bridge_fraction > 0 && l.bridge_fraction <= 1, "liquid.bridge_fraction", "must be in (0, 1]", s);
+  require(l.contact_angle_deg >= 0 && l.contact_angle_deg < 90, "liquid.contact_angle",
+          "must be in [0, 90) deg", s);
+  require(l.bridge_fraction > 0 && l.bridge_fraction <= 1, "liquid.bridge_fraction",
+          "must be in (0, 1]", s);
   require(l.liquid_density > 0, "liquid.density", "must be > 0", s);
-  require(l.closure == "toroidal" || l.closure == "gorge" || l.closure == "willett", "liquid.closure",
-          "'" + l.closure + "' is not one of toroidal, gorge, willett", s);
-  require(l.rupture == "zero-suction" || l.rupture == "lian", "liquid.rupture", "'" + l.rupture + "' is not one of zero-suction, lian", s);
+  require(l.closure == "toroidal" || l.closure == "gorge" || l.closure == "willett",
+          "liquid.closure", "'" + l.closure + "' is not one of toroidal, gorge, willett", s);
+  require(l.rupture == "zero-suction" || l.rupture == "lian", "liquid.rupture",
+          "'" + l.rupture + "' is not one of zero-suction, lian", s);
   const auto& r = s.run;
   require(r.duration >= 0, "run.duration", "must be >= 0", s);
   require(r.dt >= 0 && std::isfinite(r.dt), "run.dt", "must be > 0 or auto", s);
@@ -270,7 +344,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     try {
       po::store(po::parse_config_file(in, desc, /*allow_unregistered=*/false), vm);
     } catch (const po::unknown_option& e) {
-      throw SceneError(path + ": unknown key '" + e.get_option_name() + "' (pelletizer run --help lists the keys)");
+      throw SceneError(path + ": unknown key '" + e.get_option_name() +
+                       "' (pelletizer run --help lists the keys)");
     } catch (const po::error& e) {
       throw SceneError(path + ": " + e.what());
     }
@@ -280,7 +355,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   for (std::string o : overrides) {
     if (o.rfind("--", 0) == 0) o = o.substr(2);
     const size_t eq = o.find('=');
-    if (eq == std::string::npos) throw SceneError("command line: '--" + o + "' needs a value (--" + o + "=VALUE)");
+    if (eq == std::string::npos)
+      throw SceneError("command line: '--" + o + "' needs a value (--" + o + "=VALUE)");
     apply(s, o.substr(0, eq), o.substr(eq + 1), "command line");
   }
   validate(s);
@@ -312,7 +388,8 @@ std::string scene_help() {
       out << "\n[" << sec << "]\n";
       section = sec;
     }
-    std::string head = "  --" + k.name + (k.unit.empty() || k.unit == "-" ? "" : " (" + k.unit + ")");
+    std::string head =
+        "  --" + k.name + (k.unit.empty() || k.unit == "-" ? "" : " (" + k.unit + ")");
     if (head.size() < 38) head.resize(38, ' ');
     out << head << " " << k.help << " [default: " << k.get(defaults) << "]\n";
   }

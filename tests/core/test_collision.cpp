@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "core/timestep.hpp"
 #include "helpers.hpp"
 
 namespace pellet {
@@ -60,9 +61,14 @@ TEST_P(HeadOn, RestitutionAndDurationMatchAnalytic) {
     const double ma = density * 4.0 / 3.0 * law::kPi * ra * ra * ra;
     const double mb = density * 4.0 / 3.0 * law::kPi * rb * rb * rb;
     const double mstar = ma * mb / (ma + mb);
-    const double tc = law::contact_duration(k, mstar, law::damping_factor(e) * std::sqrt(mstar * k));
+    const double tc =
+        law::contact_duration(k, mstar, law::damping_factor(e) * std::sqrt(mstar * k));
     // Without clamping the linear spring-dashpot has exactly restitution e and duration t_c.
-    const CollisionResult r = head_on(ra, rb, e, /*clamp=*/false, 100);
+    // The unclamped dashpot force jumps to zero when the surfaces part, between two steps:
+    // an O(dt / t_c) error that depends on where in the step that happens (about +-2 % of e at
+    // 100 steps per contact for e = 0.1), hence 400 steps here. The clamped law the scenes use
+    // ends at zero force and does not have this error (HeadOnClamped below, 200 steps).
+    const CollisionResult r = head_on(ra, rb, e, /*clamp=*/false, 400);
     EXPECT_NEAR(r.restitution, e, 0.01 * e) << "ra=" << ra << " rb=" << rb;
     EXPECT_NEAR(r.duration, tc, 0.02 * tc) << "ra=" << ra << " rb=" << rb;
   }
@@ -127,9 +133,9 @@ TEST(ObliqueImpact, SlidingTangentialImpulseIsMuTimesNormalImpulse) {
   // impulses obey J_t = mu J_n exactly (an attractive dashpot tail would carry no friction).
   const double r = 0.002, mu = 0.3, e = 0.5, vn = 0.5, vt = 2.0;  // slides throughout
   const Oblique o = oblique_on_plane(vn, vt, mu, e, /*clamp=*/true);
-  const double jn = o.vn_after + vn;      // normal impulse / m
-  const double jt = vt - o.vt_after;      // tangential impulse / m
-  EXPECT_GT(jn, (1 + e) * vn);  // clamping raises the rebound a little
+  const double jn = o.vn_after + vn;  // normal impulse / m
+  const double jt = vt - o.vt_after;  // tangential impulse / m
+  EXPECT_GT(jn, (1 + e) * vn);        // clamping raises the rebound a little
   EXPECT_NEAR(jt, mu * jn, 1e-3 * mu * jn);
   // Spin from the friction torque: I w = R m jt, I = 2/5 m R^2 -> w = 5 jt / (2 R),
   // about +y for motion along +x on a floor (rolling direction).
@@ -149,11 +155,12 @@ TEST(ObliqueImpact, StickingFollowsTangentialOscillator) {
   const double eta_t = law::damping_factor(e) * std::sqrt(m * kt);
   const double wn = std::sqrt(k / m), zn = eta_n / (2 * std::sqrt(k * m));
   const double wdn = wn * std::sqrt(1 - zn * zn);
-  const double t_end = (law::kPi - std::atan(2 * zn * std::sqrt(1 - zn * zn) / (1 - 2 * zn * zn))) / wdn;
+  const double t_end =
+      (law::kPi - std::atan(2 * zn * std::sqrt(1 - zn * zn) / (1 - 2 * zn * zn))) / wdn;
   const double w0 = std::sqrt(kt / mt), zeta = eta_t / (2 * std::sqrt(kt * mt));
   const double wd = w0 * std::sqrt(1 - zeta * zeta);
-  const double u_end =
-      vt * std::exp(-zeta * w0 * t_end) * (std::cos(wd * t_end) - zeta * w0 / wd * std::sin(wd * t_end));
+  const double u_end = vt * std::exp(-zeta * w0 * t_end) *
+                       (std::cos(wd * t_end) - zeta * w0 / wd * std::sin(wd * t_end));
   const double jt = mt * (vt - u_end) / m;  // tangential impulse / m
   EXPECT_NEAR(vt - o.vt_after, jt, 0.01 * std::fabs(jt));
   EXPECT_NEAR(o.w_after, 2.5 * jt / r, 0.01 * std::fabs(2.5 * jt / r));
@@ -161,5 +168,20 @@ TEST(ObliqueImpact, StickingFollowsTangentialOscillator) {
   EXPECT_LT(o.vt_after - r * o.w_after, 0.0);
 }
 
+}  // namespace
+}  // namespace pellet
+
+namespace pellet {
+namespace {
+// The start-up note's figure: the clamped law's restitution computed by clamped_restitution
+// agrees with the engine's clamped collision (an independent integration of the same ODE).
+TEST(HeadOnClamped, StartupEstimateMatchesEngine) {
+  for (double e : {0.1, 0.5, 0.9}) {
+    const double est = clamped_restitution(e);
+    const CollisionResult res = head_on(0.001, 0.001, e, /*clamp=*/true, 200);
+    EXPECT_NEAR(est, res.restitution, 0.005 * est) << "e=" << e;
+    EXPECT_GE(est, e - 1e-9);
+  }
+}
 }  // namespace
 }  // namespace pellet

@@ -17,8 +17,11 @@ System settling_box(unsigned seed) {
   System s = testing::make_system(mat, 2e-5, 2e-4);
   s.gravity = {0, 0, -9.81};
   const double L = 0.03;
-  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0}, {{0, 0, 0}, {1, 0, 0}, 0}, {{L, 0, 0}, {-1, 0, 0}, 0},
-                    {{0, 0, 0}, {0, 1, 0}, 0}, {{0, L, 0}, {0, -1, 0}, 0}};
+  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
+                    {{0, 0, 0}, {1, 0, 0}, 0},
+                    {{L, 0, 0}, {-1, 0, 0}, 0},
+                    {{0, 0, 0}, {0, 1, 0}, 0},
+                    {{0, L, 0}, {0, -1, 0}, 0}};
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.003, L - 0.003);
   const double radii[] = {0.0025, 0.001, 0.0005};

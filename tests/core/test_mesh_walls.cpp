@@ -207,11 +207,12 @@ TEST(MeshWallRest, SlidingAcrossEdgesAndVerticesMatchesPlane) {
 // ---------------------------------------------------------------------------------------------
 // 2. Restitution off a mesh plate equals the analytic plane's.
 
-// Head-on drop without gravity at v0 = 0.5 m/s, dt = t_c / 100, unclamped dashpot (so the
-// analytic restitution is exactly e); returns v_after / v0.
+// Head-on drop without gravity at v0 = 0.5 m/s, dt = t_c / 400, unclamped dashpot (so the
+// analytic restitution is exactly e; 400 steps for the reason given in test_collision);
+// returns v_after / v0.
 double drop(std::shared_ptr<const WallMesh> mesh, double x, double y, double e) {
   const double v0 = 0.5;
-  System s = make_scene(e, 0.5, wall_tc(kR, e) / 100, /*clamp=*/false);
+  System s = make_scene(e, 0.5, wall_tc(kR, e) / 400, /*clamp=*/false);
   s.gravity = {0, 0, 0};
   if (mesh)
     add_mesh(s, std::move(mesh));
@@ -236,7 +237,7 @@ class MeshWallRestitution : public ::testing::TestWithParam<double> {};
 TEST_P(MeshWallRestitution, EqualsPlaneWall) {
   const double e = GetParam();
   const double ref = drop(nullptr, 0.013, 0.004, e);
-  // The engine's own accuracy against the analytic value (test_collision: 1 % at 100 steps).
+  // The engine's own accuracy against the analytic value (test_collision: 1 % at 400 steps).
   EXPECT_NEAR(ref, e, 0.01 * e);
   const auto coarse = plate(1), fine = plate(20);
   const struct {

@@ -7,7 +7,6 @@
 
 #include <csignal>
 #include <cstdio>
-
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -24,17 +23,20 @@ const fs::path kDir = fs::temp_directory_path() / ("pellet_run_" + std::to_strin
 std::string tiny_scene() {
   fs::create_directories(kDir);
   const fs::path cfg = kDir / "tiny.cfg";
-  std::ofstream(cfg) << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
-                     << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
-                     << "[liquid]\nwater_content = 0.08\n"
-                     << "[run]\nduration = 0.6\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
+  std::ofstream(cfg)
+      << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
+      << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
+      << "[liquid]\nwater_content = 0.08\n"
+      << "[run]\nduration = 0.6\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
   return cfg.string();
 }
 
 int pelletizer(const std::string& args) {
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " > /dev/null 2>&1";
+  const std::string cmd =
+      std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1);
+  return WIFEXITED(status) ? WEXITSTATUS(status)
+                           : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1);
 }
 
 io::VtuContents last_frame(const fs::path& dir) {
@@ -48,8 +50,8 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   const fs::path full = kDir / "full", cut = kDir / "cut";
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --output.dir=" + full.string()), 0);
   // Kill hard (SIGKILL: no chance to clean up) part way, once a periodic checkpoint exists.
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " + cfg + " --quiet --output.dir=" +
-                          cut.string() + " > /dev/null 2>&1 & echo $!";
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " + cfg +
+                          " --quiet --output.dir=" + cut.string() + " > /dev/null 2>&1 & echo $!";
   FILE* p = popen(cmd.c_str(), "r");
   long pid = 0;
   ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
@@ -58,24 +60,29 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   usleep(150000);  // into the next stretch of frames
   ASSERT_EQ(::kill(pid_t(pid), SIGKILL), 0) << "the run ended before it could be killed";
   usleep(100000);
-  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin")) << "the run was killed before its first checkpoint";
-  EXPECT_LT(io::PvdSeries::read(cut / "particles.pvd").size(), io::PvdSeries::read(full / "particles.pvd").size())
+  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin"))
+      << "the run was killed before its first checkpoint";
+  EXPECT_LT(io::PvdSeries::read(cut / "particles.pvd").size(),
+            io::PvdSeries::read(full / "particles.pvd").size())
       << "the kill came after the end";
   // The series of the killed run is complete as far as it goes: every listed frame reads.
   const auto entries = io::PvdSeries::read(cut / "particles.pvd");
   for (const auto& e : entries) EXPECT_NO_THROW(io::read_vtu(cut / e.file)) << e.file;
-  for (const auto& f : fs::directory_iterator(cut)) EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos);
+  for (const auto& f : fs::directory_iterator(cut))
+    EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos);
   // Resume and compare the final frame with the uninterrupted run.
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --resume --output.dir=" + cut.string()), 0);
   const io::VtuContents a = last_frame(full), b = last_frame(cut);
   ASSERT_EQ(a.points.size(), b.points.size());
   ASSERT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)));
-  EXPECT_EQ(io::PvdSeries::read(full / "particles.pvd").size(), io::PvdSeries::read(cut / "particles.pvd").size());
+  EXPECT_EQ(io::PvdSeries::read(full / "particles.pvd").size(),
+            io::PvdSeries::read(cut / "particles.pvd").size());
   const io::VtuArray* va = a.point_array("velocity");
   const io::VtuArray* vb = b.point_array("velocity");
   ASSERT_TRUE(va && vb);
   EXPECT_EQ(va->reals, vb->reals);
-  for (const char* name : {"id", "radius", "size_class", "angular_velocity", "force", "coordination", "bridges"})
+  for (const char* name :
+       {"id", "radius", "size_class", "angular_velocity", "force", "coordination", "bridges"})
     EXPECT_NE(a.point_array(name), nullptr) << name;
   EXPECT_TRUE(fs::exists(full / "scene.cfg"));
   EXPECT_TRUE(fs::exists(full / "log.csv"));
@@ -100,14 +107,17 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
   const std::string cfg = tiny_scene();
   const fs::path out = kDir / "unstable";
   int rc = 0;
-  const std::string refused = pelletizer_output("run " + cfg + " --quiet --run.dt=1e-3 --output.dir=" + out.string(), &rc);
+  const std::string refused =
+      pelletizer_output("run " + cfg + " --quiet --run.dt=1e-3 --output.dir=" + out.string(), &rc);
   EXPECT_EQ(rc, 2);
   const size_t at = refused.find("stability limit ");
   ASSERT_NE(at, std::string::npos) << refused;
   const double limit = std::stod(refused.substr(at + 16));
   ASSERT_GT(limit, 0);
-  const std::string forced = pelletizer_output("run " + cfg + " --quiet --run.force_dt=true --run.dt=" +
-                                                   std::to_string(1.2 * limit) + " --output.dir=" + out.string(), &rc);
+  const std::string forced = pelletizer_output(
+      "run " + cfg + " --quiet --run.force_dt=true --run.dt=" + std::to_string(1.2 * limit) +
+          " --output.dir=" + out.string(),
+      &rc);
   EXPECT_EQ(rc, 3) << forced;
   EXPECT_NE(forced.find("guard: "), std::string::npos) << forced;
   EXPECT_NE(forced.find("particle id"), std::string::npos) << forced;
@@ -121,7 +131,8 @@ TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
     const fs::path out = kDir / name;
     EXPECT_EQ(pelletizer(std::string("run ") + PELLET_SOURCE_DIR + "/cases/" + name +
-                         " --quiet --particles.settle_time=0.01 --run.duration=0.01 --output.dir=" + out.string()),
+                         " --quiet --particles.settle_time=0.01 --run.duration=0.01 --output.dir=" +
+                         out.string()),
               0)
         << name;
     EXPECT_GE(io::PvdSeries::read(out / "particles.pvd").size(), 1u) << name;

@@ -62,7 +62,8 @@ TEST(SceneConfig, ErrorsNameTheKeyAndTheSource) {
   const std::string type = write_cfg("t.cfg", "[contact]\nkn = soft\n");
   EXPECT_NE(error_of(type).find("contact.kn"), std::string::npos) << error_of(type);
   EXPECT_NE(error_of(type).find("soft"), std::string::npos);
-  const std::string neg = write_cfg("n.cfg", "[particles]\ndiameters = 0.002,-0.001\ncounts = 1,1\n");
+  const std::string neg =
+      write_cfg("n.cfg", "[particles]\ndiameters = 0.002,-0.001\ncounts = 1,1\n");
   EXPECT_NE(error_of(neg).find("particles.diameters"), std::string::npos) << error_of(neg);
   EXPECT_NE(error_of(neg).find("n.cfg"), std::string::npos);
   const std::string e = write_cfg("e.cfg", "[contact]\nrestitution = 1.5\n");
@@ -72,7 +73,8 @@ TEST(SceneConfig, ErrorsNameTheKeyAndTheSource) {
   const std::string stl = write_cfg("s.cfg", "[pan]\nmesh = no_such_pan.stl\n");
   EXPECT_NE(error_of(stl).find("no_such_pan.stl"), std::string::npos) << error_of(stl);
   EXPECT_NE(error_of(stl).find("pan.mesh"), std::string::npos);
-  const std::string counts = write_cfg("c.cfg", "[particles]\ndiameters = 0.002,0.001\ncounts = 1\n");
+  const std::string counts =
+      write_cfg("c.cfg", "[particles]\ndiameters = 0.002,0.001\ncounts = 1\n");
   EXPECT_NE(error_of(counts).find("particles.counts"), std::string::npos);
   EXPECT_NE(error_of("", {"--run.dt"}).find("needs a value"), std::string::npos);
   EXPECT_NE(error_of("", {"--nosuch.key=1"}).find("command line"), std::string::npos);
@@ -81,8 +83,8 @@ TEST(SceneConfig, ErrorsNameTheKeyAndTheSource) {
 
 TEST(SceneConfig, HelpListsEveryKeyWithUnitAndDefault) {
   const std::string h = scene_help();
-  for (const char* key : {"pan.mesh", "pan.gradient_angle", "particles.diameters", "contact.kn", "liquid.water_content",
-                          "run.dt", "output.fps"})
+  for (const char* key : {"pan.mesh", "pan.gradient_angle", "particles.diameters", "contact.kn",
+                          "liquid.water_content", "run.dt", "output.fps"})
     EXPECT_NE(h.find(key), std::string::npos) << key;
   EXPECT_NE(h.find("(N/m)"), std::string::npos);
   EXPECT_NE(h.find("[default: 1000]"), std::string::npos);
@@ -100,7 +102,8 @@ int run_cli(const std::string& args, std::string* out) {
 
 TEST(SceneCli, BadInputExitsNonZeroAndWritesNothing) {
   const fs::path out = temp_dir() / "never";
-  const std::string bad = write_cfg("bad.cfg", "[contact]\nkn = -5\n[output]\ndir = " + out.string() + "\n");
+  const std::string bad =
+      write_cfg("bad.cfg", "[contact]\nkn = -5\n[output]\ndir = " + out.string() + "\n");
   std::string text;
   EXPECT_EQ(run_cli("run " + bad, &text), 2);
   EXPECT_NE(text.find("contact.kn"), std::string::npos) << text;
@@ -111,7 +114,9 @@ TEST(SceneCli, BadInputExitsNonZeroAndWritesNothing) {
   EXPECT_EQ(run_cli("run --help", &text), 0);
   EXPECT_NE(text.find("liquid.water_content"), std::string::npos);
   // An unstable dt is refused with the largest stable dt in the message.
-  EXPECT_EQ(run_cli("run " + bad + " --contact.kn=1000 --run.dt=1e-3 --output.dir=" + out.string(), &text), 2);
+  EXPECT_EQ(run_cli("run " + bad + " --contact.kn=1000 --run.dt=1e-3 --output.dir=" + out.string(),
+                    &text),
+            2);
   EXPECT_NE(text.find("stability limit"), std::string::npos) << text;
 }
 

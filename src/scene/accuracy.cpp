@@ -1,0 +1,859 @@
+#include "scene/accuracy.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "core/bridge_cohesion.hpp"
+#include "core/stepper.hpp"
+#include "core/timestep.hpp"
+#include "io/atomic_file.hpp"
+#include "liquid/bridge.hpp"
+#include "liquid/bridge_table.hpp"
+#include "liquid/young_laplace.hpp"
+#include "scene/diagnostics.hpp"
+#include "scene/run.hpp"
+#include "scene/scene_build.hpp"
+#include "scene/scene_config.hpp"
+#include "viz/plot.hpp"
+
+namespace pellet {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kCoarseMinRadius = 3.5e-3;   // m, as viz::AnalysisOptions: the 8 and 16 mm classes
+constexpr double kMaxHeightSampleDt = 1e-3;   // s of simulated time between max-height samples
+constexpr double kFloorPerturbation = 1e-12;  // m: initial-position perturbation of the chaos floor
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// ---- one in-process scene run ----
+
+struct SceneResult {
+  bool ok = false;
+  std::string failure;  // guard diagnostic when !ok
+  double dt = 0, steps_per_contact = 0, wall_s = 0;
+  uint64_t steps = 0;
+  size_t particles = 0;
+  Vec3 com;                  // bed centre of mass at the end (m, world)
+  double max_height = kNaN;  // mean over coarse particles of their max height in the spin (m)
+  double energy = kNaN;      // kinetic + rotational + potential + elastic at the end (J)
+  int escaped = 0;           // particles that left the pan's bounding region (excluded above)
+};
+
+// Guards as in a run, except that a particle leaving the pan is counted (and left out of the
+// observables) instead of stopping the run: how many escape is itself a result of the ladder.
+template <class Cohesion>
+void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guards,
+             double coarse_radius, SceneResult& r) {
+  const double bound_radius = limits.bound_radius;
+  limits.bound_radius = std::numeric_limits<double>::infinity();
+  System& s = b.system;
+  const double dt = s.dt;
+  const int64_t settle_step = std::llround(b.settle_end / dt);
+  const int64_t end_step = std::llround(b.end_time / dt);
+  const int64_t sample_every = std::max<int64_t>(1, std::llround(kMaxHeightSampleDt / dt));
+  std::vector<double> hmax(s.particles.size(), -std::numeric_limits<double>::infinity());
+  auto sample = [&] {
+    const ParticleStore& p = s.particles;
+    const double z0 = s.walls.meshes.empty() ? 0.0 : s.walls.meshes[0].motion.origin.z;
+    for (size_t i = 0; i < p.size(); ++i)
+      if (p.radius[i] >= coarse_radius)
+        hmax[size_t(p.id[i])] = std::max(hmax[size_t(p.id[i])], p.x[i].z - z0);
+  };
+  const auto t0 = Clock::now();
+  st.prime(s);
+  for (;;) {
+    const int64_t step = int64_t(s.step);
+    if (step == settle_step) set_pan_motion(b, true);
+    if (step >= settle_step) sample();
+    if (step >= end_step) break;
+    int64_t target = std::min(end_step, step + sample_every);
+    if (step < settle_step) target = std::min(target, settle_step);
+    st.run(s, uint64_t(target - step));
+    if (guards) {
+      const std::string why = check_guards(s, limits);
+      if (!why.empty()) {
+        r.failure = why;
+        r.wall_s = seconds_since(t0);
+        return;
+      }
+    }
+  }
+  r.wall_s = seconds_since(t0);
+  r.steps = s.step;
+  const ParticleStore& p = s.particles;
+  double m = 0;
+  Vec3 c{};
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (norm(p.x[i] - limits.origin) > bound_radius) {
+      ++r.escaped;
+      hmax[size_t(p.id[i])] = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    m += p.mass[i];
+    c += p.mass[i] * p.x[i];
+  }
+  r.com = m > 0 ? c / m : c;
+  double hsum = 0;
+  int hn = 0;
+  for (double h : hmax)
+    if (std::isfinite(h)) hsum += h, ++hn;
+  r.max_height = hn > 0 ? hsum / hn : kNaN;
+  const FrameStats fs = frame_stats(s, nullptr, nullptr);
+  r.energy = fs.kinetic + fs.rotational + fs.potential + fs.elastic;
+  r.ok = std::isfinite(r.energy);
+}
+
+// Runs the scene with dt = t_c / spc, rounded so that the settling ends on a step.
+// perturb > 0: every initial position moved by a seeded random offset of that size (m) in each
+// coordinate, and particle reordering off (a different summation order): the chaos floor.
+SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0) {
+  SceneResult r;
+  r.steps_per_contact = spc;
+  BuiltScene b = build_scene(sc, true);
+  System& s = b.system;
+  const double dt0 = b.timestep.tc_min / spc;
+  const double span = b.settle_end > 0 ? b.settle_end : b.end_time;
+  s.dt = span > 0 ? span / std::ceil(span / dt0 - 1e-9) : dt0;
+  r.dt = s.dt;
+  r.particles = s.particles.size();
+  if (perturb > 0) {
+    s.reorder_every = 0;
+    std::mt19937_64 rng(12345);
+    std::uniform_real_distribution<double> u(-perturb, perturb);
+    for (Vec3& x : s.particles.x) x += Vec3{u(rng), u(rng), u(rng)};
+  }
+  const GuardLimits limits = guard_limits(sc, b);
+  double coarse = kCoarseMinRadius;
+  if (std::none_of(b.type_radius.begin(), b.type_radius.end(),
+                   [](double x) { return x >= kCoarseMinRadius; }))
+    coarse = *std::max_element(b.type_radius.begin(), b.type_radius.end());
+  if (sc.liquid.wet()) {
+    BridgeCohesion coh(bridge_setup(sc, b));
+    s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
+    s.walls.configure(s.walls.skin(), coh.wall_reach_table());
+    if (sc.liquid.table) {
+      Stepper<BridgeCohesion> st(std::move(coh));
+      advance(b, st, limits, sc.run.guards, coarse, r);
+    } else {
+      Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
+      advance(b, st, limits, sc.run.guards, coarse, r);
+    }
+  } else {
+    Stepper<NoCohesion> st;
+    advance(b, st, limits, sc.run.guards, coarse, r);
+  }
+  return r;
+}
+
+// ---- analytic join: head-on restitution ----
+
+struct RestitutionResult {
+  double restitution = kNaN, wall_s = 0;  // wall_s: per collision
+};
+
+// Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s; unclamped
+// dashpot, for which the linear spring-dashpot restitution is exactly e.
+RestitutionResult head_on(double r, double density, double kn, double e, double spc) {
+  const double v0 = 0.5;
+  const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, /*clamp=*/false);
+  RestitutionResult res;
+  const int repeats = 20;
+  const auto t0 = Clock::now();
+  for (int rep = 0; rep < repeats; ++rep) {
+    System s;
+    s.contacts = ContactTable(1, 1, mat);
+    s.gravity = {0, 0, 0};
+    s.pairs.configure(0.2 * r, 0.0);
+    s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
+    s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
+    const double mstar = s.particles.mass[0] / 2;
+    s.dt = law::contact_duration(kn, mstar, mat.cn * std::sqrt(mstar * kn)) / spc;
+    Stepper<NoCohesion> st;
+    st.prime(s);
+    bool touched = false;
+    for (int it = 0; it < 1000000; ++it) {
+      st.step(s);
+      const bool touching = norm(s.particles.x[0] - s.particles.x[1]) < 2 * r;
+      touched = touched || touching;
+      if (touched && !touching) break;
+    }
+    res.restitution = (s.particles.v[1].x - s.particles.v[0].x) / v0;
+  }
+  res.wall_s = seconds_since(t0) / repeats;
+  return res;
+}
+
+// ---- liquid-bridge closures ----
+
+struct BridgeRow {
+  std::string method;  // e.g. "table n=32"
+  std::string curve;   // plot curve
+  double cost_ns = kNaN;
+  double err_vs_toroidal = kNaN, err_vs_exact = kNaN;  // max |F - F_ref| / F_ref(V*, 0)
+  double mean_vs_toroidal = kNaN;
+  int exact_points = 0;
+};
+
+struct BridgePoint {
+  double vstar, s;
+};
+
+// Times `f` over the points until ~0.15 s have passed; ns per call.
+double time_per_call(const std::vector<BridgePoint>& pts,
+                     const std::function<double(const BridgePoint&)>& f, int max_calls = 1 << 22) {
+  volatile double sink = 0;
+  const auto t0 = Clock::now();
+  long calls = 0;
+  while (calls < max_calls) {
+    double acc = 0;
+    for (const auto& p : pts) acc += f(p);
+    sink = sink + acc;
+    calls += long(pts.size());
+    if (seconds_since(t0) > 0.15) break;
+  }
+  (void)sink;
+  return seconds_since(t0) / double(calls) * 1e9;
+}
+
+std::vector<BridgeRow> bridge_knob(const Scene& sc, std::vector<std::string>& notes) {
+  liquid::BridgeParams tor;
+  tor.gamma = 1;  // dimensionless: F = F* (r_eff = 1, V = V*)
+  tor.theta = sc.liquid.contact_angle_deg * law::kPi / 180;
+  tor.rupture = sc.liquid.rupture == "lian" ? liquid::Rupture::Lian : liquid::Rupture::ZeroSuction;
+  liquid::BridgeParams gorge = tor, willett = tor;
+  gorge.closure = liquid::Closure::Gorge;
+  willett.closure = liquid::Closure::Willett;
+  // V* of an equal pair of the scene's smallest class (f_b 2 w rho_s / rho_l 4/3 pi), and a
+  // span around it, clipped to the closures' validity range.
+  const double vpair = sc.liquid.bridge_fraction * 2 * sc.liquid.water_content *
+                       sc.particles.density / sc.liquid.liquid_density * 4.0 / 3.0 * law::kPi;
+  double vtop = vpair > 0 ? std::min(vpair, liquid::kVstarValidityLimit) : 0.05;
+  const std::vector<double> vstars{vtop / 64, vtop / 16, vtop / 4, vtop};
+  std::vector<BridgePoint> pts;
+  for (double v : vstars) {
+    const double sc_v = liquid::rupture_gap_star(v, tor);
+    for (int k = 0; k < 12; ++k)
+      pts.push_back({v, sc_v * (k + 0.37) / 12.0});  // off the table nodes
+  }
+  {
+    char b[200];
+    std::snprintf(
+        b, sizeof b,
+        "bridge closures: V* in {%.3g, %.3g, %.3g, %.3g} (V* of an equal pair of the scene: %.3g), "
+        "12 gaps each in [0, S_c), theta = %.3g deg",
+        vstars[0], vstars[1], vstars[2], vstars[3], vpair, sc.liquid.contact_angle_deg);
+    notes.push_back(b);
+  }
+  // References: the direct toroidal solve and the exact Young-Laplace bridge (where it exists).
+  std::vector<double> f_tor(pts.size()), f_exact(pts.size(), kNaN), f0_tor(pts.size()),
+      f0_exact(pts.size(), kNaN);
+  for (size_t k = 0; k < pts.size(); ++k) {
+    f_tor[k] = liquid::force_star(pts[k].vstar, pts[k].s, tor);
+    f0_tor[k] = liquid::force_star(pts[k].vstar, 0, tor);
+    const liquid::ExactBridge ex = liquid::solve_exact(pts[k].vstar, pts[k].s, tor.theta);
+    const liquid::ExactBridge ex0 = liquid::solve_exact(pts[k].vstar, 0, tor.theta);
+    if (ex.exists && ex0.exists) f_exact[k] = ex.force, f0_exact[k] = ex0.force;
+  }
+  auto measure = [&](const std::string& method, const std::string& curve,
+                     const std::function<double(const BridgePoint&)>& f, double cost_ns) {
+    BridgeRow row;
+    row.method = method;
+    row.curve = curve;
+    row.cost_ns = cost_ns;
+    double emax = 0, esum = 0, xmax = 0;
+    int nx = 0;
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const double v = f(pts[k]);
+      const double e = std::fabs(v - f_tor[k]) / f0_tor[k];
+      emax = std::max(emax, e);
+      esum += e;
+      if (std::isfinite(f_exact[k])) {
+        xmax = std::max(xmax, std::fabs(v - f_exact[k]) / f0_exact[k]);
+        ++nx;
+      }
+    }
+    row.err_vs_toroidal = emax;
+    row.mean_vs_toroidal = esum / pts.size();
+    row.err_vs_exact = nx > 0 ? xmax : kNaN;
+    row.exact_points = nx;
+    return row;
+  };
+  std::vector<BridgeRow> rows;
+  const double vlo = vstars.front() / 1.5, vhi = vstars.back() * 1.5;
+  for (int n : {8, 16, 32, 96}) {
+    const liquid::BridgeTable t(tor, vlo, vhi, n, n);
+    // The engine's path: per-bridge Prepared stencil (fixed while the bridge lives), one 4 x 4
+    // interpolation per contact and step.
+    std::vector<liquid::BridgeTable::Prepared> prep;
+    for (const auto& p : pts) prep.push_back(t.prepare(1.0, p.vstar));
+    size_t idx = 0;
+    auto f = [&](const BridgePoint& p) {
+      const double v = t.force(prep[idx], p.s);
+      idx = (idx + 1) % prep.size();
+      return v;
+    };
+    const double ns = time_per_call(pts, f);
+    idx = 0;
+    rows.push_back(
+        measure("toroidal table n=" + std::to_string(n), "toroidal table (n = 8..96)", f, ns));
+  }
+  auto direct = [](const liquid::BridgeParams& prm) {
+    return [prm](const BridgePoint& p) { return liquid::force_star(p.vstar, p.s, prm); };
+  };
+  rows.push_back(measure("toroidal direct", "toroidal direct", direct(tor),
+                         time_per_call(pts, direct(tor), 20000)));
+  rows.push_back(
+      measure("gorge direct", "gorge", direct(gorge), time_per_call(pts, direct(gorge), 20000)));
+  {
+    const liquid::BridgeTable t(gorge, vlo, vhi, 96, 96);
+    auto f = [&](const BridgePoint& p) { return t.force_star(p.vstar, p.s); };
+    rows.push_back(measure("gorge table n=96", "gorge", f, time_per_call(pts, f)));
+  }
+  rows.push_back(
+      measure("willett", "willett", direct(willett), time_per_call(pts, direct(willett))));
+  {
+    auto f = [&](const BridgePoint& p) {
+      const liquid::ExactBridge ex = liquid::solve_exact(p.vstar, p.s, tor.theta);
+      return ex.exists ? ex.force : kNaN;
+    };
+    std::vector<BridgePoint> few(pts.begin(), pts.begin() + std::min<size_t>(pts.size(), 24));
+    rows.push_back(
+        measure("exact Young-Laplace", "exact Young-Laplace", f, time_per_call(few, f, 24)));
+  }
+  return rows;
+}
+
+// ---- report ----
+
+struct Row {
+  std::string knob, setting;
+  double spc = kNaN, wall_s = kNaN, cost_ns = kNaN;
+  double com_err = kNaN, height_err = kNaN, energy_err = kNaN;  // m, m, J
+  double rel_err = kNaN;        // restitution: |e - e_in| / e_in; bridges: force error vs toroidal
+  double rel_err_exact = kNaN;  // bridges: force error vs exact Young-Laplace
+  int escaped = 0;
+  std::string status = "ok";
+};
+
+std::string num(double v, const char* fmt = "%.4g") {
+  if (!std::isfinite(v)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+std::string find_default_scene() {
+  std::vector<fs::path> roots{fs::current_path()};
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+      roots.push_back(p);
+  for (const auto& r : roots)
+    if (fs::exists(r / "cases" / "quick.cfg")) return (r / "cases" / "quick.cfg").string();
+  throw SceneError(
+      "pelletizer accuracy: no scene given and cases/quick.cfg not found from the current "
+      "directory "
+      "or the executable's; pass a scene file");
+}
+
+void plot(const viz::PlotSpec& spec, const fs::path& png, std::vector<std::string>& notes) {
+  viz::PlotSpec s = spec;
+  // Log axes: drop non-positive or non-finite points and empty curves.
+  std::vector<viz::PlotSeries> kept;
+  for (auto& ser : s.series) {
+    viz::PlotSeries k = ser;
+    k.x.clear();
+    k.y.clear();
+    for (size_t i = 0; i < ser.x.size(); ++i)
+      if (ser.x[i] > 0 && ser.y[i] > 0 && std::isfinite(ser.x[i]) && std::isfinite(ser.y[i]))
+        k.x.push_back(ser.x[i]), k.y.push_back(ser.y[i]);
+    if (!k.x.empty()) kept.push_back(k);
+  }
+  s.series = kept;
+  if (s.series.empty()) return;
+  try {
+    viz::plot_to_png(s, png.string());
+  } catch (const std::exception& e) {
+    notes.push_back(std::string("plot ") + png.filename().string() + " not written: " + e.what());
+  }
+}
+
+// Observed order from consecutive errors of a ladder with ratio `ratio` between settings.
+std::vector<double> orders(const std::vector<double>& err, const std::vector<double>& spc) {
+  std::vector<double> p;
+  for (size_t k = 0; k + 1 < err.size(); ++k)
+    p.push_back(err[k] > 0 && err[k + 1] > 0
+                    ? std::log(err[k] / err[k + 1]) / std::log(spc[k + 1] / spc[k])
+                    : kNaN);
+  return p;
+}
+
+}  // namespace
+
+int run_accuracy(const AccuracyOptions& opt) {
+  const auto t_all = Clock::now();
+  const std::string file = opt.scene_file.empty() ? find_default_scene() : opt.scene_file;
+  // Shortened by default: 0.3 s of settling (quick.cfg's own: after 0.1 s the charge is still
+  // falling and spinning it then threw a 2 mm sphere over the rim at one rung of the ladder) and
+  // 0.2 s of spinning; the user's overrides come after.
+  // One thread by default: timings of a ladder are compared with each other, and a second
+  // thread spinning at OpenMP barriers on a busy machine makes them erratic.
+  std::vector<std::string> ov{"--particles.settle_time=0.3", "--run.duration=0.2",
+                              "--run.threads=1", "--output.progress=false"};
+  ov.insert(ov.end(), opt.overrides.begin(), opt.overrides.end());
+  const Scene base = load_scene(file, ov);
+  const fs::path dir = opt.out_dir;
+  fs::create_directories(dir);
+  std::vector<std::string> notes;
+  if (base.run.threads > 0) omp_set_num_threads(base.run.threads);
+  auto say = [&](const std::string& m) {
+    if (!opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
+  };
+  std::vector<Row> rows;
+  std::vector<double> ladder = opt.steps_per_contact;
+  std::sort(ladder.begin(), ladder.end());
+  ladder.erase(std::unique(ladder.begin(), ladder.end()), ladder.end());
+  if (ladder.size() < 2)
+    throw SceneError("pelletizer accuracy: the time-step ladder needs at least two settings");
+  const double spc_default = base.run.steps_per_contact;
+
+  // ---- time step ladder ----
+  std::vector<SceneResult> res;
+  for (double spc : ladder) {
+    say("time step: dt = t_c / " + num(spc, "%g") + " ...");
+    res.push_back(run_scene_in_process(base, spc));
+    const SceneResult& r = res.back();
+    say("  " + std::to_string(r.steps) + " steps of " + num(r.dt) + " s, " + num(r.wall_s, "%.2f") +
+        " s wall" + (r.ok ? "" : " (STOPPED: " + r.failure + ")"));
+  }
+  const SceneResult& ref = res.back();
+  if (!ref.ok)
+    throw SceneError("pelletizer accuracy: the reference run (finest dt) failed: " + ref.failure);
+  std::vector<double> e_com, e_h, e_en, spcs;
+  for (size_t k = 0; k < res.size(); ++k) {
+    const SceneResult& r = res[k];
+    Row row;
+    row.knob = "time step";
+    row.setting = "dt = t_c/" + num(r.steps_per_contact, "%g") + " = " + num(r.dt, "%.3e") + " s";
+    row.spc = r.steps_per_contact;
+    row.wall_s = r.wall_s;
+    if (k + 1 == res.size()) row.status = "reference";
+    row.escaped = r.escaped;
+    if (r.ok) {
+      row.com_err = norm(r.com - ref.com);
+      row.height_err = std::fabs(r.max_height - ref.max_height);
+      row.energy_err = std::fabs(r.energy - ref.energy);
+    } else {
+      row.status = "unstable";
+    }
+    if (k + 1 < res.size() && r.ok) {
+      e_com.push_back(row.com_err);
+      e_h.push_back(row.height_err);
+      e_en.push_back(row.energy_err);
+      spcs.push_back(r.steps_per_contact);
+    }
+    rows.push_back(row);
+  }
+
+  // ---- chaos floor: the same run at the default dt with a round-off-level perturbation ----
+  Row floor_row;
+  if (opt.chaos_floor) {
+    say("chaos floor: dt = t_c / " + num(spc_default, "%g") +
+        ", positions perturbed by 1e-12 m ...");
+    const SceneResult a = run_scene_in_process(base, spc_default, kFloorPerturbation);
+    const SceneResult* b = nullptr;
+    for (const auto& r : res)
+      if (r.steps_per_contact == spc_default) b = &r;
+    SceneResult b_own;
+    if (!b) {
+      b_own = run_scene_in_process(base, spc_default);
+      b = &b_own;
+    }
+    floor_row.knob = "chaos floor";
+    floor_row.setting =
+        "dt = t_c/" + num(spc_default, "%g") + ", positions +-1e-12 m, no reordering";
+    floor_row.spc = spc_default;
+    floor_row.wall_s = a.wall_s;
+    floor_row.escaped = a.escaped;
+    if (a.ok && b->ok) {
+      floor_row.com_err = norm(a.com - b->com);
+      floor_row.height_err = std::fabs(a.max_height - b->max_height);
+      floor_row.energy_err = std::fabs(a.energy - b->energy);
+    } else {
+      floor_row.status = "unstable";
+    }
+    rows.push_back(floor_row);
+  }
+
+  // ---- analytic join: restitution against dt ----
+  const double rmin =
+      *std::min_element(base.particles.diameters.begin(), base.particles.diameters.end()) / 2;
+  std::map<double, std::vector<std::pair<double, double>>> rest_curves;  // e -> (wall, err)
+  std::map<double, std::vector<double>> rest_err;
+  const double e_scene = base.contact.restitution;
+  std::vector<double> es{0.1, 0.5};
+  if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
+  for (double e : es) {
+    for (double spc : ladder) {
+      const RestitutionResult r = head_on(rmin, base.particles.density, base.contact.kn, e, spc);
+      Row row;
+      row.knob = "restitution e=" + num(e, "%g");
+      row.setting = "dt = t_c/" + num(spc, "%g");
+      row.spc = spc;
+      row.wall_s = r.wall_s;
+      row.rel_err = std::fabs(r.restitution - e) / e;
+      rows.push_back(row);
+      rest_curves[e].push_back({r.wall_s, row.rel_err});
+      rest_err[e].push_back(row.rel_err);
+    }
+  }
+
+  // ---- mesh: coarse vs fine pan STL at the default dt ----
+  std::vector<Row> mesh_rows;
+  if (opt.mesh) {
+    const fs::path meshes = fs::path(file).parent_path() / ".." / "geometry" / "meshes";
+    const fs::path coarse = meshes / "pan_280x70_coarse.stl", fine = meshes / "pan_280x70_fine.stl";
+    if (fs::exists(coarse) && fs::exists(fine)) {
+      SceneResult mr[2];
+      const fs::path paths[2] = {coarse, fine};
+      for (int k = 0; k < 2; ++k) {
+        // The ladder's run at the default dt is the coarse-mesh run when the scene uses that mesh.
+        std::error_code ec;
+        const SceneResult* same = nullptr;
+        if (!base.pan.mesh_resolved.empty() && fs::equivalent(base.pan.mesh_resolved, paths[k], ec))
+          for (const auto& r : res)
+            if (r.steps_per_contact == spc_default) same = &r;
+        if (same) {
+          mr[k] = *same;
+          continue;
+        }
+        std::vector<std::string> o = ov;
+        o.push_back("--pan.mesh=" + fs::canonical(paths[k]).string());
+        const Scene sc = load_scene(file, o);
+        say("mesh: " + paths[k].filename().string() + " at dt = t_c / " + num(spc_default, "%g") +
+            " ...");
+        mr[k] = run_scene_in_process(sc, spc_default);
+        say("  " + num(mr[k].wall_s, "%.2f") + " s wall");
+      }
+      for (int k = 0; k < 2; ++k) {
+        Row row;
+        row.knob = "mesh";
+        row.setting = paths[k].filename().string();
+        row.spc = spc_default;
+        row.wall_s = mr[k].wall_s;
+        row.escaped = mr[k].escaped;
+        if (k == 1) row.status = "reference";
+        if (mr[k].ok && mr[1].ok) {
+          row.com_err = norm(mr[k].com - mr[1].com);
+          row.height_err = std::fabs(mr[k].max_height - mr[1].max_height);
+          row.energy_err = std::fabs(mr[k].energy - mr[1].energy);
+        } else {
+          row.status = "unstable";
+        }
+        mesh_rows.push_back(row);
+        rows.push_back(row);
+      }
+    } else {
+      notes.push_back("mesh knob skipped: " + coarse.string() + " or " + fine.string() +
+                      " not found");
+    }
+  }
+
+  // ---- liquid-bridge closures ----
+  std::vector<BridgeRow> brows;
+  if (opt.bridges) {
+    say("liquid-bridge closures ...");
+    brows = bridge_knob(base, notes);
+    for (const auto& b : brows) {
+      Row row;
+      row.knob = "bridge closure";
+      row.setting = b.method;
+      row.cost_ns = b.cost_ns;
+      row.rel_err = b.err_vs_toroidal;
+      row.rel_err_exact = b.err_vs_exact;
+      if (b.method == "toroidal direct") row.status = "reference";
+      rows.push_back(row);
+    }
+  }
+
+  // ---- recommendation ----
+  // The smallest steps per contact whose restitution errors (e = 0.1 and 0.5) are below 1 % and
+  // whose scene errors (centre of mass, coarse max height) are within twice the chaos floor (or,
+  // without a floor, within the coarse-vs-fine mesh difference): finer steps buy nothing that
+  // a round-off perturbation or the mesh would not change anyway.
+  double recommended = kNaN;
+  std::string why;
+  {
+    double tol_com = kNaN, tol_h = kNaN;
+    std::string tol_name;
+    if (opt.chaos_floor && floor_row.status == "ok") {
+      tol_com = 2 * floor_row.com_err, tol_h = 2 * floor_row.height_err;
+      tol_name = "twice the chaos floor";
+    } else if (mesh_rows.size() == 2 && mesh_rows[0].status == "ok") {
+      tol_com = mesh_rows[0].com_err, tol_h = mesh_rows[0].height_err;
+      tol_name = "the coarse-vs-fine mesh difference";
+    }
+    for (size_t k = 0; k < ladder.size(); ++k) {
+      bool ok = rest_err[e_scene][k] < 0.01;
+      if (k + 1 < ladder.size() && std::isfinite(tol_com)) {
+        const Row& r = rows[k];
+        ok = ok && r.status == "ok" && r.com_err <= tol_com && r.height_err <= tol_h;
+      }
+      if (ok) {
+        recommended = ladder[k];
+        break;
+      }
+    }
+    std::ostringstream o;
+    o << "smallest steps per contact with restitution error < 1 % at the scene's e = "
+      << num(e_scene, "%g") << " (unclamped, analytic)";
+    if (!tol_name.empty())
+      o << " and scene errors (centre of mass " << num(tol_com, "%.3g") << " m, coarse max height "
+        << num(tol_h, "%.3g") << " m) within " << tol_name;
+    why = o.str();
+  }
+
+  // ---- CSV ----
+  {
+    std::ostringstream csv;
+    csv << "knob,setting,steps_per_contact,wall_s,cost_ns,com_error_m,max_height_error_m,energy_"
+           "error_J,"
+           "rel_error,rel_error_vs_exact,escaped,status\n";
+    for (const auto& r : rows)
+      csv << '"' << r.knob << "\",\"" << r.setting << "\"," << num(r.spc, "%g") << ','
+          << num(r.wall_s, "%.6g") << ',' << num(r.cost_ns, "%.6g") << ',' << num(r.com_err, "%.6g")
+          << ',' << num(r.height_err, "%.6g") << ',' << num(r.energy_err, "%.6g") << ','
+          << num(r.rel_err, "%.6g") << ',' << num(r.rel_err_exact, "%.6g") << ',' << r.escaped
+          << ',' << r.status << '\n';
+    io::write_text_atomically(dir / "accuracy.csv", csv.str());
+  }
+
+  // ---- plots ----
+  auto scene_plot = [&](const char* name, const char* ylabel, double Row::*field) {
+    viz::PlotSpec p;
+    p.title = std::string("pelletizer accuracy: ") + ylabel + " against run time";
+    p.xlabel = "wall-clock time of the run (s)";
+    p.ylabel = ylabel;
+    p.logx = p.logy = true;
+    viz::PlotSeries dt{"time step (t_c/" + num(ladder.front(), "%g") + " .. t_c/" +
+                           num(ladder[ladder.size() - 2], "%g") + " vs t_c/" +
+                           num(ladder.back(), "%g") + ")",
+                       {},
+                       {}};
+    for (size_t k = 0; k + 1 < res.size(); ++k)
+      dt.x.push_back(rows[k].wall_s), dt.y.push_back(rows[k].*field);
+    p.series.push_back(dt);
+    if (mesh_rows.size() == 2)
+      p.series.push_back(
+          {"coarse mesh vs fine", {mesh_rows[0].wall_s}, {mesh_rows[0].*field}, "points"});
+    if (opt.chaos_floor)
+      p.series.push_back(
+          {"chaos floor (1e-12 m perturbation)", {floor_row.wall_s}, {floor_row.*field}, "points"});
+    plot(p, dir / name, notes);
+  };
+  scene_plot("error_com.png", "bed centre-of-mass error (m)", &Row::com_err);
+  scene_plot("error_max_height.png", "coarse max-height error (m)", &Row::height_err);
+  scene_plot("error_energy.png", "total energy error (J)", &Row::energy_err);
+  {
+    viz::PlotSpec p;
+    p.title = "head-on restitution error against cost (dt = t_c/" + num(ladder.front(), "%g") +
+              " .. t_c/" + num(ladder.back(), "%g") + ")";
+    p.xlabel = "wall-clock time per collision (s)";
+    p.ylabel = "|e - e_in| / e_in";
+    p.logx = p.logy = true;
+    for (auto& [e, pts] : rest_curves) {
+      viz::PlotSeries s{"e = " + num(e, "%g"), {}, {}};
+      for (auto& [x, y] : pts) s.x.push_back(x), s.y.push_back(y);
+      p.series.push_back(s);
+    }
+    plot(p, dir / "error_restitution.png", notes);
+  }
+  if (!brows.empty()) {
+    for (int vs_exact = 0; vs_exact < 2; ++vs_exact) {
+      viz::PlotSpec p;
+      p.title = vs_exact ? "bridge force error against the exact Young-Laplace bridge"
+                         : "bridge force error against the direct toroidal solve";
+      p.xlabel = "cost per call (ns)";
+      p.ylabel = "max |F - F_ref| / F_ref(contact)";
+      p.logx = p.logy = true;
+      std::vector<std::string> curves;
+      for (const auto& b : brows)
+        if (std::find(curves.begin(), curves.end(), b.curve) == curves.end())
+          curves.push_back(b.curve);
+      for (const auto& c : curves) {
+        viz::PlotSeries s{c, {}, {}};
+        for (const auto& b : brows)
+          if (b.curve == c)
+            s.x.push_back(b.cost_ns), s.y.push_back(vs_exact ? b.err_vs_exact : b.err_vs_toroidal);
+        if (s.x.size() == 1) s.style = "points";
+        p.series.push_back(s);
+      }
+      plot(p, dir / (vs_exact ? "error_bridge_vs_exact.png" : "error_bridge_vs_toroidal.png"),
+           notes);
+    }
+  }
+
+  // ---- Markdown ----
+  std::ostringstream md;
+  md << "# Error against run time\n\n";
+  md << "Scene: `" << file << "`, " << ref.particles << " particles, " << base.particles.settle_time
+     << " s settling + " << base.run.duration << " s spinning"
+     << (base.liquid.wet() ? " (wet, w = " + num(base.liquid.water_content, "%g") + ")" : " (dry)")
+     << "; threads: " << omp_get_max_threads()
+     << ". Whole report: " << num(seconds_since(t_all), "%.0f") << " s wall.\n\n";
+  md << "Observables at the end of the run, against the reference (finest dt): the bed's centre of "
+        "mass (m), the "
+        "mean over the coarse particles (radius >= 3.5 mm) of their maximum height above the "
+        "pan-bottom centre "
+        "during the spin (m, sampled every 1 ms), and the total energy (kinetic + rotational + "
+        "potential + "
+        "elastic, J). Particles that left the pan's bounding region are counted ('escaped') and "
+        "left out of the "
+        "centre of mass and the max height (not of the energy); the run goes on. The *chaos floor* "
+        "is the difference between two runs at dt = t_c/"
+     << num(spc_default, "%g")
+     << " that differ only by a 1e-12 m perturbation of the initial positions and the summation "
+        "order (particle reordering off): a granular flow is chaotic, so differences "
+        "below it are not a property of dt.\n\n";
+  md << "| knob | setting | wall (s) | cost (ns/call) | CoM err (m) | max-height err (m) | energy "
+        "err (J) | rel. "
+        "error | rel. error vs exact YL | escaped | status "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows)
+    md << "| " << r.knob << " | " << r.setting << " | " << num(r.wall_s, "%.3g") << " | "
+       << num(r.cost_ns, "%.3g") << " | " << num(r.com_err, "%.3g") << " | "
+       << num(r.height_err, "%.3g") << " | " << num(r.energy_err, "%.3g") << " | "
+       << num(r.rel_err, "%.3g") << " | " << num(r.rel_err_exact, "%.3g") << " | " << r.escaped
+       << " | " << r.status << " |\n";
+  md << "\nRestitution: two spheres of the scene's smallest class head-on at 0.5 m/s, k_n = "
+     << base.contact.kn
+     << " N/m, unclamped dashpot (for which the linear spring-dashpot restitution is exactly e); "
+        "the scene itself "
+        "clamps the dashpot, which raises e by a dt-independent amount "
+        "(tests/core/test_collision.cpp). These contacts start near a step boundary; over the "
+        "phase at which a contact starts within a step the restitution spreads by O(dt / t_c): "
+        "for e = 0.1, 0.080..0.101 at t_c/20 and 0.0945..0.1001 at t_c/80 "
+        "(Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt).\n";
+  md << "Bridge closures: force error relative to the reference's contact force (gap 0) at the "
+        "same V*, max over "
+        "the sample points; 'rel. error' against the direct toroidal solve, the last error column "
+        "against the "
+        "exact Young-Laplace bridge (liquid::solve_exact, points where it converges).\n\n";
+  md << "## Observed convergence order (time step)\n\n"
+        "p = ln(err_k / err_k+1) / ln(spc_k+1 / spc_k) for consecutive rungs (the last rung's "
+        "error is measured "
+        "against a reference only one rung finer, so its order is biased high).\n\n"
+        "| observable |";
+  for (size_t k = 0; k + 1 < ladder.size(); ++k)
+    md << ' ' << num(ladder[k], "%g") << "->" << num(ladder[k + 1], "%g") << " |";
+  md << "\n|---|";
+  for (size_t k = 0; k + 1 < ladder.size(); ++k) md << "---|";
+  md << '\n';
+  auto order_row = [&](const char* name, const std::vector<double>& err,
+                       const std::vector<double>& s) {
+    md << "| " << name << " |";
+    const std::vector<double> p = orders(err, s);
+    for (size_t k = 0; k + 1 < ladder.size(); ++k)
+      md << ' ' << (k < p.size() ? num(p[k], "%.2f") : "") << " |";
+    md << '\n';
+  };
+  order_row("centre of mass", e_com, spcs);
+  order_row("coarse max height", e_h, spcs);
+  order_row("total energy", e_en, spcs);
+  for (const auto& [e, err] : rest_err)
+    order_row(("restitution e = " + num(e, "%g")).c_str(), err, ladder);
+  md << "\n## Recommended steps per contact\n\n";
+  if (std::isfinite(recommended))
+    md << "**" << num(recommended, "%g") << "** (rule: " << why
+       << "). The scene used run.steps_per_contact = " << num(spc_default, "%g") << ".\n";
+  else
+    md << "None of the ladder satisfies the rule (" << why << "); use the finest.\n";
+  md << "\nPlots: error_com.png, error_max_height.png, error_energy.png (error against wall-clock "
+        "time of the "
+        "run), error_restitution.png (per collision), error_bridge_vs_toroidal.png, "
+        "error_bridge_vs_exact.png "
+        "(against ns per call).\n";
+  for (const auto& n : notes) md << "\nNote: " << n << '\n';
+  io::write_text_atomically(dir / "accuracy.md", md.str());
+  say("recommended steps per contact: " + num(recommended, "%g"));
+  say("report: " + (dir / "accuracy.md").string() + ", " + (dir / "accuracy.csv").string());
+  return 0;
+}
+
+int accuracy_main(int argc, char** argv) {
+  AccuracyOptions opt;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&](const std::string& name) -> std::string {
+      if (a.size() > name.size() && a[name.size()] == '=') return a.substr(name.size() + 1);
+      if (k + 1 >= argc) throw SceneError(name + " needs a value");
+      return argv[++k];
+    };
+    auto is = [&](const std::string& name) { return a == name || a.rfind(name + "=", 0) == 0; };
+    if (a == "--help" || a == "-h") {
+      std::printf(
+          "usage: pelletizer accuracy [SCENE.cfg] [--out DIR] [--steps 5,10,20,40,80] [--no-mesh] "
+          "[--no-floor]\n"
+          "                           [--no-bridges] [--quiet] [--section.key=value ...]\n\n"
+          "Error against run time: runs the scene (default cases/quick.cfg, shortened to\n"
+          "--particles.settle_time=0.3 --run.duration=0.2 --run.threads=1; override as usual) over "
+          "a ladder of time steps\n"
+          "dt = t_c / steps (the finest the reference), the coarse and fine pan meshes, head-on "
+          "restitution\n"
+          "and the liquid-bridge closures, and writes DIR/accuracy.csv, DIR/accuracy.md and PNG "
+          "plots\n"
+          "(default DIR: out/accuracy).\n");
+      return 0;
+    }
+    if (is("--out"))
+      opt.out_dir = value("--out");
+    else if (is("--steps")) {
+      opt.steps_per_contact.clear();
+      std::stringstream ss(value("--steps"));
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        try {
+          opt.steps_per_contact.push_back(std::stod(item));
+        } catch (const std::exception&) {
+          throw SceneError("--steps: '" + item + "' is not a number");
+        }
+        if (!(opt.steps_per_contact.back() >= 2))
+          throw SceneError("--steps: each value must be >= 2");
+      }
+    } else if (a == "--no-mesh")
+      opt.mesh = false;
+    else if (a == "--no-floor")
+      opt.chaos_floor = false;
+    else if (a == "--no-bridges")
+      opt.bridges = false;
+    else if (a == "--quiet")
+      opt.quiet = true;
+    else if (a.rfind("--", 0) == 0)
+      opt.overrides.push_back(a);
+    else if (opt.scene_file.empty())
+      opt.scene_file = a;
+    else
+      throw SceneError("unexpected argument '" + a + "' (one scene file only)");
+  }
+  return run_accuracy(opt);
+}
+
+}  // namespace pellet
