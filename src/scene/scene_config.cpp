@@ -26,7 +26,8 @@ std::string fmt(double v) {
   return o.str();
 }
 
-double parse_double(const std::string& key, const std::string& text) {
+// The key is named by the caller (apply), which wraps the message.
+double parse_double(const std::string& /*key*/, const std::string& text) {
   try {
     size_t used = 0;
     const double v = std::stod(text, &used);
