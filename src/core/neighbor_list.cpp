@@ -152,15 +152,20 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     level[i] = static_cast<uint8_t>(k);
     level_members[k].push_back(static_cast<uint32_t>(i));
   }
-  const double extra = skin_ + reach_;
   std::vector<LevelGrid> grids(kMaxLevels);
   std::vector<int> used_levels;
   std::vector<double> level_reach(kMaxLevels, 0.0);  // largest reach of a pair within a level
+  // Largest reach between a particle type and the types found on each level: the search range
+  // of a particle on level b, so a wet scene's far-reaching large pairs do not widen the
+  // stencil of every small particle.
+  const int nt = n_types_ ? n_types_ : 1;
+  std::vector<std::vector<bool>> level_has_type(kMaxLevels, std::vector<bool>(nt, false));
+  std::vector<double> type_level_reach(size_t(nt) * kMaxLevels, reach_);
   for (int k = 0; k < kMaxLevels; ++k) {
     if (level_members[k].empty()) continue;
     used_levels.push_back(k);
     LevelGrid& g = grids[k];
-    std::vector<bool> seen(n_types_ ? n_types_ : 1, false);
+    std::vector<bool>& seen = level_has_type[k];
     for (uint32_t i : level_members[k]) {
       g.rmax = std::max(g.rmax, r[i]);
       if (n_types_) seen[p.type[i]] = true;
@@ -168,9 +173,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     level_reach[k] = reach_;
     if (n_types_) {
       level_reach[k] = 0;
-      for (int a = 0; a < n_types_; ++a)
+      for (int a = 0; a < n_types_; ++a) {
+        double to_level = 0;
         for (int b = 0; b < n_types_; ++b)
-          if (seen[a] && seen[b]) level_reach[k] = std::max(level_reach[k], reach(a, b));
+          if (seen[b]) to_level = std::max(to_level, reach(a, b));
+        type_level_reach[size_t(a) * kMaxLevels + k] = to_level;
+        if (seen[a]) level_reach[k] = std::max(level_reach[k], to_level);
+      }
     }
     // Pairs within the level fit a 27-cell stencil; larger particles scan with a wider range.
     g.cell = 2 * g.rmax + skin_ + level_reach[k];
@@ -199,7 +208,9 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       for (int b : used_levels) {
         if (b < level[i]) continue;
         const bool same = (b == level[i]);
-        grids[b].visit(xi, ri + grids[b].rmax + extra, [&](uint32_t j) {
+        const double range = ri + grids[b].rmax + skin_ +
+                             type_level_reach[size_t(n_types_ ? ti : 0) * kMaxLevels + b];
+        grids[b].visit(xi, range, [&](uint32_t j) {
           if (same && j <= i) return;
           const double cut = ri + r[j] + skin_ + reach(ti, p.type[j]);
           if (norm2(xi - x[j]) < cut * cut) out.push_back(j);

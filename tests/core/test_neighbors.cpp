@@ -51,6 +51,33 @@ TEST(NeighborList, MatchesBruteForceOnPolydisperseRandomPackings) {
   }
 }
 
+// Per type-pair reach (a wet scene's rupture gaps): the list holds exactly the pairs within
+// r_i + r_j + skin + reach(type_i, type_j).
+TEST(NeighborList, PerTypePairReachMatchesBruteForce) {
+  ParticleStore p = random_packing(2000, 9, 0.04);
+  const double radii[] = {0.008, 0.004, 0.002, 0.001, 0.0005};
+  for (size_t i = 0; i < p.size(); ++i)
+    for (uint16_t t = 0; t < 5; ++t)
+      if (p.radius[i] == radii[t]) p.type[i] = t;
+  std::vector<double> reach(25);
+  for (int a = 0; a < 5; ++a)
+    for (int b = 0; b < 5; ++b) reach[a * 5 + b] = 1e-4 * (1 + a + b) * (a == 0 || b == 0 ? 20 : 1);
+  NeighborList nl;
+  nl.configure(2e-4, reach, 5);
+  nl.build(p);
+  std::set<std::pair<uint32_t, uint32_t>> listed, expected;
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) {
+    listed.insert({std::min(i, j), std::max(i, j)});
+  });
+  for (uint32_t i = 0; i < p.size(); ++i)
+    for (uint32_t j = i + 1; j < p.size(); ++j) {
+      const double cut = p.radius[i] + p.radius[j] + 2e-4 + reach[p.type[i] * 5 + p.type[j]];
+      if (norm2(p.x[i] - p.x[j]) < cut * cut) expected.insert({i, j});
+    }
+  EXPECT_EQ(listed, expected);
+  EXPECT_GT(expected.size(), 500u);
+}
+
 TEST(NeighborList, FindsPairsWithCentreInsideTheOtherSphere) {
   ParticleStore p;
   p.add({0, 0, 0}, 0.008, 2600, 0);
