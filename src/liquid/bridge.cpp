@@ -15,8 +15,7 @@ double rupture_gap_star(double vstar, const BridgeParams& p) {
                                     : zero_suction_rupture(vstar, p.theta).s_c;
 }
 
-namespace {
-double closure_force(double vstar, double s, const BridgeParams& p) {
+double closure_force_star(double vstar, double s, const BridgeParams& p, bool clamp_eq1) {
   switch (p.closure) {
     case Closure::Willett:
       return willett_force(vstar, s, p.theta);
@@ -27,17 +26,16 @@ double closure_force(double vstar, double s, const BridgeParams& p) {
     case Closure::Toroidal:
     default: {
       const ToroidalSolution t = solve_toroidal(vstar, s, p.theta);
-      return t.exists ? t.force_eq1 : 0.0;
+      return t.exists ? (clamp_eq1 ? t.force_eq1 : t.force_eq1_raw) : 0.0;
     }
   }
 }
-}  // namespace
 
 double force_star(double vstar, double s, const BridgeParams& p) {
   if (!(vstar > 0)) return 0.0;
   s = std::fmax(s, 0.0);
   if (s > rupture_gap_star(vstar, p)) return 0.0;
-  return closure_force(vstar, s, p);
+  return closure_force_star(vstar, s, p, true);
 }
 
 double rupture_gap(double r_eff, double volume, const BridgeParams& p) {

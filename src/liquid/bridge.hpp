@@ -37,6 +37,10 @@ double rupture_gap_star(double vstar, const BridgeParams& p);
 // 0 beyond s_c(V*). Direct solve (Brent root find for the toroidal closures): ~1-3 us.
 double force_star(double vstar, double s, const BridgeParams& p);
 
+// The closure's F* at (V*, s) without the rupture cut-off; clamp_eq1 = false leaves the toroidal
+// eq. 1 unclamped (smooth through its zero crossing, for the table nodes).
+double closure_force_star(double vstar, double s, const BridgeParams& p, bool clamp_eq1);
+
 // Rupture gap S_c [m] of a bridge of volume [m^3] on spheres of effective radius r_eff [m].
 double rupture_gap(double r_eff, double volume, const BridgeParams& p);
 // Attractive force magnitude [N] >= 0 at surface gap [m]; gap <= 0 (overlap) uses the

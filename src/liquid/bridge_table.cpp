@@ -8,24 +8,6 @@
 #include "liquid/toroidal.hpp"
 
 namespace pellet::liquid {
-namespace {
-// F* at a table node: the closure's value with the toroidal eq. 1 left unclamped.
-double node_force(double vstar, double s, const BridgeParams& p) {
-  switch (p.closure) {
-    case Closure::Willett:
-      return willett_force(vstar, s, p.theta);
-    case Closure::Gorge: {
-      const ToroidalSolution t = solve_toroidal(vstar, s, p.theta);
-      return t.exists ? t.force_gorge : 0.0;
-    }
-    case Closure::Toroidal:
-    default: {
-      const ToroidalSolution t = solve_toroidal(vstar, s, p.theta);
-      return t.exists ? t.force_eq1_raw : 0.0;
-    }
-  }
-}
-}  // namespace
 
 BridgeTable::BridgeTable(const BridgeParams& params, double vstar_min, double vstar_max, int n_v,
                          int n_s)
@@ -47,7 +29,8 @@ BridgeTable::BridgeTable(const BridgeParams& params, double vstar_min, double vs
     const double vstar = std::exp(x0_ + i * dx);
     sc_[i] = liquid::rupture_gap_star(vstar, params);
     for (int j = 0; j < n_s; ++j)
-      f_[static_cast<size_t>(i) * n_s + j] = node_force(vstar, sc_[i] * j / (n_s - 1), params);
+      f_[static_cast<size_t>(i) * n_s + j] =
+          closure_force_star(vstar, sc_[i] * j / (n_s - 1), params, false);
   }
 
   // Self-check on pseudo-random off-grid points (fixed seed: the same table every run).
