@@ -244,6 +244,10 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     const Vec3 diff = c - cand.point;
     const double d2 = norm2(diff);
     if (d2 > reach * reach) continue;
+    // In front of this triangle's plane, the centre is behind no feature of it (a back-side
+    // edge or vertex contact needs the centre behind every face around it, this one included):
+    // only a front contact is possible, and it needs distance < radius.
+    if (s_plane >= 0 && d2 >= radius * radius) continue;
     cand.triangle = t;
     bool boundary = false, behind = true;
     double dist;

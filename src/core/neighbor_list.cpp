@@ -16,80 +16,94 @@ constexpr int64_t kCellMax = (int64_t(1) << kCellBits) - 1;
 inline uint64_t pack_cell(int64_t ix, int64_t iy, int64_t iz) {
   return (uint64_t(ix) << (2 * kCellBits)) | (uint64_t(iy) << kCellBits) | uint64_t(iz);
 }
-inline uint64_t mix(uint64_t k) {  // splitmix64 finaliser
-  k ^= k >> 30;
-  k *= 0xbf58476d1ce4e5b9ULL;
-  k ^= k >> 27;
-  k *= 0x94d049bb133111ebULL;
-  return k ^ (k >> 31);
-}
 
-// One level's cell grid: members sorted by cell key, and an open-addressing hash from key to
-// the members' range. Memory O(members), whatever the extent of the domain.
+// One level's cell grid, hashed: cell (ix, iy, iz) goes to bucket ((ix ny + iy) nz + iz) mod 2^k
+// (ny, nz: the grid's extent, 2^k >= 2 members), a dense index folded onto few buckets, so a
+// column of cells along z occupies consecutive buckets and neighbouring columns nearby ones:
+// a 27-cell stencil reads 9 contiguous runs. Members are counting-sorted by bucket (ascending
+// particle index within a bucket) and keep a copy of their position and radius, so a visit
+// reads contiguous memory. Buckets shared by distant cells (the fold) are told apart by each
+// member's cell key. No sort, no probing: O(members + buckets) to build, memory O(members)
+// whatever the extent of the domain.
+struct MemberPos {
+  double x, y, z, r;
+};
 struct LevelGrid {
-  double rmax = 0, cell = 1;
+  double rmax = 0, cell = 1, inv_cell = 1;
   Vec3 origin;
-  std::vector<uint64_t> keys;      // sorted
-  std::vector<uint32_t> members;   // particle indices in key order
-  std::vector<uint64_t> hash_key;  // ~0 = empty slot
-  std::vector<uint32_t> hash_begin, hash_count;
-  uint64_t mask = 0;
+  uint64_t ny = 1, nz = 1, mask = 0;
+  std::vector<uint32_t> bucket_start;  // mask + 2 entries
+  std::vector<uint32_t> members;       // particle indices in bucket order
+  std::vector<uint64_t> member_key;    // cell key of each member
+  std::vector<MemberPos> member_pos;   // x, y, z, r of each member
+  std::vector<uint16_t> member_type;
+  std::vector<uint32_t> cursor;  // scratch
 
   int64_t coord(double v, double o) const {
-    const double c = std::floor((v - o) / cell);
+    const double c = std::floor((v - o) * inv_cell);
     return static_cast<int64_t>(std::clamp(c, 0.0, double(kCellMax)));
   }
-  void build(const std::vector<Vec3>& x, const std::vector<uint32_t>& idx) {
-    std::vector<std::pair<uint64_t, uint32_t>> kv(idx.size());
-    for (size_t k = 0; k < idx.size(); ++k) {
-      const Vec3& p = x[idx[k]];
-      kv[k] = {pack_cell(coord(p.x, origin.x), coord(p.y, origin.y), coord(p.z, origin.z)), idx[k]};
-    }
-    std::sort(kv.begin(), kv.end());
-    keys.resize(kv.size());
-    members.resize(kv.size());
-    for (size_t k = 0; k < kv.size(); ++k) {
-      keys[k] = kv[k].first;
-      members[k] = kv[k].second;
-    }
+  uint64_t bucket(uint64_t ix, uint64_t iy, uint64_t iz) const {
+    return ((ix * ny + iy) * nz + iz) & mask;
+  }
+  // idx: the level's particles, ascending; hi: upper corner of all particles (m).
+  void build(const ParticleStore& p, const std::vector<uint32_t>& idx, const Vec3& hi) {
+    const size_t m = idx.size();
     size_t cap = 16;
-    while (cap < 2 * kv.size()) cap <<= 1;
+    while (cap < 2 * m) cap <<= 1;
     mask = cap - 1;
-    hash_key.assign(cap, ~uint64_t(0));
-    hash_begin.assign(cap, 0);
-    hash_count.assign(cap, 0);
-    for (size_t k = 0; k < keys.size();) {
-      size_t e = k;
-      while (e < keys.size() && keys[e] == keys[k]) ++e;
-      uint64_t h = mix(keys[k]) & mask;
-      while (hash_key[h] != ~uint64_t(0)) h = (h + 1) & mask;
-      hash_key[h] = keys[k];
-      hash_begin[h] = static_cast<uint32_t>(k);
-      hash_count[h] = static_cast<uint32_t>(e - k);
-      k = e;
+    ny = uint64_t(coord(hi.y, origin.y)) + 2;
+    nz = uint64_t(coord(hi.z, origin.z)) + 2;
+    bucket_start.assign(cap + 1, 0);
+    member_key.resize(m);
+    cursor.resize(m);  // first the bucket of each member, in idx order
+    for (size_t k = 0; k < m; ++k) {
+      const Vec3& xk = p.x[idx[k]];
+      const int64_t ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y),
+                    iz = coord(xk.z, origin.z);
+      cursor[k] = static_cast<uint32_t>(bucket(ix, iy, iz));
+      ++bucket_start[cursor[k] + 1];
+    }
+    for (size_t b = 0; b < cap; ++b) bucket_start[b + 1] += bucket_start[b];
+    std::vector<uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
+    members.resize(m);
+    member_pos.resize(m);
+    member_type.resize(m);
+    for (size_t k = 0; k < m; ++k) {
+      const uint32_t at = fill[cursor[k]]++;
+      const uint32_t i = idx[k];
+      const Vec3& xi = p.x[i];
+      members[at] = i;
+      member_key[at] =
+          pack_cell(coord(xi.x, origin.x), coord(xi.y, origin.y), coord(xi.z, origin.z));
+      member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i]};
+      member_type[at] = p.type[i];
     }
   }
-  // Calls fn(j) for every member in the cells overlapping the box centre +- range.
+  // Calls fn(begin, end, key0, nzr) for each run of member slots [begin, end) that holds the
+  // cells overlapping the box centre +- range along one z column; a member of such a run is
+  // in one of those cells iff member_key - key0 <= nzr (unsigned).
   template <class Fn>
-  void visit(const Vec3& c, double range, Fn&& fn) const {
+  void visit_runs(const Vec3& c, double range, Fn&& fn) const {
     if (members.empty()) return;
     const int64_t x0 = coord(c.x - range, origin.x), x1 = coord(c.x + range, origin.x);
     const int64_t y0 = coord(c.y - range, origin.y), y1 = coord(c.y + range, origin.y);
     const int64_t z0 = coord(c.z - range, origin.z), z1 = coord(c.z + range, origin.z);
+    const uint64_t nzr = uint64_t(z1 - z0);
+    const uint64_t cap = mask + 1;
     for (int64_t ix = x0; ix <= x1; ++ix)
-      for (int64_t iy = y0; iy <= y1; ++iy)
-        for (int64_t iz = z0; iz <= z1; ++iz) {
-          const uint64_t key = pack_cell(ix, iy, iz);
-          uint64_t h = mix(key) & mask;
-          while (hash_key[h] != ~uint64_t(0)) {
-            if (hash_key[h] == key) {
-              const uint32_t b = hash_begin[h], e = b + hash_count[h];
-              for (uint32_t m = b; m < e; ++m) fn(members[m]);
-              break;
-            }
-            h = (h + 1) & mask;
-          }
+      for (int64_t iy = y0; iy <= y1; ++iy) {
+        const uint64_t key0 = pack_cell(ix, iy, z0);
+        const uint64_t b0 = bucket(ix, iy, z0), b1 = b0 + nzr + 1;
+        if (nzr + 1 >= cap) {
+          fn(bucket_start[0], bucket_start[cap], key0, nzr);
+        } else if (b1 <= cap) {
+          fn(bucket_start[b0], bucket_start[b1], key0, nzr);
+        } else {  // the run wraps around the end of the buckets
+          fn(bucket_start[b0], bucket_start[cap], key0, nzr);
+          fn(bucket_start[0], bucket_start[b1 - cap], key0, nzr);
         }
+      }
   }
 };
 
@@ -129,29 +143,41 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const size_t n = p.size();
   const auto& x = p.x;
   const auto& r = p.radius;
+  const double t_begin = omp_get_wtime();
   const bool had_list = !start.empty();
   old_start_.swap(start);
   old_partner_.swap(partner);
   old_spring_.swap(spring);
   old_state_.swap(state);
+  const int64_t nn = static_cast<int64_t>(n);
 
   // Levels by radius.
   double rmax = 0;
-  Vec3 lo{INFINITY, INFINITY, INFINITY};
-  for (size_t i = 0; i < n; ++i) {
+  double lox = INFINITY, loy = INFINITY, loz = INFINITY;
+  double hix = -INFINITY, hiy = -INFINITY, hiz = -INFINITY;
+#pragma omp parallel for schedule(static) reduction(max : rmax, hix, hiy, hiz) \
+    reduction(min : lox, loy, loz)
+  for (int64_t i = 0; i < nn; ++i) {
     rmax = std::max(rmax, r[i]);
-    lo = {std::min(lo.x, x[i].x), std::min(lo.y, x[i].y), std::min(lo.z, x[i].z)};
+    lox = std::min(lox, x[i].x);
+    loy = std::min(loy, x[i].y);
+    loz = std::min(loz, x[i].z);
+    hix = std::max(hix, x[i].x);
+    hiy = std::max(hiy, x[i].y);
+    hiz = std::max(hiz, x[i].z);
   }
-  std::vector<uint8_t> level(n);
-  std::vector<std::vector<uint32_t>> level_members(kMaxLevels);
+  const Vec3 lo{lox, loy, loz}, hi{hix, hiy, hiz};
+  level_.resize(n);
   double threshold[kMaxLevels];
   for (int k = 0; k < kMaxLevels; ++k) threshold[k] = rmax * std::ldexp(1.0, -(k + 1));
-  for (size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < nn; ++i) {
     int k = 0;
     while (k + 1 < kMaxLevels && r[i] <= threshold[k]) ++k;
-    level[i] = static_cast<uint8_t>(k);
-    level_members[k].push_back(static_cast<uint32_t>(i));
+    level_[i] = static_cast<uint8_t>(k);
   }
+  std::vector<std::vector<uint32_t>> level_members(kMaxLevels);
+  for (size_t i = 0; i < n; ++i) level_members[level_[i]].push_back(static_cast<uint32_t>(i));
   std::vector<LevelGrid> grids(kMaxLevels);
   std::vector<int> used_levels;
   std::vector<double> level_reach(kMaxLevels, 0.0);  // largest reach of a pair within a level
@@ -183,20 +209,25 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     }
     // Pairs within the level fit a 27-cell stencil; larger particles scan with a wider range.
     g.cell = 2 * g.rmax + skin_ + level_reach[k];
+    g.inv_cell = 1.0 / g.cell;
     g.origin = lo - Vec3{g.cell, g.cell, g.cell};
-    g.build(x, level_members[k]);
   }
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t u = 0; u < used_levels.size(); ++u)
+    grids[used_levels[u]].build(p, level_members[used_levels[u]], hi);
 
+  const double t_grids = omp_get_wtime();
   // Search: particle i on level a scans levels b >= a (same size or smaller).
   const int nthreads = omp_get_max_threads();
-  std::vector<std::vector<uint32_t>> buf(nthreads);
-  std::vector<uint32_t> owner_thread(n), owner_offset(n);
-  count_.assign(n, 0);
-  const int64_t nn = static_cast<int64_t>(n);
+  buf_.resize(nthreads);
+  owner_thread_.resize(n);
+  owner_offset_.resize(n);
+  count_.resize(n);
+  const bool typed = n_types_ != 0;
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num();
-    std::vector<uint32_t>& out = buf[tid];
+    std::vector<uint32_t>& out = buf_[tid];
     out.clear();
 #pragma omp for schedule(static)
     for (int64_t ii = 0; ii < nn; ++ii) {
@@ -205,36 +236,67 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       const Vec3 xi = x[i];
       const double ri = r[i];
       const uint16_t ti = p.type[i];
+      const int li = level_[i];
       for (int b : used_levels) {
-        if (b < level[i]) continue;
-        const bool same = (b == level[i]);
-        const double range = ri + grids[b].rmax + skin_ +
-                             type_level_reach[size_t(n_types_ ? ti : 0) * kMaxLevels + b];
-        grids[b].visit(xi, range, [&](uint32_t j) {
-          if (same && j <= i) return;
-          const double cut = ri + r[j] + skin_ + reach(ti, p.type[j]);
-          if (norm2(xi - x[j]) < cut * cut) out.push_back(j);
+        if (b < li) continue;
+        const LevelGrid& g = grids[b];
+        const bool same = (b == li);
+        const double range =
+            ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
+        // Same level: only partners of higher index (i owns the pair).
+        const uint32_t jmin = same ? i + 1 : 0;
+        const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
+        const uint32_t* mem = g.members.data();
+        const uint64_t* mkey = g.member_key.data();
+        const MemberPos* mpos = g.member_pos.data();
+        const uint16_t* mtype = g.member_type.data();
+        g.visit_runs(xi, range, [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
+          size_t at = out.size();
+          out.resize(at + (se - sb));
+          uint32_t* dst = out.data();
+          for (uint32_t s = sb; s < se; ++s) {
+            const MemberPos q = mpos[s];
+            const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
+            const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
+            const uint32_t j = mem[s];
+            const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
+                             (j >= jmin);
+            dst[at] = j;
+            at += hit;
+          }
+          out.resize(at);
         });
       }
-      std::sort(out.begin() + first, out.end());
-      owner_thread[i] = static_cast<uint32_t>(tid);
-      owner_offset[i] = static_cast<uint32_t>(first);
+      // Short lists: insertion sort by partner index.
+      uint32_t* list = out.data() + first;
+      const int len = static_cast<int>(out.size() - first);
+      for (int a = 1; a < len; ++a) {
+        const uint32_t v = list[a];
+        int c = a;
+        for (; c > 0 && list[c - 1] > v; --c) list[c] = list[c - 1];
+        list[c] = v;
+      }
+      owner_thread_[i] = static_cast<uint32_t>(tid);
+      owner_offset_[i] = static_cast<uint32_t>(first);
       count_[i] = static_cast<uint32_t>(out.size() - first);
     }
   }
-  start.assign(n + 1, 0);
+  start.resize(n + 1);
+  start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count_[i];
   const size_t npairs = start[n];
   partner.resize(npairs);
-  spring.assign(npairs, Vec3{});
-  state.assign(npairs, 0);
+  spring.resize(npairs);
+  state.resize(npairs);
 
+  const double t_search = omp_get_wtime();
   // Copy lists into place and carry history over from the previous list.
   const bool remap = !old_index.empty();
 #pragma omp parallel for schedule(static)
   for (int64_t ii = 0; ii < nn; ++ii) {
     const uint32_t i = static_cast<uint32_t>(ii);
-    const uint32_t* src = buf[owner_thread[i]].data() + owner_offset[i];
+    const uint32_t* src = buf_[owner_thread_[i]].data() + owner_offset_[i];
+    const uint32_t base = start[i];
     if (had_list && !remap && i + 1 < old_start_.size()) {
       // Same indices as at the last build: a pair keeps its owner, and both lists of i are
       // sorted by partner, so one merge walk carries the history over.
@@ -242,20 +304,25 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       const uint32_t oe = old_start_[i + 1];
       for (uint32_t k = 0; k < count_[i]; ++k) {
         const uint32_t j = src[k];
-        const uint32_t pk = start[i] + k;
+        const uint32_t pk = base + k;
         partner[pk] = j;
         while (o < oe && old_partner_[o] < j) ++o;
         if (o < oe && old_partner_[o] == j) {
           spring[pk] = old_spring_[o];
           state[pk] = old_state_[o];
+        } else {
+          spring[pk] = Vec3{};
+          state[pk] = 0;
         }
       }
       continue;
     }
     for (uint32_t k = 0; k < count_[i]; ++k) {
       const uint32_t j = src[k];
-      const uint32_t pk = start[i] + k;
+      const uint32_t pk = base + k;
       partner[pk] = j;
+      spring[pk] = Vec3{};
+      state[pk] = 0;
       if (!had_list) continue;
       const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
       int64_t ok = -1;
@@ -270,23 +337,55 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     }
   }
 
-  // Transpose (counting sort by partner; pair indices ascend within each particle).
-  tstart.assign(n + 1, 0);
-  for (size_t k = 0; k < npairs; ++k) ++tstart[partner[k] + 1];
-  for (size_t i = 0; i < n; ++i) tstart[i + 1] += tstart[i];
+  const double t_history = omp_get_wtime();
+  // Transpose: a counting sort by partner, pair indices ascending within each particle. Each
+  // thread counts and scatters one block of pairs; blocks are in pair order, so the result does
+  // not depend on the thread count.
+  tstart.resize(n + 1);
   tpair.resize(npairs);
-  std::vector<uint32_t> fill(tstart.begin(), tstart.end() - 1);
-  for (size_t k = 0; k < npairs; ++k) tpair[fill[partner[k]]++] = static_cast<uint32_t>(k);
+  tcount_.resize(size_t(nthreads) * n);
+#pragma omp parallel
+  {
+    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+    const size_t k0 = npairs * tid / nth, k1 = npairs * (tid + 1) / nth;
+    uint32_t* cnt = tcount_.data() + size_t(tid) * n;
+    std::fill(cnt, cnt + n, 0u);
+    for (size_t k = k0; k < k1; ++k) ++cnt[partner[k]];
+#pragma omp barrier
+#pragma omp single
+    {
+      uint32_t acc = 0;
+      for (size_t j = 0; j < n; ++j) {
+        tstart[j] = acc;
+        for (int t = 0; t < nth; ++t) {
+          uint32_t& c = tcount_[size_t(t) * n + j];
+          const uint32_t here = c;
+          c = acc;  // becomes thread t's cursor for j
+          acc += here;
+        }
+      }
+      tstart[n] = acc;
+    }
+    for (size_t k = k0; k < k1; ++k) tpair[cnt[partner[k]]++] = static_cast<uint32_t>(k);
+  }
 
-  x_at_build_ = x;
+  x_at_build_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < nn; ++i) x_at_build_[i] = x[i];
   ++builds_;
+  const double t_end = omp_get_wtime();
+  build_times.grids += t_grids - t_begin;
+  build_times.search += t_search - t_grids;
+  build_times.history += t_history - t_search;
+  build_times.transpose += t_end - t_history;
 }
 
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
          bytes(tpair) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
-         bytes(old_spring_) + bytes(old_state_) + bytes(count_);
+         bytes(old_spring_) + bytes(old_state_) + bytes(count_) + bytes(level_) +
+         bytes(owner_thread_) + bytes(owner_offset_) + bytes(tcount_);
 }
 
 }  // namespace pellet

@@ -45,6 +45,11 @@ class NeighborList {
     for (double r : type_reach_) reach_ = std::max(reach_, r);
   }
   double skin() const { return skin_; }
+  // Changes the skin, keeping the reach; the next step rebuilds the list.
+  void set_skin(double skin) {
+    skin_ = skin;
+    x_at_build_.clear();
+  }
   double reach() const { return reach_; }  // the largest reach
   double reach(uint16_t ti, uint16_t tj) const {
     return n_types_ ? type_reach_[size_t(ti) * n_types_ + tj] : reach_;
@@ -57,12 +62,22 @@ class NeighborList {
 
   // True when some particle moved more than skin/2 since the last build.
   bool needs_rebuild(const std::vector<Vec3>& x) const;
+  // The same, given the largest squared displacement since the last build (m^2), e.g. computed
+  // by the integrator while it moves the particles.
+  bool needs_rebuild_given(double max_d2) const { return max_d2 > 0.25 * skin_ * skin_; }
+  // Positions at the last build (empty before the first).
+  const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
   // Largest squared displacement since the last build (m^2).
   double max_displacement2(const std::vector<Vec3>& x) const;
 
   size_t num_particles() const { return start.empty() ? 0 : start.size() - 1; }
   size_t num_pairs() const { return partner.size(); }
   size_t builds() const { return builds_; }
+  // Wall-clock seconds spent in the phases of build(), accumulated (for the benchmark).
+  struct BuildTimes {
+    double grids = 0, search = 0, history = 0, transpose = 0;
+  };
+  BuildTimes build_times;
 
   // CSR list: pairs of particle i are [start[i], start[i+1]), partner[k] is j.
   std::vector<uint32_t> start, partner;
@@ -116,7 +131,9 @@ class NeighborList {
   std::vector<uint32_t> old_start_, old_partner_;
   std::vector<Vec3> old_spring_;
   std::vector<uint8_t> old_state_;
-  std::vector<uint32_t> count_;
+  std::vector<uint32_t> count_, owner_thread_, owner_offset_, tcount_;
+  std::vector<uint8_t> level_;
+  std::vector<std::vector<uint32_t>> buf_;
 };
 
 }  // namespace pellet

@@ -49,12 +49,12 @@ class Stepper {
 
   void step(System& s) {
     double t0 = omp_get_wtime();
-    predict(s);
+    const Moved moved = predict(s);
     s.time += s.dt;
     ++s.step;
     double t1 = omp_get_wtime();
     s.times.predict += t1 - t0;
-    neighbors(s);
+    neighbors(s, moved);
     double t2 = omp_get_wtime();
     s.times.neighbors += t2 - t1;
     pair_forces(s);
@@ -75,8 +75,15 @@ class Stepper {
     wall_forces(s);
   }
 
+  // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
+  struct Moved {
+    double pairs = INFINITY, walls = INFINITY;
+  };
+
   // v_half = v + dt/2 a; x += dt v_half; v <- v_half + dt/2 a (the predicted v(t+dt)).
-  static void predict(System& s) {
+  // The same pass measures how far the particles moved since the lists were built, so the
+  // rebuild test costs no extra sweep over the positions.
+  static Moved predict(System& s) {
     ParticleStore& p = s.particles;
     const double h = 0.5 * s.dt, dt = s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
@@ -84,20 +91,34 @@ class Stepper {
     s.kick_w.resize(p.size());
     Vec3* kv = s.kick_v.data();
     Vec3* kw = s.kick_w.data();
-#pragma omp parallel for schedule(static)
+    const std::vector<Vec3>& xp = s.pairs.positions_at_build();
+    const std::vector<Vec3>& xw = s.walls.positions_at_build();
+    const Vec3* xpair = xp.size() == p.size() ? xp.data() : nullptr;
+    const Vec3* xwall = xw.size() == p.size() ? xw.data() : nullptr;
+    double dp = 0, dw2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : dp, dw2)
     for (int64_t i = 0; i < n; ++i) {
       const Vec3 dv = (h * p.inv_mass[i]) * p.f[i];
       const Vec3 dw = (h * p.inv_inertia[i]) * p.t[i];
       const Vec3 v_half = p.v[i] + dv;
-      p.x[i] += dt * v_half;
+      const Vec3 xi = p.x[i] + dt * v_half;
+      p.x[i] = xi;
       p.v[i] = v_half + dv;
       p.w[i] += 2.0 * dw;
       kv[i] = dv;
       kw[i] = dw;
+      if (xpair) dp = std::max(dp, norm2(xi - xpair[i]));
+      if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
+    Moved m;
+    if (xpair) m.pairs = dp;
+    if (xwall) m.walls = dw2;
+    return m;
   }
 
-  static void rebuild(System& s, bool allow_reorder) {
+  // wall_moved2: the largest squared displacement since the wall candidates were built (m^2),
+  // or negative to measure it here.
+  static void rebuild(System& s, bool allow_reorder, double wall_moved2 = -1) {
     ParticleStore& p = s.particles;
     std::vector<uint32_t> order;
     if (allow_reorder && s.reorder_every > 0 && s.pairs.builds() % s.reorder_every == 0) {
@@ -112,7 +133,9 @@ class Stepper {
     s.pair_torque_j.resize(s.pairs.num_pairs());
     if (s.wall_history.slots.size() != p.size() * kWallSlots) s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
-    if (!order.empty() || s.walls.needs_rebuild(p, s.time)) rebuild_walls(s);
+    const bool walls_stale = wall_moved2 < 0 ? s.walls.needs_rebuild(p, s.time)
+                                             : s.walls.needs_rebuild_given(wall_moved2, s.time);
+    if (!order.empty() || walls_stale) rebuild_walls(s);
   }
 
   static void rebuild_walls(System& s) {
@@ -130,10 +153,10 @@ class Stepper {
     }
   }
 
-  static void neighbors(System& s) {
-    if (s.pairs.needs_rebuild(s.particles.x))
-      rebuild(s, /*allow_reorder=*/true);
-    else if (s.walls.needs_rebuild(s.particles, s.time))
+  static void neighbors(System& s, const Moved& moved) {
+    if (s.pairs.needs_rebuild_given(moved.pairs))
+      rebuild(s, /*allow_reorder=*/true, moved.walls);
+    else if (s.walls.needs_rebuild_given(moved.walls, s.time))
       rebuild_walls(s);
   }
 

@@ -10,7 +10,13 @@ namespace pellet {
 double stable_dt(double k, double mstar, double eta) {
   const double w0 = std::sqrt(k / mstar);
   const double z = eta / (2 * std::sqrt(k * mstar));
-  return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
+  return 2.0 / w0 * (std::sqrt(1 + 4 * z * z) - 2 * z);
+}
+
+double stable_dt_spring(double k, double mstar, double eta) {
+  const double w0 = std::sqrt(k / mstar);
+  const double z = eta / (2 * std::sqrt(k * mstar));
+  return (std::sqrt(2 + 4 * z * z) - 2 * z) / w0;
 }
 
 double clamped_restitution(double restitution) {
@@ -31,20 +37,23 @@ double clamped_restitution(double restitution) {
 }
 
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
-                                bool with_walls) {
+                                bool with_walls, law::Damping damping) {
   TimestepReport r;
-  r.tc_min = r.dt_stable = std::numeric_limits<double>::infinity();
+  r.tc_min = r.dt_stable = r.dt_tangential = std::numeric_limits<double>::infinity();
   auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
     const double eta_n = m.cn * std::sqrt(mstar * m.kn);
-    const double tc = law::contact_duration(m.kn, mstar, eta_n);
+    const double tc = damping == law::Damping::exact_clamped && m.clamp_attractive
+                          ? law::clamped_contact_duration(m.kn, mstar, eta_n)
+                          : law::contact_duration(m.kn, mstar, eta_n);
     // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
     const double mt = 2.0 / 7.0 * mstar;
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);
-    const double st =
-        std::min(stable_dt(m.kn, mstar, eta_n), m.kt > 0 ? stable_dt(m.kt, mt, eta_t) : INFINITY);
+    const double st = stable_dt(m.kn, mstar, eta_n);
+    const double stt = m.kt > 0 ? stable_dt_spring(m.kt, mt, eta_t) : INFINITY;
     char line[200];
-    std::snprintf(line, sizeof line, "%-22s t_c = %.3e s, stable dt < %.3e s", name.c_str(), tc,
-                  st);
+    std::snprintf(line, sizeof line,
+                  "%-22s t_c = %.3e s, stable dt < %.3e s (tangential spring < %.3e s)",
+                  name.c_str(), tc, st, stt);
     r.lines.push_back(line);
     if (tc < r.tc_min) {
       r.tc_min = tc;
@@ -53,6 +62,10 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     if (st < r.dt_stable) {
       r.dt_stable = st;
       r.stable_pair = name;
+    }
+    if (stt < r.dt_tangential) {
+      r.dt_tangential = stt;
+      r.tangential_pair = name;
     }
   };
   const int n = table.n_types();

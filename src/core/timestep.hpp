@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/clamped_damping.hpp"
 #include "core/contact_table.hpp"
 
 namespace pellet {
@@ -11,15 +12,30 @@ namespace pellet {
 struct TimestepReport {
   double tc_min = 0;        // smallest contact duration (s)
   std::string tc_min_pair;  // which pair ("type 4 - type 4", "type 4 - wall 0")
-  double dt_stable = 0;     // largest stable dt of the integrator (s)
+  double dt_stable = 0;     // largest stable dt of the normal contact (s): beyond it runs blow up
   std::string stable_pair;
-  std::vector<std::string> lines;  // one per pair: t_c and the stability limit
+  // Largest stable dt of the sticking tangential spring (s). Beyond it the spring oscillates
+  // with growing amplitude until Coulomb slip caps it (|F_t| <= mu F_n): spurious slip and spin,
+  // not a blow-up (a scene at 1.2 times it runs to the end), so a warning, not a refusal.
+  double dt_tangential = 0;
+  std::string tangential_pair;
+  std::vector<std::string> lines;  // one per pair: t_c and the stability limits
 };
 
-// Stability limit of velocity Verlet (central difference) for a damped linear contact:
-// dt < (2 / w0) (sqrt(1 + z^2) - z), w0 = sqrt(k / m*), z = eta / (2 sqrt(k m*))
-// (Belytschko & Hughes 1983, central difference with viscous damping).
+// Stability limit of the stepper's scheme for a damped linear normal contact (s): velocity
+// Verlet whose dashpot sees the predicted velocity v* = v + dt a (core/stepper.hpp):
+// dt < (2 / w0) (sqrt(1 + 4 z^2) - 2 z), w0 = sqrt(k / m*), z = eta / (2 sqrt(k m*)).
+// Derived here: the step map on (x, v, a) has the characteristic polynomial
+// l^3 - (2 - h^2 - 3 h z) l^2 + (1 - 4 h z) l + h z (h = w0 dt), whose root l = -1 is at
+// h^2 + 8 h z = 4. It is Belytschko & Hughes' central-difference limit with 2 z for z: the
+// predicted velocity doubles the dashpot's effect (e = 0.1, model.md's z = 0.59: 0.73 / w0,
+// where the central-difference formula would say 1.14 / w0).
 double stable_dt(double k, double mstar, double eta);
+
+// The same for the tangential spring, whose elongation is integrated from the predicted
+// velocity (xi += dt v*): dt < (sqrt(2 + 4 z^2) - 2 z) / w0 (root l = -1 at h^2 + 4 h z = 2;
+// sqrt(2) / w0 undamped). mstar: the tangential mass (2/7 m* for solid spheres).
+double stable_dt_spring(double k, double mstar, double eta);
 
 // Restitution the clamped law (normal force max(k delta - eta v_n, 0)) actually gives when eta
 // is derived from `restitution` with law::damping_factor (exact for the unclamped law only):
@@ -28,7 +44,11 @@ double stable_dt(double k, double mstar, double eta);
 double clamped_restitution(double restitution);
 
 // type_mass: mass of each particle type (kg; the smallest of the type when they differ).
+// damping: how the tables' normal damping was derived. Damping::model: t_c of model.md section 5
+// (the unclamped law's half period, infinite when overdamped). Damping::exact_clamped (with a
+// clamped law): the clamped contact's duration, up to the force reaching zero
+// (law::clamped_contact_duration), finite for any damping.
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
-                                bool with_walls);
+                                bool with_walls, law::Damping damping = law::Damping::model);
 
 }  // namespace pellet

@@ -28,10 +28,15 @@ bool WallSet::needs_rebuild(const ParticleStore& p, double t) const {
   const int64_t n = static_cast<int64_t>(p.size());
 #pragma omp parallel for schedule(static) reduction(max : d2)
   for (int64_t i = 0; i < n; ++i) d2 = std::max(d2, norm2(p.x[i] - x_build_[i]));
+  return needs_rebuild_given(d2, t);
+}
+
+bool WallSet::needs_rebuild_given(double max_d2, double t) const {
+  if (meshes.empty()) return false;
   double turn = 0;
   for (const auto& m : meshes) turn = std::max(turn, std::fabs(m.motion.omega) * (t - t_build_));
   // Body-frame displacement <= world displacement + rotation angle * distance from origin.
-  return std::sqrt(d2) + std::min(turn, 2.0) * rho_max_ > 0.5 * skin_;
+  return std::sqrt(max_d2) + std::min(turn, 2.0) * rho_max_ > 0.5 * skin_;
 }
 
 void WallSet::build_candidates(const ParticleStore& p, double t) {

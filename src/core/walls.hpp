@@ -82,6 +82,10 @@ class WallSet {
   void build_candidates(const ParticleStore& p, double t);
   // True when some particle may have moved skin/2 relative to a mesh since the last build.
   bool needs_rebuild(const ParticleStore& p, double t) const;
+  // The same, given the largest squared world displacement since the last build (m^2).
+  bool needs_rebuild_given(double max_d2, double t) const;
+  // World positions at the last candidate build (empty before the first).
+  const std::vector<Vec3>& positions_at_build() const { return x_build_; }
 
   // Particles that have candidate triangles (ascending); planes apply to all particles.
   const std::vector<uint32_t>& mesh_candidates() const { return near_; }

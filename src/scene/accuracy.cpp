@@ -18,10 +18,12 @@
 #include "core/bridge_cohesion.hpp"
 #include "core/stepper.hpp"
 #include "core/timestep.hpp"
+#include "geometry/wall_mesh.hpp"
 #include "io/atomic_file.hpp"
 #include "liquid/bridge.hpp"
 #include "liquid/bridge_table.hpp"
 #include "liquid/young_laplace.hpp"
+#include "scene/cell_speed.hpp"
 #include "scene/diagnostics.hpp"
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
@@ -36,6 +38,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kCoarseMinRadius = 3.5e-3;   // m, as viz::AnalysisOptions: the 8 and 16 mm classes
 constexpr double kMaxHeightSampleDt = 1e-3;   // s of simulated time between max-height samples
 constexpr double kFloorPerturbation = 1e-12;  // m: initial-position perturbation of the chaos floor
+constexpr double kSpeedCell = 0.02;           // m: cells of the cell-speed field (model.md sec. 6)
+constexpr double kSpeedHalfExtent = 0.16;     // m: as viz::AnalysisOptions (or the pan's radius)
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -53,11 +57,14 @@ struct SceneResult {
   Vec3 com;                  // bed centre of mass at the end (m, world)
   double max_height = kNaN;  // mean over coarse particles of their max height in the spin (m)
   double energy = kNaN;      // kinetic + rotational + potential + elastic at the end (J)
+  CellSpeedField cells;      // mean speed per pan-plane cell over the spin's samples (m/s)
+  double pan_radius = 0;     // largest distance of a pan-mesh vertex from the axis (m)
   int escaped = 0;           // particles that left the pan's bounding region (excluded above)
 };
 
 // Guards as in a run, except that a particle leaving the pan is counted (and left out of the
 // observables) instead of stopping the run: how many escape is itself a result of the ladder.
+// Particles that spill over the rim are parked as in a run, and so counted as escaped.
 template <class Cohesion>
 void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guards,
              double coarse_radius, SceneResult& r) {
@@ -69,12 +76,17 @@ void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guar
   const int64_t end_step = std::llround(b.end_time / dt);
   const int64_t sample_every = std::max<int64_t>(1, std::llround(kMaxHeightSampleDt / dt));
   std::vector<double> hmax(s.particles.size(), -std::numeric_limits<double>::infinity());
+  // Every 1 ms of the spin: coarse max heights, and every particle still inside the bounding
+  // region into the cell-speed field (the pan's tilted, non-spinning frame).
   auto sample = [&] {
     const ParticleStore& p = s.particles;
-    const double z0 = s.walls.meshes.empty() ? 0.0 : s.walls.meshes[0].motion.origin.z;
-    for (size_t i = 0; i < p.size(); ++i)
+    const PanMotion pan = s.walls.meshes.empty() ? PanMotion{} : s.walls.meshes[0].motion;
+    for (size_t i = 0; i < p.size(); ++i) {
       if (p.radius[i] >= coarse_radius)
-        hmax[size_t(p.id[i])] = std::max(hmax[size_t(p.id[i])], p.x[i].z - z0);
+        hmax[size_t(p.id[i])] = std::max(hmax[size_t(p.id[i])], p.x[i].z - pan.origin.z);
+      if (norm(p.x[i] - limits.origin) <= bound_radius)
+        r.cells.add(p.x[i], p.v[i], pan.tilt, pan.origin);
+    }
   };
   const auto t0 = Clock::now();
   st.prime(s);
@@ -86,6 +98,9 @@ void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guar
     int64_t target = std::min(end_step, step + sample_every);
     if (step < settle_step) target = std::min(target, settle_step);
     st.run(s, uint64_t(target - step));
+    // As run.cpp: a particle that went over the open rim is parked (far below the pan, so it
+    // counts as escaped) instead of tripping the guard.
+    park_spilled(s, limits);
     if (guards) {
       const std::string why = check_guards(s, limits);
       if (!why.empty()) {
@@ -128,6 +143,12 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   r.steps_per_contact = spc;
   BuiltScene b = build_scene(sc, true);
   System& s = b.system;
+  // Cell-speed grid: viz's +-0.16 m, or the pan's radius (body frame) rounded up to a cell.
+  double rim = 0;
+  for (const Vec3& v : b.mesh->mesh().vertices) rim = std::max(rim, std::hypot(v.x, v.y));
+  r.pan_radius = rim;
+  r.cells = CellSpeedField(
+      kSpeedCell, std::max(kSpeedHalfExtent, std::ceil(rim / kSpeedCell - 1e-6) * kSpeedCell));
   const double dt0 = b.timestep.tc_min / spc;
   const double span = b.settle_end > 0 ? b.settle_end : b.end_time;
   s.dt = span > 0 ? span / std::ceil(span / dt0 - 1e-9) : dt0;
@@ -346,6 +367,7 @@ struct Row {
   std::string knob, setting;
   double spc = kNaN, wall_s = kNaN, cost_ns = kNaN;
   double com_err = kNaN, height_err = kNaN, energy_err = kNaN;  // m, m, J
+  double cell_err = kNaN;       // cell-speed field: relative L2 over cells occupied in both runs
   double rel_err = kNaN;        // restitution: |e - e_in| / e_in; bridges: force error vs toroidal
   double rel_err_exact = kNaN;  // bridges: force error vs exact Young-Laplace
   int escaped = 0;
@@ -447,7 +469,7 @@ int run_accuracy(const AccuracyOptions& opt) {
   const SceneResult& ref = res.back();
   if (!ref.ok)
     throw SceneError("pelletizer accuracy: the reference run (finest dt) failed: " + ref.failure);
-  std::vector<double> e_com, e_h, e_en, spcs;
+  std::vector<double> e_com, e_h, e_en, e_cell, spcs;
   for (size_t k = 0; k < res.size(); ++k) {
     const SceneResult& r = res[k];
     Row row;
@@ -461,6 +483,7 @@ int run_accuracy(const AccuracyOptions& opt) {
       row.com_err = norm(r.com - ref.com);
       row.height_err = std::fabs(r.max_height - ref.max_height);
       row.energy_err = std::fabs(r.energy - ref.energy);
+      row.cell_err = cell_speed_rel_l2(r.cells, ref.cells);
     } else {
       row.status = "unstable";
     }
@@ -468,9 +491,29 @@ int run_accuracy(const AccuracyOptions& opt) {
       e_com.push_back(row.com_err);
       e_h.push_back(row.height_err);
       e_en.push_back(row.energy_err);
+      e_cell.push_back(row.cell_err);
       spcs.push_back(r.steps_per_contact);
     }
     rows.push_back(row);
+  }
+
+  {
+    // The field's error is an unweighted sum over cells: a few sparsely sampled cells crossed
+    // by a fast particle can dominate it. The largest cell mean shows such outliers.
+    const std::vector<double> m = ref.cells.means();
+    size_t kmax = 0;
+    for (size_t k = 0; k < m.size(); ++k)
+      if (std::isfinite(m[k]) && !(m[k] <= m[kmax])) kmax = k;
+    if (ref.cells.occupied() > 0)
+      notes.push_back(
+          "cell speed, reference run: " + std::to_string(ref.cells.occupied()) +
+          " cells occupied; largest cell mean " + num(m[kmax], "%.3g") +
+          " m/s (cell centre x, y = " +
+          num(ref.cells.x0() + (double(kmax % ref.cells.n()) + 0.5) * ref.cells.cell(), "%.2f") +
+          ", " +
+          num(ref.cells.x0() + (double(kmax / ref.cells.n()) + 0.5) * ref.cells.cell(), "%.2f") +
+          " m, " + std::to_string(ref.cells.samples()[kmax]) + " samples); the pan rim moves at " +
+          num(std::fabs(base.pan.rpm) * 2 * law::kPi / 60 * ref.pan_radius, "%.2f") + " m/s");
   }
 
   // ---- chaos floor: the same run at the default dt with a round-off-level perturbation ----
@@ -497,6 +540,7 @@ int run_accuracy(const AccuracyOptions& opt) {
       floor_row.com_err = norm(a.com - b->com);
       floor_row.height_err = std::fabs(a.max_height - b->max_height);
       floor_row.energy_err = std::fabs(a.energy - b->energy);
+      floor_row.cell_err = cell_speed_rel_l2(a.cells, b->cells);
     } else {
       floor_row.status = "unstable";
     }
@@ -565,6 +609,7 @@ int run_accuracy(const AccuracyOptions& opt) {
           row.com_err = norm(mr[k].com - mr[1].com);
           row.height_err = std::fabs(mr[k].max_height - mr[1].max_height);
           row.energy_err = std::fabs(mr[k].energy - mr[1].energy);
+          row.cell_err = cell_speed_rel_l2(mr[k].cells, mr[1].cells);
         } else {
           row.status = "unstable";
         }
@@ -635,14 +680,14 @@ int run_accuracy(const AccuracyOptions& opt) {
   {
     std::ostringstream csv;
     csv << "knob,setting,steps_per_contact,wall_s,cost_ns,com_error_m,max_height_error_m,energy_"
-           "error_J,"
+           "error_J,cell_speed_rel_error,"
            "rel_error,rel_error_vs_exact,escaped,status\n";
     for (const auto& r : rows)
       csv << '"' << r.knob << "\",\"" << r.setting << "\"," << num(r.spc, "%g") << ','
           << num(r.wall_s, "%.6g") << ',' << num(r.cost_ns, "%.6g") << ',' << num(r.com_err, "%.6g")
           << ',' << num(r.height_err, "%.6g") << ',' << num(r.energy_err, "%.6g") << ','
-          << num(r.rel_err, "%.6g") << ',' << num(r.rel_err_exact, "%.6g") << ',' << r.escaped
-          << ',' << r.status << '\n';
+          << num(r.cell_err, "%.6g") << ',' << num(r.rel_err, "%.6g") << ','
+          << num(r.rel_err_exact, "%.6g") << ',' << r.escaped << ',' << r.status << '\n';
     io::write_text_atomically(dir / "accuracy.csv", csv.str());
   }
 
@@ -672,6 +717,8 @@ int run_accuracy(const AccuracyOptions& opt) {
   scene_plot("error_com.png", "bed centre-of-mass error (m)", &Row::com_err);
   scene_plot("error_max_height.png", "coarse max-height error (m)", &Row::height_err);
   scene_plot("error_energy.png", "total energy error (J)", &Row::energy_err);
+  scene_plot("error_cell_speed.png", "cell-speed error (relative L2 over shared cells)",
+             &Row::cell_err);
   {
     viz::PlotSpec p;
     p.title = "head-on restitution error against cost (dt = t_c/" + num(ladder.front(), "%g") +
@@ -725,30 +772,41 @@ int run_accuracy(const AccuracyOptions& opt) {
         "pan-bottom centre "
         "during the spin (m, sampled every 1 ms), and the total energy (kinetic + rotational + "
         "potential + "
-        "elastic, J). Particles that left the pan's bounding region are counted ('escaped') and "
-        "left out of the "
-        "centre of mass and the max height (not of the energy); the run goes on. The *chaos floor* "
+        "elastic, J), and the cell-speed field of model.md sec. 6: the pan plane in the pan's "
+        "tilted, non-spinning frame (looking along the axis) cut into "
+     << num(kSpeedCell * 100, "%g") << " cm square cells, " << ref.cells.n() << " x "
+     << ref.cells.n()
+     << ", mean particle speed per cell over every particle (size classes pooled) and every 1 ms "
+        "sample of the spin; its error is the relative L2 norm sqrt(sum (u - u_ref)^2 / sum "
+        "u_ref^2) over the cells occupied in both runs (the reference occupies "
+     << ref.cells.occupied()
+     << "). Particles that left the pan's bounding region are counted "
+        "('escaped') and left out of the centre of mass, the max height and the cell speeds (not "
+        "of the energy); the run goes on. The *chaos floor* "
         "is the difference between two runs at dt = t_c/"
      << num(spc_default, "%g")
      << " that differ only by a 1e-12 m perturbation of the initial positions and the summation "
         "order (particle reordering off): a granular flow is chaotic, so differences "
         "below it are not a property of dt.\n\n";
   md << "| knob | setting | wall (s) | cost (ns/call) | CoM err (m) | max-height err (m) | energy "
-        "err (J) | rel. "
+        "err (J) | cell-speed err | rel. "
         "error | rel. error vs exact YL | escaped | status "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
     md << "| " << r.knob << " | " << r.setting << " | " << num(r.wall_s, "%.3g") << " | "
        << num(r.cost_ns, "%.3g") << " | " << num(r.com_err, "%.3g") << " | "
        << num(r.height_err, "%.3g") << " | " << num(r.energy_err, "%.3g") << " | "
-       << num(r.rel_err, "%.3g") << " | " << num(r.rel_err_exact, "%.3g") << " | " << r.escaped
-       << " | " << r.status << " |\n";
+       << num(r.cell_err, "%.3g") << " | " << num(r.rel_err, "%.3g") << " | "
+       << num(r.rel_err_exact, "%.3g") << " | " << r.escaped << " | " << r.status << " |\n";
   md << "\nRestitution: two spheres of the scene's smallest class head-on at 0.5 m/s, k_n = "
      << base.contact.kn
      << " N/m, unclamped dashpot (for which the linear spring-dashpot restitution is exactly e); "
-        "the scene itself "
-        "clamps the dashpot, which raises e by a dt-independent amount "
-        "(tests/core/test_collision.cpp). These contacts start near a step boundary; over the "
+     << (base.contact.damping == "exact_clamped"
+             ? "the scene clamps the dashpot with contact.damping = exact_clamped, whose damping "
+               "gives the clamped law exactly e (tests/core/test_clamped_damping.cpp)."
+             : "the scene itself clamps the dashpot, which raises e by a dt-independent amount "
+               "(tests/core/test_collision.cpp; contact.damping = exact_clamped removes it).")
+     << " These contacts start near a step boundary; over the "
         "phase at which a contact starts within a step the restitution spreads by O(dt / t_c): "
         "for e = 0.1, 0.080..0.101 at t_c/20 and 0.0945..0.1001 at t_c/80 "
         "(Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt).\n";
@@ -778,6 +836,7 @@ int run_accuracy(const AccuracyOptions& opt) {
   order_row("centre of mass", e_com, spcs);
   order_row("coarse max height", e_h, spcs);
   order_row("total energy", e_en, spcs);
+  order_row("cell speed", e_cell, spcs);
   for (const auto& [e, err] : rest_err)
     order_row(("restitution e = " + num(e, "%g")).c_str(), err, ladder);
   md << "\n## Recommended steps per contact\n\n";
@@ -786,9 +845,9 @@ int run_accuracy(const AccuracyOptions& opt) {
        << "). The scene used run.steps_per_contact = " << num(spc_default, "%g") << ".\n";
   else
     md << "None of the ladder satisfies the rule (" << why << "); use the finest.\n";
-  md << "\nPlots: error_com.png, error_max_height.png, error_energy.png (error against wall-clock "
-        "time of the "
-        "run), error_restitution.png (per collision), error_bridge_vs_toroidal.png, "
+  md << "\nPlots: error_com.png, error_max_height.png, error_energy.png, error_cell_speed.png "
+        "(error against wall-clock time of the run), error_restitution.png (per collision), "
+        "error_bridge_vs_toroidal.png, "
         "error_bridge_vs_exact.png "
         "(against ns per call).\n";
   for (const auto& n : notes) md << "\nNote: " << n << '\n';

@@ -7,8 +7,10 @@
 // Knobs:
 //  - time step: dt = t_c / {5, 10, 20, 40, 80}, the finest the reference; errors of the bed's
 //    centre of mass (m), the mean over the coarse particles of their maximum height during the
-//    spin (m) and the total energy (J) at the end; the chaos floor is the same errors between
-//    two runs at the default dt that differ only in round-off (particle reordering on/off);
+//    spin (m) and the total energy (J) at the end, and of the cell-speed field (model.md sec. 6,
+//    scene/cell_speed.hpp: mean speed per 2 cm pan-plane cell over the spin, relative L2 over
+//    the cells occupied in both runs); the chaos floor is the same errors between two runs at
+//    the default dt that differ only in round-off (particle reordering on/off);
 //  - analytic join: head-on restitution of two of the scene's smallest spheres (unclamped
 //    dashpot: exact e) for e = 0.1 and 0.5 against dt;
 //  - liquid-bridge closure: force error relative to the contact force of the table (n = 8, 16,

@@ -17,6 +17,7 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
   if (coordination) coordination->assign(n, 0);
   if (bridges) bridges->assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
+    if (is_parked(p, i)) continue;  // inv_inertia 0: its 0 / 0 would make the sum NaN
     st.kinetic += 0.5 * p.mass[i] * norm2(p.v[i]);
     st.rotational += 0.5 * norm2(p.w[i]) / p.inv_inertia[i];
     st.potential -= p.mass[i] * dot(s.gravity, p.x[i]);

@@ -279,18 +279,26 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  b.type_radius.size(), omp_get_max_threads());
     std::fprintf(stderr,
                  "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability "
-                 "limit %.3e s\n",
-                 ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable);
+                 "limit %.3e s (tangential spring %.3e s)\n",
+                 ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable,
+                 ts.dt_tangential);
   }
   for (const auto& w : b.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (sc.contact.clamp_attractive && sc.contact.restitution < 1 && !opt.quiet)
-    std::fprintf(stderr,
-                 "note: contact.clamp_attractive = true: the damping is derived from "
-                 "contact.restitution = %g "
-                 "for the unclamped law (model.md), so the clamped law's restitution is %.3g; use "
-                 "--contact.clamp_attractive=false for exactly %g\n",
-                 sc.contact.restitution, clamped_restitution(sc.contact.restitution),
-                 sc.contact.restitution);
+  if (sc.contact.clamp_attractive && sc.contact.restitution < 1 && !opt.quiet) {
+    if (contact_damping(sc) == law::Damping::exact_clamped)
+      std::fprintf(stderr,
+                   "note: contact.damping = exact_clamped: the damping (ratio %.4g) is chosen so "
+                   "that the clamped law's restitution is exactly contact.restitution = %g\n",
+                   law::clamped_damping_ratio(sc.contact.restitution), sc.contact.restitution);
+    else
+      std::fprintf(stderr,
+                   "note: contact.clamp_attractive = true: the damping is derived from "
+                   "contact.restitution = %g for the unclamped law (model.md), so the clamped "
+                   "law's restitution is %.3g; use --contact.damping=exact_clamped (or "
+                   "--contact.clamp_attractive=false) for exactly %g\n",
+                   sc.contact.restitution, clamped_restitution(sc.contact.restitution),
+                   sc.contact.restitution);
+  }
   if (s.dt > ts.dt_stable) {
     if (!sc.run.force_dt)
       throw SceneError("run.dt = " + std::to_string(s.dt) +
@@ -307,6 +315,11 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
         s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
   }
+  if (s.dt <= ts.dt_stable && s.dt > ts.dt_tangential)
+    std::fprintf(stderr,
+                 "warning: dt = %.3e s is beyond the sticking tangential spring's stability limit "
+                 "%.3e s (%s): expect spurious slip and spin (Coulomb slip bounds it)\n",
+                 s.dt, ts.dt_tangential, ts.tangential_pair.c_str());
   fs::create_directories(dir);
   io::write_text_atomically(dir / "scene.cfg", sc.effective_text);
   if (!opt.quiet)

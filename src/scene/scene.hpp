@@ -35,6 +35,9 @@ struct ContactSpec {
   double restitution = 0.1;
   double friction = 0.484;
   bool clamp_attractive = true;
+  // model: eta_n from model.md's formula (exact for the unclamped law; clamped, e = 0.1 gives
+  // 0.253); exact_clamped: eta_n such that the clamped law gives exactly e (core/clamped_damping).
+  std::string damping = "model";
 };
 
 struct LiquidSpec {

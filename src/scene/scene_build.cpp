@@ -90,6 +90,10 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
 
 }  // namespace
 
+law::Damping contact_damping(const Scene& sc) {
+  return sc.contact.damping == "exact_clamped" ? law::Damping::exact_clamped : law::Damping::model;
+}
+
 void set_pan_motion(BuiltScene& b, bool spinning) {
   PanMotion m = b.spinning;
   if (!spinning) m.omega = 0;
@@ -133,15 +137,16 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   // Contact tables: one type per size class, one wall material (the pan).
   const auto& c = sc.contact;
   const double kt = c.kt > 0 ? c.kt : 2.0 / 7.0 * c.kn;
+  const law::Damping damping = contact_damping(sc);
   const law::PairMaterial pm =
-      law::make_material(c.kn, kt, c.restitution, c.friction, c.clamp_attractive);
+      law::make_material(c.kn, kt, c.restitution, c.friction, c.clamp_attractive, damping);
   const int ntypes = int(sc.particles.diameters.size());
   s.contacts = ContactTable(ntypes, 1, pm);
   const double wkn = sc.pan.kn > 0 ? sc.pan.kn : c.kn;
   const double wkt = sc.pan.kn > 0 ? (c.kt > 0 ? c.kt * wkn / c.kn : 2.0 / 7.0 * wkn) : kt;
-  const law::PairMaterial wm =
-      law::make_material(wkn, wkt, sc.pan.restitution > 0 ? sc.pan.restitution : c.restitution,
-                         sc.pan.friction >= 0 ? sc.pan.friction : c.friction, c.clamp_attractive);
+  const law::PairMaterial wm = law::make_material(
+      wkn, wkt, sc.pan.restitution > 0 ? sc.pan.restitution : c.restitution,
+      sc.pan.friction >= 0 ? sc.pan.friction : c.friction, c.clamp_attractive, damping);
   for (int t = 0; t < ntypes; ++t) s.contacts.set_wall(0, t, wm);
   for (double d : sc.particles.diameters) {
     b.type_radius.push_back(d / 2);
@@ -150,7 +155,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   s.gravity = {0, 0, -sc.run.gravity};
 
   // Time step.
-  b.timestep = analyse_timestep(s.contacts, b.type_mass, true);
+  b.timestep = analyse_timestep(s.contacts, b.type_mass, true, damping);
   s.dt = sc.run.dt > 0 ? sc.run.dt : b.timestep.tc_min / sc.run.steps_per_contact;
   const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
   const double skin = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;

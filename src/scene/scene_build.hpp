@@ -29,6 +29,9 @@ struct BuiltScene {
 // With place_particles = false the system has no particles (a checkpoint supplies them).
 BuiltScene build_scene(const Scene& scene, bool place_particles = true);
 
+// contact.damping as the law's enum (the scene is validated: "model" or "exact_clamped").
+law::Damping contact_damping(const Scene& scene);
+
 // The pan's motion at time t: at rest until settle_end, then spinning with phase 0 there.
 void set_pan_motion(BuiltScene& b, bool spinning);
 

@@ -170,6 +170,13 @@ const std::vector<Key>& keys() {
     k.push_back(boolean("contact.clamp_attractive",
                         "clamp the normal force at zero (no dashpot suction)",
                         [](Scene& s) -> bool& { return s.contact.clamp_attractive; }));
+    k.push_back(text("contact.damping",
+                     "model | exact_clamped: normal damping from contact.restitution by model.md's "
+                     "formula (exact for the unclamped law; with the clamp, e = 0.1 gives 0.253), "
+                     "or chosen so that the clamped law gives exactly e (needs "
+                     "contact.clamp_attractive = true; t_c is then the clamped contact's duration, "
+                     "shorter, so dt = auto is smaller)",
+                     [](Scene& s) -> std::string& { return s.contact.damping; }));
     // [liquid]
     k.push_back(dbl("liquid.water_content", "kg/kg",
                     "water per dry solid mass (0 = dry, no bridge code)",
@@ -279,6 +286,12 @@ void validate(Scene& s) {
   require(c.restitution > 0 && c.restitution <= 1, "contact.restitution",
           "must be in (0, 1] (is " + fmt(c.restitution) + ")", s);
   require(c.friction >= 0, "contact.friction", "must be >= 0 (is " + fmt(c.friction) + ")", s);
+  require(c.damping == "model" || c.damping == "exact_clamped", "contact.damping",
+          "'" + c.damping + "' is not one of model, exact_clamped", s);
+  require(c.damping != "exact_clamped" || c.clamp_attractive, "contact.damping",
+          "exact_clamped needs contact.clamp_attractive = true (the unclamped law is exact with "
+          "model)",
+          s);
   const auto& pan = s.pan;
   require(pan.kn == -1 || pan.kn > 0, "pan.kn", "must be > 0 or -1", s);
   require(pan.restitution == -1 || (pan.restitution > 0 && pan.restitution <= 1), "pan.restitution",

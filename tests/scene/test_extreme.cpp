@@ -1,8 +1,10 @@
-// Stiff and extreme cases (issue 7): stiffness over five decades with dt = auto, restitution
-// at the ends of its range, a pan above and below its critical speed, gradient angles 0 and 90
-// deg, a water content far beyond the bridge closures' validity, overlapping initial placement,
-// and the `pelletizer accuracy` report on a tiny ladder.
+// Stiff and extreme cases (issue 7): stiffness over five decades with dt = auto (collisions and
+// settled beds against analytic overlaps and loads), restitution at the ends of its range, a pan
+// above and below its critical speed, gradient angles 0 and 90 deg, the paper's 16:1 size ratio
+// in one bed, a water content far beyond the bridge closures' validity, overlapping initial
+// placement, and the `pelletizer accuracy` report on a tiny ladder.
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,11 +12,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
+#include <random>
 #include <sstream>
 
 #include "core/bridge_cohesion.hpp"
 #include "core/stepper.hpp"
 #include "core/timestep.hpp"
+#include "geometry/wall_mesh.hpp"
 #include "scene/diagnostics.hpp"
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
@@ -26,6 +32,16 @@ namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
 const double kDefaultSpc = RunSpec{}.steps_per_contact;
+
+// OpenMP threads for a scope (n > 0), restored after: the small systems here run fastest on one,
+// as run.cpp does for run.threads.
+struct ScopedThreads {
+  int saved = omp_get_max_threads();
+  explicit ScopedThreads(int n) {
+    if (n > 0) omp_set_num_threads(n);
+  }
+  ~ScopedThreads() { omp_set_num_threads(saved); }
+};
 
 // ---- two-sphere collisions with dt = auto ----
 
@@ -103,7 +119,8 @@ TEST(Extreme, StiffnessSweepRestitutionWithAutoDt) {
       const double e_clamped = clamped_restitution(e);
       EXPECT_NEAR(c.restitution, e_clamped, 0.04 * e_clamped) << "kn=" << kn << " e=" << e;
       const Collision ref = collide(1e3, e, /*clamp=*/true, kDefaultSpc);
-      EXPECT_NEAR(c.restitution, ref.restitution, 1e-6 * ref.restitution) << "kn=" << kn << " e=" << e;
+      EXPECT_NEAR(c.restitution, ref.restitution, 1e-6 * ref.restitution)
+          << "kn=" << kn << " e=" << e;
       EXPECT_LE(c.max_speed, 0.25 + 1e-12) << "kn=" << kn;  // never faster than the approach
       // The unclamped law (restitution exactly e) needs finer steps: its force jumps to zero
       // between steps when the surfaces part (see test_collision).
@@ -196,24 +213,325 @@ TEST(Extreme, RestitutionOnsetPhaseSpreadShrinksWithDt) {
   }
 }
 
+// ---- settled beds over the stiffness sweep, dt = auto ----
+
+// Spheres of radius kBedR on a floor (plane z = 0) and, when half_width > 0, inside four
+// frictionless side planes |x|, |y| <= half_width; k_n for pairs and walls, k_t = 2/7 k_n,
+// e = 0.1 (clamped), friction mu between spheres and on the floor; dt = t_c / spc from
+// analyse_timestep (spc = 20: run.dt = auto).
+constexpr double kBedR = 0.005, kBedDensity = 2600, kG = 9.81;
+
+System bed_system(double kn, double mu, double half_width, double spc = kDefaultSpc) {
+  System s;
+  const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, 0.1, mu, true);
+  s.contacts = ContactTable(1, 2, mat);
+  s.contacts.set_wall(1, 0, law::make_material(kn, 2.0 / 7.0 * kn, 0.1, 0.0, true));
+  s.gravity = {0, 0, -kG};
+  s.walls.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
+  if (half_width > 0) {
+    s.walls.planes.push_back({{-half_width, 0, 0}, {1, 0, 0}, 1});
+    s.walls.planes.push_back({{half_width, 0, 0}, {-1, 0, 0}, 1});
+    s.walls.planes.push_back({{0, -half_width, 0}, {0, 1, 0}, 1});
+    s.walls.planes.push_back({{0, half_width, 0}, {0, -1, 0}, 1});
+  }
+  s.pairs.configure(0.2 * kBedR, 0.0);
+  s.walls.configure(0.2 * kBedR, 0.0);
+  const double m = kBedDensity * 4.0 / 3.0 * kPi * std::pow(kBedR, 3);
+  s.dt = analyse_timestep(s.contacts, {m}, true).tc_min / spc;
+  return s;
+}
+
+// Translational kinetic energy (J). A sphere may keep spinning about its contact normal for good
+// (the model has no twisting resistance), so the settling criterion leaves the spins out; they
+// are checked not to grow.
+double translational_energy(const ParticleStore& p) {
+  double k = 0;
+  for (size_t i = 0; i < p.size(); ++i) k += 0.5 * p.mass[i] * norm2(p.v[i]);
+  return k;
+}
+double rotational_energy(const ParticleStore& p) {
+  double k = 0;
+  for (size_t i = 0; i < p.size(); ++i) k += 0.5 * norm2(p.w[i]) / p.inv_inertia[i];
+  return k;
+}
+
+// Vertical force of the floor on the bed, from the state alone: the normal law
+// max(k delta - eta v_n, 0) of every sphere below z = r (the floor's friction is horizontal, the
+// side walls are frictionless).
+double floor_force(const System& s) {
+  const ParticleStore& p = s.particles;
+  const law::PairMaterial& m = s.contacts.wall(0, 0);
+  double f = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double delta = p.radius[i] - p.x[i].z;
+    if (delta > 0)
+      f += std::max(m.kn * delta + m.cn_sqrt_kn * std::sqrt(p.mass[i]) * p.v[i].z, 0.0);
+  }
+  return f;
+}
+
+struct Settled {
+  bool settled = false, finite = true;
+  uint64_t steps = 0;       // until settled
+  double max_speed = 0;     // m/s, over the whole run
+  double ke_ratio = NAN;    // largest translational energy during the hold / threshold
+  double rot_growth = NAN;  // rotational energy at the end of the hold / at settling
+};
+
+// Runs until the translational energy has stayed below `threshold` (J) for 400 steps (sampled
+// every 50: longer than the slowest elastic period of the beds here, ~160 steps, so a turning
+// point of an oscillation does not pass for rest), at most max_steps; then holds as long again
+// (at least 2000 steps) and records the largest energy seen.
+Settled settle(System& s, double threshold, uint64_t max_steps) {
+  const ScopedThreads threads(1);
+  Settled out;
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  auto chunk = [&] {
+    st.run(s, 50);
+    for (size_t i = 0; i < s.particles.size(); ++i) {
+      out.finite = out.finite && isfinite(s.particles.x[i]) && isfinite(s.particles.v[i]);
+      out.max_speed = std::max(out.max_speed, norm(s.particles.v[i]));
+    }
+    return translational_energy(s.particles);
+  };
+  int quiet = 0;
+  while (s.step < max_steps && quiet < 8) quiet = chunk() < threshold ? quiet + 1 : 0;
+  out.settled = quiet == 8;
+  out.steps = s.step;
+  if (!out.settled) return out;
+  const double rot0 = rotational_energy(s.particles);
+  double ke = 0;
+  for (uint64_t k = 0; k < std::max<uint64_t>(out.steps, 2000); k += 50) ke = std::max(ke, chunk());
+  out.ke_ratio = ke / threshold;
+  out.rot_growth = rotational_energy(s.particles) / std::max(rot0, 1e-300);
+  return out;
+}
+
+// Speed bound for a bed released from rest with no overlap: with the contacts linear springs
+// (none opens), the kinetic energy never exceeds half the gravitational work of the static
+// displacement, KE <= (1/2) sum_i m_i g drop_i (the minimum of (1/2) u K u - f u is
+// -(1/2) f u_static), so no sphere moves faster than sqrt(sum_i m_i g drop_i / m_min).
+double speed_bound(const std::vector<Vec3>& x0, const ParticleStore& p) {
+  double work = 0, mmin = INFINITY;
+  for (size_t i = 0; i < p.size(); ++i) {
+    work += p.mass[i] * kG * (x0[p.id[i]].z - p.x[i].z);
+    mmin = std::min(mmin, p.mass[i]);
+  }
+  return std::sqrt(work / mmin);
+}
+
+// A column of 5 equal spheres (r = 5 mm) on the floor and, beside it, single spheres of radius
+// r, 1.5 r and 2 r, placed touching at rest, settle at every k_n from 1e2 to 1e7 N/m with
+// dt = auto; the overlaps then are the analytic ones: the k-th contact from the top of the column
+// carries the weight of k spheres, delta_k = k m g / k_n (the floor contact 5 m g / k_n); a single
+// sphere delta = m_i g / k_n. The column stays straight: its forces have exactly zero horizontal
+// components, so it needs no side walls. The problem is linear (no contact opens), so in units
+// of dt it is the same at every k_n and settles in the same number of steps (printed).
+TEST(Extreme, SettledColumnOverStiffnessSweepMatchesAnalyticOverlaps) {
+  for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
+    System s = bed_system(kn, 0.5, 0);
+    const int n = 5;
+    for (int k = 0; k < n; ++k) s.particles.add({0, 0, kBedR * (1 + 2 * k)}, kBedR, kBedDensity, 0);
+    const double single[] = {1.0, 1.5, 2.0};
+    for (int k = 0; k < 3; ++k)
+      s.particles.add({0.03 * (k + 1), 0.01, single[k] * kBedR}, single[k] * kBedR, kBedDensity, 0);
+    const std::vector<Vec3> x0 = s.particles.x;
+    const double m = s.particles.mass[0], delta_s = m * kG / kn;
+    // Threshold: 1e-12 of the column's elastic energy at rest, sum_k (1/2) k_n (k delta_s)^2; an
+    // oscillation left with that energy has an amplitude of ~1e-6 delta_s.
+    double elastic = 0;
+    for (int k = 1; k <= n; ++k) elastic += 0.5 * kn * std::pow(k * delta_s, 2);
+    const Settled r = settle(s, 1e-12 * elastic, 100000);
+    ASSERT_TRUE(r.settled) << "kn=" << kn;
+    EXPECT_TRUE(r.finite);
+    EXPECT_LT(r.ke_ratio, 1) << "kn=" << kn;
+    const ParticleStore& p = s.particles;
+    EXPECT_LT(translational_energy(p) / p.size(), 1e-12 * m * kG * kBedR) << "kn=" << kn;
+    EXPECT_LT(r.max_speed, speed_bound(x0, p)) << "kn=" << kn;
+    std::vector<size_t> by_id(p.size());
+    for (size_t i = 0; i < p.size(); ++i) by_id[p.id[i]] = i;
+    // Overlaps to 1e-5 relative: ten times the amplitude the threshold allows (~1e-6 delta_s);
+    // the positions' round-off is 1e-17 m against delta_s = 1.3e-9 m at 1e7 N/m. Measured: 4e-14
+    // at 1e2 N/m growing with k_n to 3e-9 at 1e7 N/m (that round-off).
+    double worst = 0;
+    for (int k = 0; k < n; ++k) {
+      const Vec3& x = p.x[by_id[k]];
+      EXPECT_EQ(x.x, 0);
+      EXPECT_EQ(x.y, 0);
+      const double delta = k == 0 ? kBedR - x.z : 2 * kBedR - (x.z - p.x[by_id[k - 1]].z);
+      const double expect = (n - k) * delta_s;  // the contact below sphere k carries n - k spheres
+      EXPECT_NEAR(delta, expect, 1e-5 * expect) << "kn=" << kn << " contact " << k;
+      worst = std::max(worst, std::fabs(delta / expect - 1));
+    }
+    for (int k = 0; k < 3; ++k) {
+      const size_t i = by_id[n + k];
+      const double expect = p.mass[i] * kG / kn;
+      EXPECT_NEAR(p.radius[i] - p.x[i].z, expect, 1e-5 * expect) << "kn=" << kn << " single " << k;
+      worst = std::max(worst, std::fabs((p.radius[i] - p.x[i].z) / expect - 1));
+    }
+    double weight = 0;
+    for (size_t i = 0; i < p.size(); ++i) weight += p.mass[i] * kG;
+    EXPECT_NEAR(floor_force(s), weight, 1e-5 * weight) << "kn=" << kn;
+    std::printf(
+        "column k_n = %g: dt %.3g s, settled in %llu steps, max speed %.3g m/s (bound "
+        "%.3g), overlaps within %.2g of k m g / k_n, floor force / weight - 1 = %.2g\n",
+        kn, s.dt, (unsigned long long)r.steps, r.max_speed, speed_bound(x0, p), worst,
+        floor_force(s) / weight - 1);
+  }
+}
+
+// A square pyramid of 30 spheres (r = 5 mm; layers of 4 x 4, 3 x 3, 2 x 2, 1, each sphere in the
+// hollow of four below) in a box of frictionless side planes 8 r wide that the bottom layer just
+// fills, placed touching at rest.
+System pyramid(double kn, double mu, double spc) {
+  System s = bed_system(kn, mu, 4 * kBedR, spc);
+  for (int layer = 0; layer < 4; ++layer) {
+    const int n = 4 - layer;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        s.particles.add({(i - 0.5 * (n - 1)) * 2 * kBedR, (j - 0.5 * (n - 1)) * 2 * kBedR,
+                         kBedR * (1 + std::sqrt(2.0) * layer)},
+                        kBedR, kBedDensity, uint16_t(0));
+  }
+  return s;
+}
+
+// Settles a pyramid; checks that it stays finite, stays slower than the speed bound, comes to
+// rest (translational energy below 1e-12 of the elastic energy scale N (m g)^2 / (2 k_n), so
+// below 1e-12 m g r per sphere at every k_n) and stays at rest, and that the floor then carries
+// the whole weight N m g (to 1e-6: the amplitude left at the threshold is ~1e-6 of the static
+// overlaps).
+void check_pyramid(System& s, const char* what) {
+  const ParticleStore& p = s.particles;
+  const double kn = s.contacts.pair(0, 0).kn, m = p.mass[0], n = double(p.size());
+  const std::vector<Vec3> x0 = p.x;
+  const double scale = n * std::pow(m * kG, 2) / (2 * kn);
+  const Settled r = settle(s, 1e-12 * scale, 200000);
+  EXPECT_TRUE(r.settled) << what << " kn=" << kn << ": not at rest after " << r.steps << " steps";
+  EXPECT_TRUE(r.finite) << what;
+  if (!r.settled) return;
+  EXPECT_LT(r.ke_ratio, 1) << what << " kn=" << kn;
+  EXPECT_LE(r.rot_growth, 1 + 1e-9) << what << " kn=" << kn;
+  EXPECT_LT(translational_energy(p) / n, 1e-12 * m * kG * kBedR) << what << " kn=" << kn;
+  // 5 % over the linear bound: the bottom layer's side contacts start exactly touching and some
+  // open and close (the law is linear only while a contact stays closed).
+  EXPECT_LT(r.max_speed, 1.05 * speed_bound(x0, p)) << what << " kn=" << kn;
+  const double weight = n * m * kG, f = floor_force(s);
+  EXPECT_NEAR(f, weight, 1e-6 * weight) << what << " kn=" << kn;
+  std::printf(
+      "%s k_n = %g: dt %.3g s, at rest after %llu steps, max speed %.3g m/s (bound %.3g), "
+      "floor force / weight - 1 = %.2g\n",
+      what, kn, s.dt, (unsigned long long)r.steps, r.max_speed, speed_bound(x0, p), f / weight - 1);
+}
+
+// The pyramid at every k_n from 1e2 to 1e7 N/m. Frictionless, with dt = auto: the load each
+// layer carries is then determinate, and the normal forces across the interface below layer l
+// (from the overlaps alone) add up to the weight of the layers from l up, k_n sum delta n_z =
+// m g (16 + 9 + 4 + 1 from the floor, 14 below layer 1, 5, 1). With friction 0.5 it settles and
+// the floor carries the weight at dt = t_c / 40; at dt = auto it does not come to rest (see
+// DISABLED_FrictionalPyramidComesToRestAtAutoDt).
+TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
+  for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
+    System s = pyramid(kn, 0.0, kDefaultSpc);
+    check_pyramid(s, "frictionless pyramid, dt = auto:");
+    const ParticleStore& p = s.particles;
+    const double mg = p.mass[0] * kG;
+    auto layer = [&](size_t i) {
+      return int(std::lround((p.x[i].z / kBedR - 1) / std::sqrt(2.0)));
+    };
+    double load[4] = {0, 0, 0, 0};  // vertical normal force from below on layer l
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (layer(i) == 0) load[0] += kn * std::max(kBedR - p.x[i].z, 0.0);
+      for (size_t j = 0; j < p.size(); ++j) {
+        const Vec3 d = p.x[i] - p.x[j];
+        const double delta = 2 * kBedR - norm(d);
+        if (layer(i) == layer(j) + 1 && delta > 0) load[layer(i)] += kn * delta * d.z / norm(d);
+      }
+    }
+    const double above[4] = {30, 14, 5, 1};
+    for (int l = 0; l < 4; ++l)
+      EXPECT_NEAR(load[l], above[l] * mg, 1e-6 * above[l] * mg) << "kn=" << kn << " layer " << l;
+    std::printf("  layer loads / (m g): %.7f %.7f %.7f %.7f (30, 14, 5, 1)\n", load[0] / mg,
+                load[1] / mg, load[2] / mg, load[3] / mg);
+    System f = pyramid(kn, 0.5, 2 * kDefaultSpc);
+    check_pyramid(f, "pyramid, friction 0.5, dt = t_c/40:");
+  }
+}
+
+// Open issue (found writing the test above): with friction, dt = auto (t_c / 20) is unstable for
+// a sphere with many contacts, although analyse_timestep reports dt_stable = 3.8 x that dt. From
+// round-off the pyramid's spins grow into a limit cycle (at 1e3 N/m: rotational energy ~7e-4
+// m g r per sphere, contacts slipping, the floor force off the weight by up to 5e-4): not at rest
+// after 200,000 steps at 1e3 .. 1e7 N/m (at 1e2 N/m, after 38,000, against 1,300 at t_c / 40).
+// At t_c / 30 and t_c / 40 it comes to rest (1e-19 and 1e-28 m g r per sphere after 10,000
+// steps), and so does the frictionless pyramid at t_c / 20. A random 27-sphere bed in the same box
+// at t_c / 20 still slips at 0.17 m/s after 60 s of simulated time (at 1e2 N/m, all of 4 seeds),
+// its total energy constant while friction dissipates ~20 % of it per second. Cause: the tangential
+// dashpot acts on the predicted velocity v + dt a (core/stepper.hpp), whose stability limit
+// (timestep.hpp, stable_dt_spring: w0 dt < sqrt(2 + 4 z^2) - 2 z ~ 1 / (2 z)) analyse_timestep
+// applies to one contact; a sphere's spin couples to all its n contacts at once, so its rotational
+// mode has w0 and z both sqrt(n) times a single contact's, and the limit ~ I / (n eta_t r^2) falls
+// as 1 / n. Minimal case: DISABLED_SpinBetweenFourFrictionalWallsDecaysAtAutoDt.
+TEST(Extreme, DISABLED_FrictionalPyramidComesToRestAtAutoDt) {
+  for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
+    System s = pyramid(kn, 0.5, kDefaultSpc);
+    check_pyramid(s, "pyramid, friction 0.5, dt = auto:");
+  }
+}
+
+// A sphere pressed between four frictional planes (+-x, +-y, overlap 1e-5 m each, no gravity),
+// spinning about z at 1e-3 rad/s: the four tangential springs and dashpots resist the spin, which
+// should decay. For the spin the four contacts act together: I = 0.4 m r^2, stiffness 4 k_t r^2,
+// damping 4 eta_t r^2, so w0 = sqrt(10 k_t / m) and z = c_t / sqrt(0.4) (c_t = 1.65 for
+// e = 0.01: z = 2.6); the limit w0 dt < sqrt(2 + 4 z^2) - 2 z = 0.19 is broken by dt = auto
+// (w0 dt = 0.33; analyse_timestep's single-contact dt_stable is 2.0 x dt). Measured: the spin
+// grows 260-fold into a slipping limit cycle at t_c / 20 (0.26 rad/s), t_c / 24 and t_c / 32, and
+// decays at t_c / 40 (w0 dt = 0.17), or at t_c / 20 with e = 0.1 (z = 1.87, limit 0.26, w0 dt =
+// 0.23), or with the tangential dashpot off.
+TEST(Extreme, DISABLED_SpinBetweenFourFrictionalWallsDecaysAtAutoDt) {
+  const double r = 0.005, k = 1000, overlap = 1e-5;
+  System s;
+  s.contacts = ContactTable(1, 1, law::make_material(k, 2.0 / 7.0 * k, 0.01, 0.5, true));
+  s.gravity = {0, 0, 0};
+  for (const Vec3& n : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}})
+    s.walls.planes.push_back({-(r - overlap) * n, n, 0});
+  s.pairs.configure(0.2 * r, 0);
+  s.particles.add({0, 0, 0}, r, kBedDensity, 0, {}, {0, 0, 1e-3});
+  const TimestepReport ts = analyse_timestep(s.contacts, {s.particles.mass[0]}, true);
+  s.dt = ts.tc_min / kDefaultSpc;
+  ASSERT_LT(s.dt, ts.dt_stable);
+  Stepper<NoCohesion> st;
+  st.run(s, uint64_t(100 * kDefaultSpc));  // 100 contact times
+  EXPECT_LT(norm(s.particles.w[0]), 1e-3) << "the spin grew";
+}
+
 // ---- small pan scenes in process ----
 
 struct PanRun {
-  std::string guard;            // empty: no guard tripped
-  double omega_ratio = NAN;     // mean particle angular velocity about the pan axis / pan's
-  double upper_fraction = NAN;  // fraction of particles in the upper half of the pan plane
-  double rim_fraction = NAN;    // fraction within one diameter of the rim wall
+  std::string guard;                 // empty: no guard tripped
+  std::vector<std::string> spilled;  // park_spilled's reports: over the open rim, as run.cpp does
+  double omega_ratio = NAN;          // mean particle angular velocity about the pan axis / pan's
+  double upper_fraction = NAN;       // fraction of particles in the upper half of the pan plane
+  double rim_fraction = NAN;         // fraction within one diameter of the rim wall
   double max_speed = 0;
   bool finite = true;
   std::vector<std::string> warnings;
 };
 
-// Builds and runs a scene (dry or wet) with guards; measures at the end. The pan frame: body
-// coordinates of the non-spinning tilted frame (Rx(beta)^T (x - origin)).
-PanRun run_pan(const std::vector<std::string>& overrides) {
+// Called after every chunk of steps with the state and the scene.
+using PanObserver = std::function<void(const System&, const BuiltScene&)>;
+
+// Builds and runs a scene (dry or wet) the way run.cpp does: every `chunk` steps, particles that
+// went over the open rim are parked and reported (out.spilled), then the guards are checked;
+// measures at the end. The pan frame: body coordinates of the non-spinning tilted frame
+// (Rx(beta)^T (x - origin)); parked particles are left out of the measures.
+PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& observe = {},
+               int64_t chunk = 200) {
   const Scene sc = load_scene("", overrides);
   BuiltScene b = build_scene(sc, true);
   System& s = b.system;
+  const ScopedThreads threads(sc.run.threads);
   PanRun out;
   out.warnings = b.warnings;
   const GuardLimits limits = guard_limits(sc, b);
@@ -223,9 +541,11 @@ PanRun run_pan(const std::vector<std::string>& overrides) {
     st.prime(s);
     while (int64_t(s.step) < end_step) {
       if (int64_t(s.step) == settle_step) set_pan_motion(b, true);
-      int64_t target = std::min<int64_t>(end_step, int64_t(s.step) + 200);
+      int64_t target = std::min<int64_t>(end_step, int64_t(s.step) + chunk);
       if (int64_t(s.step) < settle_step) target = std::min(target, settle_step);
       st.run(s, uint64_t(target - int64_t(s.step)));
+      for (std::string& r : park_spilled(s, limits)) out.spilled.push_back(std::move(r));
+      if (observe) observe(s, b);
       const std::string why = check_guards(s, limits);
       if (!why.empty()) {
         out.guard = why;
@@ -248,9 +568,11 @@ PanRun run_pan(const std::vector<std::string>& overrides) {
   const Mat3 tilt = tilt_rotation(m.tilt).transposed();
   const ParticleStore& p = s.particles;
   double ratio = 0;
-  int upper = 0, rim = 0;
+  int upper = 0, rim = 0, live = 0;
   const double R = 0.5 * sc.pan.diameter;
   for (size_t i = 0; i < p.size(); ++i) {
+    if (is_parked(p, i)) continue;
+    ++live;
     out.finite = out.finite && isfinite(p.x[i]) && isfinite(p.v[i]) && isfinite(p.w[i]);
     out.max_speed = std::max(out.max_speed, norm(p.v[i]));
     const Vec3 x = tilt * (p.x[i] - m.origin), v = tilt * p.v[i];
@@ -259,9 +581,9 @@ PanRun run_pan(const std::vector<std::string>& overrides) {
     if (x.y > 0) ++upper;
     if (std::sqrt(rho2) > R - 2 * 2 * p.radius[i]) ++rim;
   }
-  out.omega_ratio = ratio / p.size();
-  out.upper_fraction = double(upper) / p.size();
-  out.rim_fraction = double(rim) / p.size();
+  out.omega_ratio = ratio / live;
+  out.upper_fraction = double(upper) / live;
+  out.rim_fraction = double(rim) / live;
   return out;
 }
 
@@ -291,6 +613,7 @@ TEST(Extreme, AboveCriticalSpeedCentrifugesBelowCascades) {
   const PanRun below = run_pan(small_pan(0.5 * nc));
   ASSERT_TRUE(above.guard.empty()) << above.guard;
   ASSERT_TRUE(below.guard.empty()) << below.guard;
+  EXPECT_TRUE(above.spilled.empty() && below.spilled.empty()) << "the 140 mm rim holds the charge";
   EXPECT_GT(above.omega_ratio, below.omega_ratio);
   EXPECT_GT(above.rim_fraction, 0.6);
   EXPECT_GT(above.upper_fraction, 0.3);
@@ -303,32 +626,222 @@ TEST(Extreme, AboveCriticalSpeedCentrifugesBelowCascades) {
       below.rim_fraction, below.upper_fraction);
 }
 
+// Where the particle centres are relative to the pan mesh, sampled after every chunk: the signed
+// distance of each live centre (not parked, below the rim top) to the mesh, taken along the
+// normal of the closest triangle (positive on the particle side). The pan's inside is convex, so
+// the sign is right also where the closest point lies on an edge or a vertex.
+struct WallSide {
+  double min_clearance = INFINITY;  // smallest signed distance / radius (< 0: centre behind)
+  double max_overlap = 0;           // largest wall overlap r - distance (m)
+  int behind_at_end = 0;            // centres behind the wall at the last sample
+  size_t samples = 0;
+};
+
+PanObserver watch_wall_side(WallSide& w) {
+  return [&w](const System& s, const BuiltScene& b) {
+    const ParticleStore& p = s.particles;
+    const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
+    const double top = bounding_box(b.mesh->mesh()).hi.z;
+    w.behind_at_end = 0;
+    ++w.samples;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const Vec3 xb = pose.to_body(p.x[i]);
+      if (is_parked(p, i) || xb.z > top) continue;
+      uint32_t tri = 0;
+      const Vec3 q = b.mesh->closest_point(xb, &tri);
+      const double sd = dot(xb - q, b.mesh->normal(tri)) >= 0 ? norm(xb - q) : -norm(xb - q);
+      w.min_clearance = std::min(w.min_clearance, sd / p.radius[i]);
+      w.max_overlap = std::max(w.max_overlap, p.radius[i] - sd);
+      if (sd < 0) ++w.behind_at_end;
+    }
+  };
+}
+
 // Gradient angle 0 (axis vertical: a turntable) and 90 deg (axis horizontal: a drum with one
-// closed end): no NaN, no instability; at 0 deg nothing escapes either.
+// closed end): no NaN, no instability, no guard; at 0 deg nothing spills either (at 90 deg a
+// sphere may roll out of the open end: GradientNinetyNothingEscapes).
 TEST(Extreme, GradientAngleZeroAndNinety) {
   for (double tilt : {0.0, 90.0}) {
     std::vector<std::string> o = small_pan(39, tilt);
     o.insert(o.end(), {"--run.duration=0.4", "--particles.counts=20", "--pan.rim_height=0.14"});
     const PanRun r = run_pan(o);
+    EXPECT_TRUE(r.guard.empty()) << "tilt " << tilt << ": " << r.guard;
     if (tilt == 0) {
-      EXPECT_TRUE(r.guard.empty()) << "tilt " << tilt << ": " << r.guard;
-    } else {
-      // Open issue: at 90 deg an 8 mm sphere ends up outside the drum (see the disabled test).
-      EXPECT_TRUE(r.guard.empty() || r.guard.find("has left the pan") != std::string::npos)
-          << r.guard;
+      EXPECT_TRUE(r.spilled.empty()) << r.spilled.size() << " spilled";
     }
     EXPECT_TRUE(r.finite) << tilt;
   }
 }
 
-// Open issue (issue 7 report): at 90 deg, with 20 spheres of 8 mm settling onto the rim of a
-// 140 mm deep drum, one leaves the pan at t ~ 0.4-0.5 s; not yet known whether it bounces out
-// of the open end or tunnels through the generated rim.
-TEST(Extreme, DISABLED_GradientNinetyNothingEscapes) {
+// Gradient 90 deg (issue 7): 20 spheres of 8 mm in a 140 mm deep drum. Nothing leaves through
+// the wall; spheres may leave over the open end, and are then parked and reported as run.cpp
+// does (before, this test stopped at the guard's "has left the pan ... above its rim": one
+// sphere, id 17, at t = 0.438 s, body frame (-0.044, -0.141, 0.176) m, 36 mm beyond the rim top).
+// Why they leave, traced step by step: the fill region is a disc at the closed end (body z 5-13
+// mm), so the spheres fall up to 0.27 m across the drum onto the rim (~2 m/s). Sphere 17 lands on
+// spheres 7 and 10, which lie nearer the end wall: the contact normals lean 30-53 deg off the pan
+// plane and give it 0.65 m/s along the axis (steps 1843-1880, t = 0.212-0.216 s). It then rolls
+// along the rim (|w| r within 2 % of |v|; overlap 6.8e-6 m = m g / k, its weight; centre r -
+// overlap in front of the facets at every sample) at a constant 0.74 m/s along the axis: nothing
+// in the model slows a rolling sphere (no rolling resistance) and gravity has no axial component
+// at 90 deg. It rolls off the open end at t = 0.39 s, and would whatever the rim height. By
+// t = 0.7 s 5 of the 20 have left that way (9 by 1.3 s). It is the physics of an open horizontal
+// drum, not tunnelling: GradientNinetyRollingSphereLeavesOverOpenEnd checks the mechanism
+// against its analytic values.
+TEST(Extreme, GradientNinetyNothingEscapes) {
   std::vector<std::string> o = small_pan(39, 90);
   o.insert(o.end(), {"--run.duration=0.4", "--particles.counts=20", "--pan.rim_height=0.14"});
-  const PanRun r = run_pan(o);
+  WallSide side;
+  const PanRun r = run_pan(o, watch_wall_side(side), 10);
+  EXPECT_TRUE(r.guard.empty()) << r.guard;  // nothing through the wall, no NaN, no deep overlap
+  EXPECT_TRUE(r.finite);
+  // No centre ever behind the wall: the hardest impact, a fall across the drum plus the rim speed,
+  // v = sqrt(2 g D) + omega R = 2.34 + 0.57 m/s, overlaps a wall by at most v sqrt(m / k) = 2.4 mm
+  // (undamped spring, m* = m = 0.70 g), 60 % of the radius.
+  const double m = 2600 * 4.0 / 3.0 * kPi * std::pow(0.004, 3);
+  const double v = std::sqrt(2 * 9.81 * 0.28) + 39 * 2 * kPi / 60 * 0.14;
+  const double bound = v * std::sqrt(m / 1000);
+  ASSERT_GT(side.samples, 100u);
+  EXPECT_GT(side.min_clearance, 0);
+  EXPECT_LT(side.max_overlap, bound);
+  EXPECT_EQ(side.behind_at_end, 0);
+  for (const std::string& s : r.spilled) std::printf("%s\n", s.c_str());
+  std::printf(
+      "90 deg: %zu of 20 left over the open end; min clearance %.3f r, max wall overlap "
+      "%.3g m (bound %.3g m)\n",
+      r.spilled.size(), side.min_clearance, side.max_overlap, bound);
+}
+
+// The mechanism behind GradientNinetyNothingEscapes, against analytic values: a sphere on the rim
+// of a resting 90 deg drum, sliding along the axis at v0 without spin, slides until it rolls
+// (after t_s = 2 v0 / (7 mu g)), then rolls at 5/7 v0 for good (angular momentum about the
+// contact point is conserved while it slips; a rolling sphere feels no friction and the model has
+// no rolling resistance), and leaves over the open end when its centre passes the rim top.
+TEST(Extreme, GradientNinetyRollingSphereLeavesOverOpenEnd) {
+  std::vector<std::string> o = small_pan(0, 90);
+  o.insert(o.end(), {"--particles.counts=1", "--particles.settle_time=0", "--run.duration=1"});
+  const Scene sc = load_scene("", o);
+  BuiltScene b = build_scene(sc, false);
+  System& s = b.system;
+  const GuardLimits limits = guard_limits(sc, b);
+  const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, 0);
+  // Body frame: the lowest point of the rim lies along the body direction of gravity (in the pan
+  // plane at 90 deg). Centre one radius plus 1e-5 m above the polygon's apothem, 2 cm from the end
+  // wall, moving along the axis.
+  const double r = 0.004, v0 = 0.5, mu = sc.contact.friction, g = 9.81;
+  const Vec3 down = normalized(pose.dir_to_body({0, 0, -1}));
+  ASSERT_LT(std::fabs(down.z), 1e-12);
+  const double apothem = 0.14 * std::cos(kPi / 64);
+  const Vec3 x0 = (apothem - r - 1e-5) * down + Vec3{0, 0, 0.02};
+  s.particles.add(pose.to_world(x0), r, sc.particles.density, 0, pose.dir_to_world({0, 0, v0}));
+  s.wall_history.resize(1);
+  const ScopedThreads threads(1);
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  const double t_slip = 2 * v0 / (7 * mu * g);
+  double v_axial = NAN, t_exit = NAN;
+  std::vector<std::string> spilled;
+  while (s.time < 1 && spilled.empty()) {
+    st.run(s, 10);
+    const double vz = pose.dir_to_body(s.particles.v[0]).z;
+    if (s.time > 2 * t_slip && std::isnan(v_axial)) v_axial = vz;
+    if (s.time > 2 * t_slip && pose.to_body(s.particles.x[0]).z < 0.14) {
+      // Rolling: constant axial speed, within 1e-6 relative (what the stepper's round-off and
+      // the tangential spring's small oscillation leave), and no slip.
+      EXPECT_NEAR(vz, v_axial, 1e-6 * v0) << "t = " << s.time;
+      t_exit = s.time;
+    }
+    spilled = park_spilled(s, limits);
+    ASSERT_EQ(check_guards(s, limits), "");
+  }
+  // 5/7 v0 to 0.1 %: the slip phase ends within a step or two (dt = t_c / 20 of the wall
+  // contact) and the tangential spring stores a little of the momentum.
+  EXPECT_NEAR(v_axial, 5.0 / 7.0 * v0, 1e-3 * v0);
+  ASSERT_EQ(spilled.size(), 1u);
+  // The centre passes the rim top (z = 0.14 m) at t = t_slip + (0.14 - 0.02 - s_slip) / (5/7 v0)
+  // with s_slip = (v0 + 5/7 v0) / 2 t_slip; within 1 %: the sampling every 10 steps (1.2 ms,
+  // 0.35 %) and the end of the slip phase; parked once it has tipped over the edge.
+  const double s_slip = 0.5 * (v0 + 5.0 / 7.0 * v0) * t_slip;
+  const double t_top = t_slip + (0.14 - 0.02 - s_slip) / (5.0 / 7.0 * v0);
+  EXPECT_NEAR(t_exit, t_top, 0.01 * t_top);
+  std::printf(
+      "rolling along the 90 deg rim: v %.5f m/s (5/7 v0 = %.5f), last inside at t = %.4f s "
+      "(analytic %.4f s)\n",
+      v_axial, 5.0 / 7.0 * v0, t_exit, t_top);
+}
+
+// The paper's 16:1 size ratio in one bed: 2 x 16 mm, 4 x 8, 12 x 4, 40 x 2 and 600 x 1 mm spheres
+// in a generated 70 mm pan, 45 mm deep (32 facets, 50 deg, 39 rpm, k = 1000 N/m), settled for
+// 0.12 s and spun for 0.08 s. The t_c of the 1 mm pair (1.0e-4 s) sets dt, so the run is 40,000
+// steps whatever the counts; its cost grows with the 1 mm count. The 1 mm spheres gather at the
+// low side, where the coarse ones roll down onto them and press them against the bottom and the
+// rim (at the end an 8 mm sphere rests on 10 of them; the 16 mm ones end on top of the heap).
+// That is the case where a soft spring lets a large sphere push a small one through the wall or
+// swallow it (model.md secs. 4-5). 600 rather than 300: with 600 a 16 mm sphere pressed a 1 mm
+// one to 0.97 of its radius and another 1 mm sphere came within 0.02 radii of the wall plane;
+// with 300 only to 0.46 and 0.54 radii. 5-9 s in Release on one (shared) core.
+// Sampled every 20 steps (0.1 ms; squeezing a 1 mm sphere under a 16 mm one lasts ~10 ms).
+TEST(Extreme, SizeRatioSixteenNothingTunnelsOrIsSwallowed) {
+  const std::vector<std::string> o = {"--pan.diameter=0.07",
+                                      "--pan.rim_height=0.045",
+                                      "--pan.segments=32",
+                                      "--pan.rpm=39",
+                                      "--pan.gradient_angle=50",
+                                      "--particles.diameters=0.016,0.008,0.004,0.002,0.001",
+                                      "--particles.counts=2,4,12,40,600",
+                                      "--particles.fill_height=0.04",
+                                      "--particles.settle_time=0.12",
+                                      "--run.duration=0.08",
+                                      "--run.threads=1"};
+  const double k = 1000, g = 9.81, omega = 39 * 2 * kPi / 60, rs = 0.0005;
+  WallSide side;
+  double worst = 0, worst_end = 0;  // overlap / smaller radius, spheres >= 4 mm against smaller
+  double v16 = 0, m16 = 0, weight = 0;
+  const PanObserver wall = watch_wall_side(side);
+  const PanObserver observe = [&](const System& s, const BuiltScene& b) {
+    wall(s, b);
+    const ParticleStore& p = s.particles;
+    worst_end = weight = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (is_parked(p, i)) continue;
+      weight += p.mass[i] * g;
+      if (p.radius[i] == 0.008) v16 = std::max(v16, norm(p.v[i])), m16 = p.mass[i];
+      if (p.radius[i] < 0.002) continue;
+      for (size_t j = 0; j < p.size(); ++j) {
+        if (p.radius[j] >= p.radius[i] || is_parked(p, j)) continue;
+        const double ratio = (p.radius[i] + p.radius[j] - norm(p.x[i] - p.x[j])) / p.radius[j];
+        worst_end = std::max(worst_end, ratio);
+        worst = std::max(worst, ratio);
+      }
+    }
+  };
+  const PanRun r = run_pan(o, observe, 20);
   EXPECT_TRUE(r.guard.empty()) << r.guard;
+  EXPECT_TRUE(r.spilled.empty()) << r.spilled.size() << " spilled";
+  EXPECT_TRUE(r.finite);
+  ASSERT_GT(side.samples, 1000u);
+  // Overlap bound from energy: the deepest squeeze puts the kinetic energy of a 16 mm sphere at its
+  // fastest (v16, sampled) into one contact spring (a 1 mm sphere between it and a wall or a
+  // second 16 mm sphere: delta <= v16 sqrt(m16 / k)), on top of a static load of at most the whole
+  // charge's weight (delta <= W / k). It holds for a pair and for a wall contact.
+  const double bound = v16 * std::sqrt(m16 / k) + weight / k;
+  EXPECT_LT(worst * rs, bound);
+  EXPECT_LT(side.max_overlap, bound);
+  // The back side rule pushes a centre back from up to r + backside_margin behind the wall; the
+  // bound keeps every 1 mm sphere within that reach (2.2 mm < 5.5 mm), so none can be lost.
+  ASSERT_LT(bound, rs + WallMeshOptions{}.backside_margin);
+  // At the end every centre is inside, and no small sphere's centre lies inside a larger sphere:
+  // the bed is quasi-static, so an overlap is at most the charge's weight plus its centripetal
+  // load (omega^2 R / g = 0.06) over k.
+  EXPECT_EQ(side.behind_at_end, 0);
+  EXPECT_LT(worst_end * rs, weight * (1 + omega * omega * 0.035 / g) / k);
+  EXPECT_LT(worst_end, 1);
+  std::printf(
+      "16:1 bed: min wall clearance %.3f r, max wall overlap %.3g m; worst overlap %.3f x "
+      "the smaller radius (bound %.3f), %.3f at the end (static bound %.3f); v16 max %.3f "
+      "m/s\n",
+      side.min_clearance, side.max_overlap, worst, bound / rs, worst_end,
+      weight * (1 + omega * omega * 0.035 / g) / k / rs, v16);
 }
 
 // w = 0.5 (V* of every pair far beyond the closures' validity): warned, forces bounded (no guard,
@@ -344,6 +857,7 @@ TEST(Extreme, LargeWaterContentWarnedBoundedFinite) {
     warned = warned || w.find("beyond their validity") != std::string::npos;
   EXPECT_TRUE(warned);
   EXPECT_TRUE(r.guard.empty()) << r.guard;
+  EXPECT_TRUE(r.spilled.empty()) << r.spilled.size() << " spilled";
   EXPECT_TRUE(r.finite);
   EXPECT_LT(r.max_speed, 2.0);  // rim speed 0.57 m/s; a free fall across the pan ~1.5 m/s
 }
@@ -393,15 +907,19 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   };
   const size_t knob = col("knob"), spc = col("steps_per_contact"), wall = col("wall_s"),
                com = col("com_error_m");
-  const size_t rel = col("rel_error");
+  const size_t rel = col("rel_error"), cell = col("cell_speed_rel_error"), status = col("status");
   col("max_height_error_m");
   col("energy_error_J");
-  col("status");
-  std::vector<double> com_err, rest_err;
+  std::vector<double> com_err, rest_err, cell_err;
   while (std::getline(in, line)) {
     const auto f = split_csv(line);
     ASSERT_EQ(f.size(), header.size()) << line;
     if (f[knob] == "time step" && f[spc] != "20") com_err.push_back(std::stod(f[com]));
+    // Cell speeds: a relative error for each coarser rung, 0 for the reference against itself.
+    if (f[knob] == "time step" && f[status] == "ok") cell_err.push_back(std::stod(f[cell]));
+    if (f[knob] == "time step" && f[status] == "reference") {
+      EXPECT_EQ(std::stod(f[cell]), 0.0);
+    }
     if (f[knob] == "restitution e=0.1") rest_err.push_back(std::stod(f[rel]));
     if (f[knob] == "time step") {
       EXPECT_GT(std::stod(f[wall]), 0);
@@ -412,7 +930,17 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   ASSERT_EQ(rest_err.size(), 3u);
   EXPECT_GT(rest_err[0], rest_err[1]);
   EXPECT_GT(rest_err[1], rest_err[2]);
-  EXPECT_TRUE(fs::exists(dir / "accuracy.md"));
+  ASSERT_EQ(cell_err.size(), 2u);
+  for (double e : cell_err) {
+    EXPECT_GT(e, 0);
+    EXPECT_LT(e, 2);  // a relative error of mean speeds, not a blow-up
+  }
+  ASSERT_TRUE(fs::exists(dir / "accuracy.md"));
+  std::ifstream md_in(dir / "accuracy.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| cell speed |"), std::string::npos) << "order row";
+  EXPECT_NE(md.find("cell-speed err"), std::string::npos) << "table column";
+  EXPECT_TRUE(fs::exists(dir / "error_cell_speed.png"));
   fs::remove_all(dir);
 }
 
