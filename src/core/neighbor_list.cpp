@@ -155,8 +155,10 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   double rmax = 0;
   double lox = INFINITY, loy = INFINITY, loz = INFINITY;
   double hix = -INFINITY, hiy = -INFINITY, hiz = -INFINITY;
-#pragma omp parallel for schedule(static) reduction(max : rmax, hix, hiy, hiz) \
-    reduction(min : lox, loy, loz)
+#pragma omp parallel for schedule(static) reduction(max                    \
+                                                    : rmax, hix, hiy, hiz) \
+    reduction(min                                                          \
+              : lox, loy, loz)
   for (int64_t i = 0; i < nn; ++i) {
     rmax = std::max(rmax, r[i]);
     lox = std::min(lox, x[i].x);
@@ -259,8 +261,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
             const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
             const uint32_t j = mem[s];
-            const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
-                             (j >= jmin);
+            const bool hit =
+                (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) & (j >= jmin);
             dst[at] = j;
             at += hit;
           }
