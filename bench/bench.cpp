@@ -20,6 +20,7 @@
 #include "core/bridge_cohesion.hpp"
 #include "core/stepper.hpp"
 #include "io/checkpoint.hpp"
+#include "scene/diagnostics.hpp"
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
@@ -42,6 +43,32 @@ static double cpu_seconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+// Heap bytes held by one System (capacities), by part.
+struct SystemBytes {
+  double particles = 0, pairs = 0, pair_scratch = 0, walls = 0, wall_history = 0, kicks = 0;
+  double total() const { return particles + pairs + pair_scratch + walls + wall_history + kicks; }
+};
+template <class V>
+static double cap_bytes(const V& v) {
+  return double(v.capacity() * sizeof(v[0]));
+}
+static SystemBytes system_bytes(const System& s) {
+  const ParticleStore& p = s.particles;
+  SystemBytes b;
+  b.particles = cap_bytes(p.x) + cap_bytes(p.v) + cap_bytes(p.w) + cap_bytes(p.f) + cap_bytes(p.t) +
+                cap_bytes(p.radius) + cap_bytes(p.mass) + cap_bytes(p.inv_mass) +
+                cap_bytes(p.inv_inertia) + cap_bytes(p.liquid) + cap_bytes(p.type) +
+                cap_bytes(p.id);
+  b.pairs = double(s.pairs.memory_bytes());
+  b.pair_scratch = cap_bytes(s.pair_force_j) + cap_bytes(s.pair_torque_j);
+  b.walls = double(s.walls.memory_bytes());
+  b.wall_history = cap_bytes(s.wall_history.slots);
+  b.kicks = cap_bytes(s.kick_v) + cap_bytes(s.kick_w);
+  return b;
+}
+
+static SystemBytes g_last_bytes;  // of the last timed System, after its run
+
 static std::vector<double>
     g_measure_dt;  // --measure-dt: time steps of the timed part (empty = the scene's)
 static std::vector<double> g_measure_skin;  // --measure-skin: pair-list skins (m) to time
@@ -56,6 +83,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   const uint64_t settle = uint64_t(std::llround(b.settle_end / s.dt));
   const uint64_t warm = uint64_t(std::llround(sc.run.duration / s.dt));
   omp_set_num_threads(threads.back());
+  const GuardLimits limits = guard_limits(sc, b);
   const auto t0 = std::chrono::steady_clock::now();
   set_pan_motion(b, true);
   if (!g_state.empty() && std::ifstream(g_state).good()) {
@@ -69,10 +97,21 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
     std::printf("scene: %zu particles, state loaded from %s (t = %.3g s)\n", s.particles.size(),
                 g_state.c_str(), s.time);
   } else {
+    // As run.cpp does: in chunks, park what went over the rim and stop if a guard trips.
+    auto advance = [&](uint64_t n) {
+      for (uint64_t done = 0; done < n;) {
+        const uint64_t chunk = std::min<uint64_t>(500, n - done);
+        st.run(s, chunk);
+        done += chunk;
+        park_spilled(s, limits);
+        const std::string bad = check_guards(s, limits);
+        if (!bad.empty()) throw std::runtime_error("preparing the bed: " + bad);
+      }
+    };
     set_pan_motion(b, false);
-    st.run(s, settle);
+    advance(settle);
     set_pan_motion(b, true);
-    st.run(s, warm);
+    advance(warm);
     const double prep =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("scene: %zu particles, dt = %.3g s, settled %.3g s + spun %.3g s in %.1f s wall\n",
@@ -83,6 +122,22 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
       io::save_checkpoint(g_state, s, meta);
       std::printf("state saved to %s\n", g_state.c_str());
     }
+  }
+  {
+    park_spilled(s, limits);  // a state saved by an older bench may hold unparked spills
+    size_t parked = 0;
+    double vmax = 0;
+    for (size_t i = 0; i < s.particles.size(); ++i) {
+      if (is_parked(s.particles, i))
+        ++parked;
+      else
+        vmax = std::max(vmax, norm(s.particles.v[i]));
+    }
+    const std::string bad = check_guards(s, limits);
+    std::printf(
+        "bed: %zu particles in the pan, %zu parked (spilled over the rim), fastest %.3g m/s%s\n",
+        s.particles.size() - parked, parked, vmax, bad.empty() ? "" : "; GUARD TRIPPED");
+    if (!bad.empty()) throw std::runtime_error(bad);
   }
   std::vector<double> dts = g_measure_dt;
   if (dts.empty()) dts.push_back(s.dt);
@@ -114,6 +169,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             copy = std::move(trial);
           }
         }
+        g_last_bytes = system_bytes(copy);
         const StageTimes& t = copy.times;
         const double pss = double(steps) * copy.particles.size() / wall;
         std::printf(
@@ -146,6 +202,14 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   std::printf(
       "peak memory: %.1f MiB = %.0f bytes per particle (process total, incl. the copies above)\n",
       rss / 1048576, rss / s.particles.size());
+  const SystemBytes mb = g_last_bytes;
+  std::printf(
+      "one System: %.0f bytes per particle (particles %.0f, pair list + history %.0f, pair "
+      "scratch %.0f, wall candidates %.0f, wall history %.0f, integrator scratch %.0f)\n",
+      mb.total() / double(s.particles.size()), mb.particles / double(s.particles.size()),
+      mb.pairs / double(s.particles.size()), mb.pair_scratch / double(s.particles.size()),
+      mb.walls / double(s.particles.size()), mb.wall_history / double(s.particles.size()),
+      mb.kicks / double(s.particles.size()));
 }
 
 int main(int argc, char** argv) {

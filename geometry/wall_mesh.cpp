@@ -119,6 +119,14 @@ struct WallMesh::Impl {
   CgalTriangles cgal_tris;
   Tree tree;
 
+  // Per triangle: unit normal and first corner, the signed distance is dot(x - v0, n) exactly
+  // as plane_distance computes it; 48 bytes, so the plane pre-filter of sphere_contacts reads
+  // one or two cache lines per candidate instead of the whole TriData.
+  struct Plane {
+    Vec3 n, v0;
+  };
+  std::vector<Plane> planes;
+
   double plane_distance(uint32_t t, const Vec3& c) const { return dot(c - tri[t].v[0], tri[t].n); }
 
   // Is q on edge e the closest point of every triangle using e? (normal-cone test)
@@ -183,6 +191,7 @@ WallMesh::WallMesh(TriangleMesh mesh, WallMeshOptions options) : impl_(std::make
       throw MeshError(m.mesh.source + ": triangle " + std::to_string(t) +
                       " is degenerate (zero area)");
     d.n = normalized(cr);
+    m.planes.push_back({d.n, d.v[0]});
     m.cgal_tris.emplace_back(to_cgal(d.v[0]), to_cgal(d.v[1]), to_cgal(d.v[2]));
   }
   m.vertex_on_boundary.assign(m.mesh.vertices.size(), 0);
@@ -234,11 +243,11 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
   const double reach = radius + m.margin;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t t = tris[i];
-    const TriData& d = m.tri[t];
     // Cheap reject: every point of the triangle is at least |plane distance| away, so a sphere
     // clear of the plane in front (s >= r) or beyond the back-side reach cannot touch it.
-    const double s_plane = m.plane_distance(t, c);
+    const double s_plane = dot(c - m.planes[t].v0, m.planes[t].n);
     if (s_plane >= radius || s_plane < -reach) continue;
+    const TriData& d = m.tri[t];
     Candidate cand;
     cand.point = closest_point_on_triangle(c, d.v[0], d.v[1], d.v[2], &cand.feature);
     const Vec3 diff = c - cand.point;
@@ -252,7 +261,7 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     bool boundary = false, behind = true;
     double dist;
     if (cand.feature == kFeatureFace) {
-      const double s = m.plane_distance(t, c);
+      const double s = s_plane;
       behind = s < 0;
       dist = std::abs(s);
       cand.point = c - s * d.n;  // exact on a flat wall
@@ -310,7 +319,8 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
       keep = keep && dot(cand.normal, out[j].normal) < m.smooth_cos;
     }
     if (!keep) continue;
-    out[nout++] = WallContact{cand.point, cand.normal, cand.overlap, cand.triangle, cand.feature};
+    out[nout++] = WallContact{cand.point,    cand.normal,  cand.overlap,
+                              cand.triangle, cand.feature, cand.behind};
   }
   return nout;
 }

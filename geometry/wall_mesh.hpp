@@ -20,7 +20,10 @@
 //  4. Back-side (tunnelled) contact: c behind the face (negative signed distance -depth), or
 //     behind every face around an interior edge/vertex, with depth <= r + backside_margin:
 //     overlap = r + depth, normal = the face normal (for edges/vertices (q - c)/|q - c|), so a
-//     particle pushed through the soft wall is pushed back to the inside.
+//     particle pushed through the soft wall is pushed back to the inside. Such contacts carry
+//     `behind`; the engine applies one only to a particle whose contact history says it was
+//     on the front of that wall at a similar normal (it came through the wall), never to one
+//     that went over an open rim and is outside (src/core/stepper.hpp, wall_forces_of).
 //  5. Candidates are taken back-side first (deepest first), then by increasing distance; a
 //     candidate whose edge/vertex belongs to an already accepted triangle, or whose point
 //     coincides with an accepted point, is dropped (guards against round-off in 2).
@@ -44,7 +47,8 @@ struct WallContact {
   Vec3 normal;     // unit vector from the wall towards the sphere centre (body frame)
   double overlap;  // > 0 (m)
   uint32_t triangle;
-  uint8_t feature;  // 0 face, 1..3 edge (v0v1, v1v2, v2v0), 4..6 vertex v0, v1, v2
+  uint8_t feature;      // 0 face, 1..3 edge (v0v1, v1v2, v2v0), 4..6 vertex v0, v1, v2
+  bool behind = false;  // back-side (tunnelled) contact, rule 4
 };
 
 enum : uint8_t { kFeatureFace = 0, kFeatureEdge0 = 1, kFeatureVertex0 = 4 };

@@ -61,17 +61,20 @@ struct ContactForce {
 // Linear spring-dashpot normal force + tangential spring with history, dashpot and Coulomb
 // slip (model.md section 2).
 //  n: unit normal from j to i; delta: overlap (m, > 0); vc: velocity of i relative to j at the
-//  contact point (m/s); xi: tangential spring (m), updated in place: rotated into the current
-//  tangent plane (length kept), advanced by v_t dt, and reset on slip to the length that
-//  gives the Coulomb force: xi = -(F_t + eta_t v_t) / k_t.
+//  contact point (m/s), for the normal dashpot; vc_t: the same for the tangential spring and
+//  dashpot (the stepper passes the predicted and the half-step velocity, core/stepper.hpp);
+//  xi: tangential spring (m), updated in place: rotated into the current tangent plane (length
+//  kept), advanced by v_t dt, and reset on slip to the length that gives the Coulomb force:
+//  xi = -(F_t + eta_t v_t) / k_t.
 //  first_step: the surfaces were apart at the previous step. The contact then began part way
 //  through the step, tau = delta / (approach speed) before its end. The spring increment
-//  covers tau only, and the dashpot force, which kick-drift-kick applies over the interval
-//  (t - dt/2, t + dt/2), is weighted (tau + dt/2) / dt so its impulse covers the time the
+//  covers tau only, and the dashpot forces, which kick-drift-kick applies over the interval
+//  (t - dt/2, t + dt/2), are weighted (tau + dt/2) / dt so their impulse covers the time the
 //  contact really existed. Without this, a dashpot switching on at full strength biases the
 //  restitution by O(dt / t_c), depending on where in the step the contact began.
 inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Vec3& n, double delta,
-                                   const Vec3& vc, double dt, Vec3& xi, bool first_step = false) {
+                                   const Vec3& vc, const Vec3& vc_t, double dt, Vec3& xi,
+                                   bool first_step = false) {
   ContactForce c;
   const double vn = dot(vc, n);
   double onset = 1, damp = 1;
@@ -83,7 +86,7 @@ inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Ve
   const double eta_n = damp * m.cn_sqrt_kn * sqrt_m;
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
-  const Vec3 vt = vc - vn * n;
+  const Vec3 vt = vc_t - dot(vc_t, n) * n;
 
   // Rotate the spring into the current tangent plane, keeping its length.
   const double xi_len2 = norm2(xi);

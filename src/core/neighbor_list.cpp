@@ -345,6 +345,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // not depend on the thread count.
   tstart.resize(n + 1);
   tpair.resize(npairs);
+  tpos.resize(npairs);
   tcount_.resize(size_t(nthreads) * n);
 #pragma omp parallel
   {
@@ -368,7 +369,11 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       }
       tstart[n] = acc;
     }
-    for (size_t k = k0; k < k1; ++k) tpair[cnt[partner[k]]++] = static_cast<uint32_t>(k);
+    for (size_t k = k0; k < k1; ++k) {
+      const uint32_t q = cnt[partner[k]]++;
+      tpair[q] = static_cast<uint32_t>(k);
+      tpos[k] = q;
+    }
   }
 
   x_at_build_.resize(n);
@@ -385,7 +390,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
-         bytes(tpair) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
+         bytes(tpair) + bytes(tpos) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_spring_) + bytes(old_state_) + bytes(count_) + bytes(level_) +
          bytes(owner_thread_) + bytes(owner_offset_) + bytes(tcount_);
 }

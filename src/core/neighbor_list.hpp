@@ -86,6 +86,14 @@ class NeighborList {
   std::vector<uint8_t> state;  // PairStateBits
   // Transpose: pairs in which particle j is the partner: tpair[tstart[j] .. tstart[j+1]).
   std::vector<uint32_t> tstart, tpair;
+  // Inverse of tpair: pair k sits at tpos[k] in the transposed order, so the force stage can
+  // write each pair's contribution to its partner where the partner reads it contiguously.
+  std::vector<uint32_t> tpos;
+  // Recomputes tpos from tpair (after tpair was restored from a checkpoint).
+  void derive_tpos() {
+    tpos.resize(tpair.size());
+    for (size_t q = 0; q < tpair.size(); ++q) tpos[tpair[q]] = static_cast<uint32_t>(q);
+  }
 
   // Visits every listed pair (i, j, pair index) serially; for tests and diagnostics.
   template <class Fn>

@@ -4,14 +4,24 @@
 //   pair_forces  spring-dashpot + friction (+ cohesion) for every listed pair
 //   wall_forces  the same law against planes and meshes
 //   correct      gather pair forces in a fixed order, add gravity, v += dt/2 F/m, w += dt/2 T/I
-// Forces are evaluated at x(t+dt). The velocity-dependent terms (dashpots, tangential spring
-// increment) use the predicted full-step velocity v(t) + dt a(t) instead of the half-step
-// velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
-// e = 0.1 at 100 steps per contact). The contact's first step weights the dashpot by the part
-// of the step the contact existed (law::spring_dashpot), so where in a step a contact begins
-// no longer matters: with the clamped normal force the restitution at t_c/20 spreads over
-// 0.2449-0.2460 (e = 0.1 input) across onset phases, against 0.08-0.10 without. The unclamped
-// law still ends with a force jump between steps (O(dt/t_c), +-2 % of e at t_c/100).
+// Forces are evaluated at x(t+dt), each velocity-dependent term with the velocity it needs:
+//  - normal dashpot: the predicted full-step velocity v(t) + dt a(t), instead of the half-step
+//    velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
+//    e = 0.1 at 100 steps per contact). The contact's first step weights the dashpot by the part
+//    of the step the contact existed (law::spring_dashpot), so where in a step a contact begins
+//    no longer matters: with the clamped normal force the restitution at t_c/20 spreads over
+//    0.2449-0.2460 (e = 0.1 input) across onset phases, against 0.08-0.10 without. The unclamped
+//    law still ends with a force jump between steps (O(dt/t_c), +-2 % of e at t_c/100).
+//  - tangential spring increment and tangential dashpot: the half-step velocity
+//    v(t+dt/2) = v - kick_v, w - kick_w, the one that moved the particles. The spring then
+//    follows the positions exactly (xi += dt v(t+dt/2) is the contact point's displacement; the
+//    predicted velocity added dt^2/2 a per step), and the sticking contact is the central
+//    difference scheme, stable for w0 dt < 2 (sqrt(1 + z^2) - z) (timestep.hpp,
+//    stable_dt_spring), twice the predicted-velocity dashpot's ~1 / (2 z) when damped. That
+//    matters where a sphere's spin couples to n contacts (w0 and z grow as sqrt(n)): dense
+//    frictional beds at dt = t_c/20 went into a spin/slip limit cycle from round-off. The cost
+//    is an O(dt/t_c) lag of the tangential dashpot (dt/2: it stiffens the spring by z w0 dt,
+//    relative). prime() has no half step: there both use v(t).
 // Determinism: every particle's force is summed in one fixed order (own pairs, walls, then the
 // pairs it is partner of, by pair index), so 1 and N threads give bit-identical results.
 #pragma once
@@ -42,7 +52,7 @@ class Stepper {
   // Computes forces at the current state (first call, or after the state was edited).
   void prime(System& s) {
     rebuild(s, /*allow_reorder=*/false);
-    forces(s);
+    forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
     s.primed = true;
   }
@@ -57,10 +67,10 @@ class Stepper {
     neighbors(s, moved);
     double t2 = omp_get_wtime();
     s.times.neighbors += t2 - t1;
-    pair_forces(s);
+    pair_forces(s, /*half_step=*/true);
     double t3 = omp_get_wtime();
     s.times.pair_forces += t3 - t2;
-    wall_forces(s);
+    wall_forces(s, /*half_step=*/true);
     double t4 = omp_get_wtime();
     s.times.wall_forces += t4 - t3;
     gather(s, /*kick=*/true);
@@ -70,9 +80,15 @@ class Stepper {
  private:
   Cohesion coh_;
 
-  void forces(System& s) {
-    pair_forces(s);
-    wall_forces(s);
+  void forces(System& s, bool half_step) {
+    pair_forces(s, half_step);
+    wall_forces(s, half_step);
+  }
+
+  // The half kicks dt/2 a(t) of the last predict, or null where there was none (prime: the
+  // velocities are v(t) itself, and kick_v may be stale or empty).
+  static const Vec3* kicks(const std::vector<Vec3>& k, const System& s, bool half_step) {
+    return half_step && k.size() == s.particles.size() ? k.data() : nullptr;
   }
 
   // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
@@ -129,8 +145,10 @@ class Stepper {
       s.walls.permute(order);
     }
     s.pairs.build(p, order);
-    s.pair_force_j.resize(s.pairs.num_pairs());
-    s.pair_torque_j.resize(s.pairs.num_pairs());
+    // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
+    // interacts and zeroes it when it stops, so a fresh list starts from zero.
+    s.pair_force_j.assign(s.pairs.num_pairs(), Vec3{});
+    s.pair_torque_j.assign(s.pairs.num_pairs(), Vec3{});
     if (s.wall_history.slots.size() != p.size() * kWallSlots) s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
     const bool walls_stale = wall_moved2 < 0 ? s.walls.needs_rebuild(p, s.time)
@@ -160,14 +178,20 @@ class Stepper {
       rebuild_walls(s);
   }
 
-  void pair_forces(System& s) const {
+  // half_step: the tangential terms use the half-step velocities v - kick_v, w - kick_w.
+  void pair_forces(System& s, bool half_step) const {
     ParticleStore& p = s.particles;
+    const Vec3* kv = kicks(s.kick_v, s, half_step);
+    const Vec3* kw = kicks(s.kick_w, s, half_step);
     NeighborList& nl = s.pairs;
     const double dt = s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const ContactTable& table = s.contacts;
+    // Each pair's contribution to its partner goes to the slot where the partner's gather
+    // reads it contiguously (tpos): scattered writes here instead of scattered reads there.
     Vec3* fj_out = s.pair_force_j.data();
     Vec3* tj_out = s.pair_torque_j.data();
+    const uint32_t* tpos = nl.tpos.data();
 #pragma omp parallel for schedule(static)
     for (int64_t ii = 0; ii < n; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
@@ -189,13 +213,14 @@ class Stepper {
               if (gap > coh_.pair_rupture_gap(p, i, j)) {
                 nl.state[k] = 0;
                 nl.spring[k] = {};
+                fj_out[tpos[k]] = tj_out[tpos[k]] = {};
                 continue;
               }
               const Vec3 nrm = d / dist;
               const Vec3 f = -coh_.pair_force(p, i, j, gap) * nrm;
               fi += f;
-              fj_out[k] = -f;
-              tj_out[k] = {};
+              fj_out[tpos[k]] = -f;
+              tj_out[tpos[k]] = {};
               nl.state[k] = kBridgeAlive;
               nl.spring[k] = {};
               continue;
@@ -204,6 +229,7 @@ class Stepper {
           if (st) {
             nl.state[k] = 0;
             nl.spring[k] = {};
+            fj_out[tpos[k]] = tj_out[tpos[k]] = {};
           }
           continue;
         }
@@ -213,10 +239,14 @@ class Stepper {
         // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
         const double ai = dist * ri / rs, aj = dist * rj / rs;
         const Vec3 vc = law::contact_velocity(vi, wi, ai, p.v[j], p.w[j], aj, nrm);
+        // Half-step contact velocity: the kicks' part taken off (linear in the velocities).
+        const Vec3 vc_half =
+            kv ? vc - law::contact_velocity(kv[i], kw[i], ai, kv[j], kw[j], aj, nrm) : vc;
         const double mj = p.mass[j];
         const double mstar = mi * mj / (mi + mj);
-        const law::ContactForce c = law::spring_dashpot(
-            table.pair(ti, p.type[j]), mstar, nrm, delta, vc, dt, nl.spring[k], !(st & kTouching));
+        const law::ContactForce c =
+            law::spring_dashpot(table.pair(ti, p.type[j]), mstar, nrm, delta, vc, vc_half, dt,
+                                nl.spring[k], !(st & kTouching));
         Vec3 f = c.force;
         st = kTouching;
         if constexpr (Cohesion::enabled) {
@@ -226,8 +256,8 @@ class Stepper {
         const Vec3 nxf = cross(nrm, c.ft);
         fi += f;
         tqi -= ai * nxf;
-        fj_out[k] = -f;
-        tj_out[k] = -aj * nxf;
+        fj_out[tpos[k]] = -f;
+        tj_out[tpos[k]] = -aj * nxf;
         nl.state[k] = st;
       }
       p.f[i] = fi;
@@ -235,11 +265,21 @@ class Stepper {
     }
   }
 
-  void wall_forces(System& s) const {
+  void wall_forces(System& s, bool half_step) const {
     if (s.walls.empty()) return;
     ParticleStore& p = s.particles;
     WallSet& walls = s.walls;
     walls.prepare(s.time);
+    WallHalfStep half;
+    half.kv = kicks(s.kick_v, s, half_step);
+    half.kw = kicks(s.kick_w, s, half_step);
+    half.h = 0.5 * s.dt;
+    half.n_planes = walls.planes.size();
+    std::vector<Vec3> spin;  // one per mesh, per step (not per contact)
+    if (half.kv)
+      for (const MeshWall& m : walls.meshes)
+        spin.push_back(pan_pose_at(m.motion, s.time).omega_world);
+    half.spin = spin.data();
     const bool all = !walls.planes.empty();
     const std::vector<uint32_t>& near = walls.mesh_candidates();
     const int64_t count = all ? static_cast<int64_t>(p.size()) : static_cast<int64_t>(near.size());
@@ -247,11 +287,19 @@ class Stepper {
     for (int64_t q = 0; q < count; ++q) {
       const uint32_t i = all ? static_cast<uint32_t>(q) : near[q];
       const int64_t slot = all ? walls.near_slot(i) : q;
-      wall_forces_of(s, i, slot);
+      wall_forces_of(s, i, slot, half);
     }
   }
 
-  void wall_forces_of(System& s, uint32_t i, int64_t near_slot) const {
+  // What the wall contacts need for their half-step velocity.
+  struct WallHalfStep {
+    const Vec3 *kv = nullptr, *kw = nullptr;  // the half kicks (kicks()), or null (prime)
+    const Vec3* spin = nullptr;               // angular velocity of each mesh (rad/s, world)
+    size_t n_planes = 0;                      // wall index of the first mesh
+    double h = 0;                             // dt / 2 (s)
+  };
+
+  void wall_forces_of(System& s, uint32_t i, int64_t near_slot, const WallHalfStep& half) const {
     ParticleStore& p = s.particles;
     union HitBuffer {  // uninitialised: zeroing 8 hits per particle and step is measurable
       WallHit h[kMaxWallHits];
@@ -279,6 +327,10 @@ class Stepper {
       const bool touching = hit.overlap > 0;
       if (slot_of[h] < 0) {
         if (!touching) continue;  // a bridge forms only at contact
+        // A back-side contact with no history on that side: the particle did not come through
+        // the wall from the front (it went over an open rim and is outside); pushing it back
+        // "in" would fling it through the wall with a force of k (r + depth).
+        if (hit.behind) continue;
         const int k = match_wall_slot(slots, hit.wall, hit.normal, used);
         if (k < 0) continue;  // more simultaneous wall contacts than slots: ignored
         used[k] = true;
@@ -300,9 +352,24 @@ class Stepper {
         continue;
       }
       const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
+      Vec3 vc_half = vc;
+      if (half.kv) {
+        // Particle at t + dt/2: the kicks taken off. Wall at t + dt/2 too: hit.wall_velocity is
+        // that of the material under the contact point c now; at mid-step the contact was at
+        // c - (dt/2) c' (c' = v_t, the centre's tangential velocity), where a mesh spinning at
+        // W about a fixed axis moves at v_wall - (dt/2) W x c'. Without this the pan's
+        // centripetal (dt/2) W^2 rho shows as slip: 1.5e-5 m/s 8 cm off the axis at 39 rpm and
+        // t_c/50, 7 times the slip a body needs to co-rotate (tests/core/test_mesh_walls.cpp).
+        const Vec3 vh = vi - half.kv[i];
+        vc_half -= half.kv[i] - ri * cross(half.kw[i], hit.normal);
+        if (hit.wall >= half.n_planes) {
+          const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
+          vc_half += half.h * cross(half.spin[hit.wall - half.n_planes], ct);
+        }
+      }
       const law::ContactForce c =
           law::spring_dashpot(s.contacts.wall(hit.material, p.type[i]), mi, hit.normal, hit.overlap,
-                              vc, s.dt, sl.spring, !(sl.state & kTouching));
+                              vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching));
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);
       sl.state = kTouching;
@@ -326,12 +393,10 @@ class Stepper {
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f = p.f[i], t = p.t[i];
+      // Pairs out of contact hold zero: adding it leaves the sum bit for bit as if skipped.
       for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
-        const uint32_t k = nl.tpair[q];
-        if (nl.state[k]) {
-          f += fj[k];
-          t += tj[k];
-        }
+        f += fj[q];
+        t += tj[q];
       }
       f += p.mass[i] * g;
       p.f[i] = f;

@@ -16,7 +16,7 @@ double stable_dt(double k, double mstar, double eta) {
 double stable_dt_spring(double k, double mstar, double eta) {
   const double w0 = std::sqrt(k / mstar);
   const double z = eta / (2 * std::sqrt(k * mstar));
-  return (std::sqrt(2 + 4 * z * z) - 2 * z) / w0;
+  return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
 }
 
 double clamped_restitution(double restitution) {

@@ -12,11 +12,15 @@ namespace pellet {
 struct TimestepReport {
   double tc_min = 0;        // smallest contact duration (s)
   std::string tc_min_pair;  // which pair ("type 4 - type 4", "type 4 - wall 0")
-  double dt_stable = 0;     // largest stable dt of the normal contact (s): beyond it runs blow up
+  // Largest stable dt of the normal contact (s). Beyond it resting contacts oscillate with
+  // growing amplitude; the clamped law caps that when they open, so a bed may rattle on or blow
+  // up (tests/scene/test_run.cpp's wet scene ran to the end at 1.2 times it, not at 1.5).
+  double dt_stable = 0;
   std::string stable_pair;
   // Largest stable dt of the sticking tangential spring (s). Beyond it the spring oscillates
   // with growing amplitude until Coulomb slip caps it (|F_t| <= mu F_n): spurious slip and spin,
-  // not a blow-up (a scene at 1.2 times it runs to the end), so a warning, not a refusal.
+  // not a blow-up, so a warning, not a refusal. With k_t = (2/7) k_n and model.md's eta_t it is
+  // above dt_stable (by 5 % for e = 0.1); modes that several contacts share have lower limits.
   double dt_tangential = 0;
   std::string tangential_pair;
   std::vector<std::string> lines;  // one per pair: t_c and the stability limits
@@ -32,9 +36,16 @@ struct TimestepReport {
 // where the central-difference formula would say 1.14 / w0).
 double stable_dt(double k, double mstar, double eta);
 
-// The same for the tangential spring, whose elongation is integrated from the predicted
-// velocity (xi += dt v*): dt < (sqrt(2 + 4 z^2) - 2 z) / w0 (root l = -1 at h^2 + 4 h z = 2;
-// sqrt(2) / w0 undamped). mstar: the tangential mass (2/7 m* for solid spheres).
+// The same for the sticking tangential spring-dashpot, whose elongation and dashpot use the
+// half-step velocity v(t+dt/2) (core/stepper.hpp): dt < (2 / w0) (sqrt(1 + z^2) - z), 2 / w0
+// undamped, ~1 / (z w0) for z >> 1. Derived here: with u = dt v(t+dt/2), h = w0 dt, the step
+// is x' = x + u', u' = (1 - 2 h z) u - h^2 x (the dashpot lags half a step), whose matrix has
+// trace 2 - h^2 - 2 h z and determinant 1 - 2 h z; the Jury conditions reduce to
+// h^2 + 4 h z < 4 (root l = -1; h z < 1 follows). It is Belytschko & Hughes' central-difference
+// limit. The predicted velocity v + dt a gave (sqrt(2 + 4 z^2) - 2 z) / w0, half of it for
+// z >> 1. mstar: the tangential mass (2/7 m* for solid spheres). One contact: a sphere's spin
+// couples to all its n contacts, whose mode has w0 and z sqrt(n) times larger, so a bed's limit
+// falls ~1 / n for z >> 1.
 double stable_dt_spring(double k, double mstar, double eta);
 
 // Restitution the clamped law (normal force max(k delta - eta v_n, 0)) actually gives when eta

@@ -151,6 +151,7 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
     h.overlap = overlap;
     h.wall = static_cast<uint16_t>(k);
     h.material = w.material;
+    h.behind = false;
   }
   if (near_slot < 0) return count;
   const size_t nm = meshes.size();
@@ -174,6 +175,7 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
       h.overlap = local[c].overlap - reach;
       h.wall = static_cast<uint16_t>(planes.size() + m);
       h.material = meshes[m].material;
+      h.behind = local[c].behind;
     }
   }
   return count;

@@ -41,6 +41,7 @@ struct WallHit {
   double overlap;      // > 0 touching; <= 0 a gap of -overlap (only reported within `reach`)
   uint16_t wall;       // wall index: planes first, then meshes
   uint16_t material;
+  bool behind;  // the centre is behind the mesh surface (a back-side push-back contact)
 };
 
 constexpr int kMaxWallHits = 8;

@@ -26,6 +26,23 @@ namespace {
 
 constexpr char kMagic[8] = {'P', 'E', 'L', 'L', 'E', 'T', 'C', 'K'};
 constexpr uint32_t kVersion = 1;
+
+// v[tpos[k]] -> out[k], when v holds one value per pair in the transposed order.
+std::vector<Vec3> to_pair_order(const std::vector<Vec3>& v, const std::vector<uint32_t>& tpos) {
+  if (v.size() != tpos.size()) return v;
+  std::vector<Vec3> out(v.size());
+  for (size_t k = 0; k < v.size(); ++k) out[k] = v[tpos[k]];
+  return out;
+}
+// The inverse, with zero for pairs whose state is 0 (not interacting).
+std::vector<Vec3> to_transposed_order(const std::vector<Vec3>& v, const std::vector<uint32_t>& tpos,
+                                      const std::vector<uint8_t>& state) {
+  if (v.size() != tpos.size() || v.size() != state.size()) return v;
+  std::vector<Vec3> out(v.size(), Vec3{});
+  for (size_t k = 0; k < v.size(); ++k)
+    if (state[k]) out[tpos[k]] = v[k];
+  return out;
+}
 constexpr uint32_t kEndianMarker = 0x01020304;
 constexpr size_t kHeaderBytes = 48;
 constexpr uint64_t kFnvOffset = 0xcbf29ce484222325ULL, kFnvPrime = 0x100000001b3ULL;
@@ -154,8 +171,10 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.tag("SCRA");
   w.put_vec(s.kick_v);
   w.put_vec(s.kick_w);
-  w.put_vec(s.pair_force_j);
-  w.put_vec(s.pair_torque_j);
+  // The stepper keeps the pair contributions in the transposed (partner) order; the file holds
+  // them in pair order, as format version 1 always did.
+  w.put_vec(to_pair_order(s.pair_force_j, s.pairs.tpos));
+  w.put_vec(to_pair_order(s.pair_torque_j, s.pairs.tpos));
 
   w.tag("NLST");
   const NeighborList& nl = s.pairs;
@@ -628,6 +647,11 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   nl.state = std::move(L.state);
   nl.tstart = std::move(L.tstart);
   nl.tpair = std::move(L.tpair);
+  nl.derive_tpos();
+  // Back to the transposed order; a pair out of contact contributes zero (the force stage
+  // writes a pair's slot only while it interacts).
+  s.pair_force_j = to_transposed_order(s.pair_force_j, nl.tpos, nl.state);
+  s.pair_torque_j = to_transposed_order(s.pair_torque_j, nl.tpos, nl.state);
   s.wall_history.slots = std::move(L.slots);
   s.walls.restore(std::move(L.walls));
   meta = std::move(L.meta);

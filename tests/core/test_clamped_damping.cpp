@@ -1,7 +1,7 @@
 // contact.damping = exact_clamped (core/clamped_damping.hpp): the clamped law's closed-form
 // restitution e(z) and contact duration against an independent RK4 integration of the two-body
 // impact, the inverse z(e), a head-on collision through the Stepper, and the stability limits
-// of timestep.hpp against the Stepper itself.
+// of timestep.hpp against the Stepper itself (one contact, and a spin mode of four contacts).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -181,12 +181,16 @@ TEST(ClampedDamping, EngineHeadOnGivesRequestedRestitution) {
 // perturbed normally (tangential = false: by 1e-5 of the static overlap) or tangentially
 // (contact point velocity 1e-6 m/s, no slip); returns the largest deviation over 400 steps at
 // dt = factor * limit, relative to the perturbation, and the deviation at the end.
+// The tangential check keeps k_t = (2/7) 1000 N/m but holds the sphere with a normal spring ten
+// times softer: the sticking spring's limit (w0 dt < 0.770 for e = 0.1) is now above the normal
+// contact's (0.732, or 0.387 with exact_clamped, at w0 = sqrt(k_n / m) = sqrt(k_t / m_t)), whose
+// round-off would otherwise grow first; k_n / 10 puts the normal mode at w0 dt <= 0.26.
 struct Growth {
   double max_rel, end_rel;
 };
 Growth resting_sphere(double e, law::Damping damping, bool tangential, double factor) {
-  const double r = 0.001, k = 1000, density = 2600, g = 9.81;
-  law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, e, 1e6, true, damping);
+  const double r = 0.001, kt = 2000.0 / 7.0, k = tangential ? 100 : 1000, density = 2600, g = 9.81;
+  law::PairMaterial mat = law::make_material(k, kt, e, 1e6, true, damping);
   mat.clamp_attractive = false;  // the same eta, linear law
   System s = make_system(mat, 1.0, 0.2 * r);
   s.gravity = {0, 0, -g};
@@ -219,7 +223,10 @@ Growth resting_sphere(double e, law::Damping damping, bool tangential, double fa
 }
 
 // Just below stable_dt / stable_dt_spring a perturbation decays, just above it grows: the limits
-// are those of the Stepper's scheme, for model.md's damping and the exact_clamped one.
+// are those of the Stepper's scheme (predicted velocity in the normal dashpot, half-step velocity
+// in the tangential spring and dashpot), for model.md's damping and the exact_clamped one. The
+// tangential runs at 0.95 of the limit are at 1.77 times (e = 0.1) and 1.56 times (e = 0.5) the
+// predicted-velocity scheme's limit (sqrt(2 + 4 z^2) - 2 z) / w0, where that scheme diverged.
 TEST(StabilityLimit, MatchesStepperNormalAndTangential) {
   for (auto [e, damping] : {std::pair{0.1, law::Damping::model},
                             {0.5, law::Damping::model},
@@ -234,6 +241,44 @@ TEST(StabilityLimit, MatchesStepperNormalAndTangential) {
       EXPECT_LT(below.end_rel, 1e-3) << what << " e=" << e;
       EXPECT_GT(above.max_rel, 1e3) << what << " e=" << e;
     }
+  }
+}
+
+// The same limit for a mode that several contacts share: a sphere pressed between four planes
+// (+-x, +-y, overlap 1e-5 m, no gravity, no slip) spinning about z. The four tangential springs
+// and dashpots act on the spin together (stiffness 4 k_t r^2, damping 4 eta_t r^2, inertia
+// I = 0.4 m r^2), so its limit is stable_dt_spring(4 k_t r^2, I, 4 eta_t r^2): w0 = sqrt(10 k_t /
+// m), z = c_t / sqrt(0.4) (2.61 for e = 0.01), i.e. 2 and 1.58 times a single wall contact's. Its
+// other modes (normal, translations, spins about x and y) are slower and stay stable at these dt.
+TEST(StabilityLimit, FourContactSpinMatchesTangentialLimit) {
+  for (double e : {0.01, 0.1, 0.5}) {
+    double end_below = 0, max_above = 0;
+    for (double factor : {0.95, 1.05}) {
+      const double r = 0.005, k = 1000, overlap = 1e-5, spin0 = 1e-3;
+      const law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, e, 1e6, true);
+      System s = make_system(mat, 1.0, 0.2 * r);
+      for (const Vec3& n : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}})
+        s.walls.planes.push_back({-(r - overlap) * n, n, 0});
+      s.particles.add({0, 0, 0}, r, 2600, 0, {}, {0, 0, spin0});
+      const double m = s.particles.mass[0], eta_t = mat.ct * std::sqrt(m * mat.kt);
+      s.dt = factor * stable_dt_spring(4 * mat.kt * r * r, 0.4 * m * r * r, 4 * eta_t * r * r);
+      Stepper<NoCohesion> st;
+      st.prime(s);
+      double max_rel = 0;
+      for (int it = 0; it < 400; ++it) {
+        st.step(s);
+        max_rel = std::max(max_rel, std::fabs(s.particles.w[0].z) / spin0);
+      }
+      if (factor < 1)
+        end_below = std::fabs(s.particles.w[0].z) / spin0;
+      else
+        max_above = max_rel;
+    }
+    std::printf(
+        "four-contact spin, e = %g: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", e,
+        end_below, max_above);
+    EXPECT_LT(end_below, 1e-3) << "e=" << e;
+    EXPECT_GT(max_above, 1e3) << "e=" << e;
   }
 }
 

@@ -93,6 +93,39 @@ int touching_contacts(const System& s, size_t i) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// 0. The back-side push-back acts on a particle that came through the wall, not on one that is
+// behind it without having been in front (it went over an open rim and falls down outside).
+
+TEST(MeshWallBackSide, ParticleBehindWithoutHistoryFeelsNoForce) {
+  System s = make_scene(0.1, 0.5, wall_tc(kR, 0.1) / 50);
+  s.gravity = {0, 0, 0};
+  add_mesh(s, plate(20));
+  // Centre 1 mm behind the plate (z = 0, particle side z > 0): inside the back-side reach.
+  s.particles.add({0.013, -0.021, -0.001}, kR, kDensity, 0);
+  Stepper<NoCohesion> st;
+  double fmax = 0;
+  run_until(s, st, 200 * s.dt, [&] { fmax = std::max(fmax, norm(wall_force(s, 0))); });
+  EXPECT_EQ(fmax, 0.0);
+  EXPECT_EQ(s.particles.x[0].z, -0.001);
+}
+
+TEST(MeshWallBackSide, ParticlePushedThroughFromTheFrontIsPushedBack) {
+  System s = make_scene(0.1, 0.5, wall_tc(kR, 0.1) / 50);
+  s.gravity = {0, 0, 0};
+  add_mesh(s, plate(20));
+  // Starts touching the front and is driven through at 20 m/s: the spring must stop it and send
+  // it back to the particle side (z > 0), having crossed behind the plate on the way (the
+  // damped peak overlap at 20 m/s is ~3 mm > R; 1.5 mm was measured at 10 m/s).
+  s.particles.add({0.013, -0.021, 0.99 * kR}, kR, kDensity, 0, {0, 0, -20.0});
+  Stepper<NoCohesion> st;
+  double zmin = 1;
+  run_until(s, st, 2 * wall_tc(kR, 0.1), [&] { zmin = std::min(zmin, s.particles.x[0].z); });
+  EXPECT_LT(zmin, 0.0) << "the test should drive the centre behind the plate";
+  EXPECT_GT(s.particles.x[0].z, kR * 0.5);
+  EXPECT_GT(s.particles.v[0].z, 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
 // 1. One contact, the same force, whatever the triangulation.
 
 struct RestRun {

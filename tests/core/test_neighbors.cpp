@@ -2,6 +2,7 @@
 // finds, on random polydisperse packings with the paper's 16:1 size ratio, and contact
 // history survives rebuilds and reorderings.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <random>
 #include <set>
@@ -129,6 +130,34 @@ TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
     ++checked;
   });
   EXPECT_GT(checked, 100u);
+}
+
+// The transpose lists, for each particle j, the pairs in which j is the partner, in ascending
+// pair order (the fixed summation order of the force gather), and tpos inverts it.
+TEST(NeighborList, TransposeListsEveryPairOnceInAscendingOrder) {
+  const ParticleStore p = random_packing(3000, 4, 0.04);
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    NeighborList nl;
+    nl.configure(2.5e-4, 0);
+    nl.build(p);
+    ASSERT_EQ(nl.tpair.size(), nl.num_pairs());
+    ASSERT_EQ(nl.tpos.size(), nl.num_pairs());
+    std::vector<int> seen(nl.num_pairs(), 0);
+    for (uint32_t j = 0; j < p.size(); ++j)
+      for (uint32_t q = nl.tstart[j]; q < nl.tstart[j + 1]; ++q) {
+        const uint32_t k = nl.tpair[q];
+        ASSERT_LT(k, nl.num_pairs());
+        EXPECT_EQ(nl.partner[k], j);
+        EXPECT_EQ(nl.tpos[k], q);
+        if (q > nl.tstart[j]) {
+          EXPECT_LT(nl.tpair[q - 1], k);
+        }
+        ++seen[k];
+      }
+    for (int c : seen) ASSERT_EQ(c, 1);
+    EXPECT_GT(nl.num_pairs(), 1000u);
+  }
 }
 
 }  // namespace

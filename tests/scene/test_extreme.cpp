@@ -429,8 +429,8 @@ void check_pyramid(System& s, const char* what) {
 // layer carries is then determinate, and the normal forces across the interface below layer l
 // (from the overlaps alone) add up to the weight of the layers from l up, k_n sum delta n_z =
 // m g (16 + 9 + 4 + 1 from the floor, 14 below layer 1, 5, 1). With friction 0.5 it settles and
-// the floor carries the weight at dt = t_c / 40; at dt = auto it does not come to rest (see
-// DISABLED_FrictionalPyramidComesToRestAtAutoDt).
+// the floor carries the weight at dt = t_c / 40; at dt = auto see
+// DISABLED_FrictionalPyramidComesToRestAtAutoDt.
 TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
     System s = pyramid(kn, 0.0, kDefaultSpc);
@@ -459,20 +459,28 @@ TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
   }
 }
 
-// Open issue (found writing the test above): with friction, dt = auto (t_c / 20) is unstable for
-// a sphere with many contacts, although analyse_timestep reports dt_stable = 3.8 x that dt. From
-// round-off the pyramid's spins grow into a limit cycle (at 1e3 N/m: rotational energy ~7e-4
-// m g r per sphere, contacts slipping, the floor force off the weight by up to 5e-4): not at rest
-// after 200,000 steps at 1e3 .. 1e7 N/m (at 1e2 N/m, after 38,000, against 1,300 at t_c / 40).
-// At t_c / 30 and t_c / 40 it comes to rest (1e-19 and 1e-28 m g r per sphere after 10,000
-// steps), and so does the frictionless pyramid at t_c / 20. A random 27-sphere bed in the same box
-// at t_c / 20 still slips at 0.17 m/s after 60 s of simulated time (at 1e2 N/m, all of 4 seeds),
-// its total energy constant while friction dissipates ~20 % of it per second. Cause: the tangential
-// dashpot acts on the predicted velocity v + dt a (core/stepper.hpp), whose stability limit
-// (timestep.hpp, stable_dt_spring: w0 dt < sqrt(2 + 4 z^2) - 2 z ~ 1 / (2 z)) analyse_timestep
-// applies to one contact; a sphere's spin couples to all its n contacts at once, so its rotational
-// mode has w0 and z both sqrt(n) times a single contact's, and the limit ~ I / (n eta_t r^2) falls
-// as 1 / n. Minimal case: DISABLED_SpinBetweenFourFrictionalWallsDecaysAtAutoDt.
+// Found writing the test above: with friction, dt = auto (t_c / 20) was unstable for a sphere
+// with many contacts while the tangential spring and dashpot used the predicted velocity v + dt a:
+// from round-off the spins grew into a slipping limit cycle (at 1e3 N/m: rotational energy ~7e-4
+// m g r per sphere, the floor force off the weight by up to 5e-4), not at rest after 200,000
+// steps at 1e3 .. 1e7 N/m (38,000 at 1e2). That scheme's limit, w0 dt < sqrt(2 + 4 z^2) - 2 z
+// ~ 1 / (2 z), holds for one contact; a sphere's spin couples to all its n contacts, whose mode
+// has w0 and z sqrt(n) times a single contact's, so the limit falls ~1 / n. With the half-step
+// velocity (core/stepper.hpp) it is 2 (sqrt(1 + z^2) - z) ~ 1 / z (timestep.hpp), and at t_c / 20
+// the pyramid is at rest after 850 steps at every k_n (floor force / weight - 1 within 1.1e-10,
+// max speed 0.05 of the bound). The test still fails one assertion, rot_growth <= 1 + 1e-9, at
+// 1e5 and 1e6 N/m (1.086 and 1.069), and is kept as written, disabled. Not an instability: the
+// spins decay faster than the translations now, so at settling the rotational energy is already
+// at its round-off floor (~6e-28 and ~7e-27 m g r per sphere at 1e5 and 1e6 N/m, 1e-32 .. 1e-25
+// over 1e2 .. 1e7 N/m, the translational floor 20-200 times that), where it wanders by some 10 %
+// (up to 4 x over 20,000 steps) with no growth; a random spin of 1e-4 rad/s given to every
+// sphere of the settled pyramid (9e-13 m g r) falls by 14 decades within 1,000 steps at every
+// k_n. At t_c / 40 the spins are still above the floor when the translations settle, so the
+// ratio is below 1 there. Random 27-sphere beds in the same box (dropped from up to 20 r, 4
+// seeds, 1e2 N/m, t_c / 20), after 60 s: with the predicted velocity translational energy
+// 8e-14 .. 2e-6 and rotational 0.01-0.02 m g r per sphere; now 3e-30 .. 5e-29, and in two seeds
+// one sphere keeps spinning about the normal of its only frictional contact (no twisting
+// resistance), its energy constant to 4 digits from 20 s to 60 s.
 TEST(Extreme, DISABLED_FrictionalPyramidComesToRestAtAutoDt) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
     System s = pyramid(kn, 0.5, kDefaultSpc);
@@ -484,12 +492,13 @@ TEST(Extreme, DISABLED_FrictionalPyramidComesToRestAtAutoDt) {
 // spinning about z at 1e-3 rad/s: the four tangential springs and dashpots resist the spin, which
 // should decay. For the spin the four contacts act together: I = 0.4 m r^2, stiffness 4 k_t r^2,
 // damping 4 eta_t r^2, so w0 = sqrt(10 k_t / m) and z = c_t / sqrt(0.4) (c_t = 1.65 for
-// e = 0.01: z = 2.6); the limit w0 dt < sqrt(2 + 4 z^2) - 2 z = 0.19 is broken by dt = auto
-// (w0 dt = 0.33; analyse_timestep's single-contact dt_stable is 2.0 x dt). Measured: the spin
-// grows 260-fold into a slipping limit cycle at t_c / 20 (0.26 rad/s), t_c / 24 and t_c / 32, and
-// decays at t_c / 40 (w0 dt = 0.17), or at t_c / 20 with e = 0.1 (z = 1.87, limit 0.26, w0 dt =
-// 0.23), or with the tangential dashpot off.
-TEST(Extreme, DISABLED_SpinBetweenFourFrictionalWallsDecaysAtAutoDt) {
+// e = 0.01: z = 2.61). dt = auto gives w0 dt = 0.333, inside the limit 2 (sqrt(1 + z^2) - z) =
+// 0.370 of the half-step tangential velocity (timestep.hpp; analyse_timestep's single-contact
+// dt_tangential is 2.1 x dt). Measured: 1.7e-60 rad/s after 100 contact times; decays at
+// w0 dt = 0.360 (t_c / 18.5), grows at 0.381 (t_c / 17.5). With the predicted velocity (limit
+// sqrt(2 + 4 z^2) - 2 z = 0.19) it grew 260-fold into a slipping limit cycle (0.26 rad/s) at
+// t_c / 20, t_c / 24 and t_c / 32.
+TEST(Extreme, SpinBetweenFourFrictionalWallsDecaysAtAutoDt) {
   const double r = 0.005, k = 1000, overlap = 1e-5;
   System s;
   s.contacts = ContactTable(1, 1, law::make_material(k, 2.0 / 7.0 * k, 0.01, 0.5, true));

@@ -103,6 +103,12 @@ std::string pelletizer_output(const std::string& args, int* rc) {
 
 // A dt past the integrator's stability limit is refused with the limit in the message; forced,
 // the run is stopped by a guard with a diagnostic, and a last frame is left for inspection.
+// Forced at 2 x the limit: at 1.2 x only the limiting 4 mm pairs are past theirs (walls and 4-8 mm
+// pairs are stable to 1.41 x and 1.33 x), and their clamped normal force caps the growing
+// oscillation (1.38 x per step, linear) when the contact opens: the bed rattles but ran the full
+// 0.6 s. It blew up at 1.2 x (t = 0.32 s) while the tangential spring integrated the predicted
+// velocity, whose limit was 0.57 x the normal one. Measured: guard at t = 0.47 s at 1.5 x,
+// 0.25 s at 2 x, 0.075 s at 3 x.
 TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
   const std::string cfg = tiny_scene();
   const fs::path out = kDir / "unstable";
@@ -115,7 +121,7 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
   const double limit = std::stod(refused.substr(at + 16));
   ASSERT_GT(limit, 0);
   const std::string forced = pelletizer_output(
-      "run " + cfg + " --quiet --run.force_dt=true --run.dt=" + std::to_string(1.2 * limit) +
+      "run " + cfg + " --quiet --run.force_dt=true --run.dt=" + std::to_string(2 * limit) +
           " --output.dir=" + out.string(),
       &rc);
   EXPECT_EQ(rc, 3) << forced;
