@@ -63,7 +63,7 @@ static SystemBytes system_bytes(const System& s) {
   b.pair_scratch = cap_bytes(s.pair_force_j) + cap_bytes(s.pair_torque_j);
   b.walls = double(s.walls.memory_bytes());
   b.wall_history = cap_bytes(s.wall_history.slots);
-  b.kicks = cap_bytes(s.kick_v) + cap_bytes(s.kick_w);
+  b.kicks = cap_bytes(s.kick_v) + cap_bytes(s.kick_w) + cap_bytes(s.partner_data);
   return b;
 }
 

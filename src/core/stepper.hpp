@@ -52,6 +52,7 @@ class Stepper {
   // Computes forces at the current state (first call, or after the state was edited).
   void prime(System& s) {
     rebuild(s, /*allow_reorder=*/false);
+    pack_partners(s, /*with_kicks=*/false);
     forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
     s.primed = true;
@@ -91,6 +92,26 @@ class Stepper {
     return half_step && k.size() == s.particles.size() ? k.data() : nullptr;
   }
 
+  // Fills System::partner_data from the particle arrays (predict does it in its own pass);
+  // with_kicks = false packs zero kicks (prime: the velocities are v(t) itself).
+  static void pack_partners(System& s, bool with_kicks) {
+    const ParticleStore& p = s.particles;
+    const int64_t n = static_cast<int64_t>(p.size());
+    const bool k = with_kicks && s.kick_v.size() == p.size() && s.kick_w.size() == p.size();
+    s.partner_data.resize(p.size());
+    PartnerData* pd = s.partner_data.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i)
+      pd[i] = PartnerData{p.x[i],
+                          p.radius[i],
+                          p.v[i],
+                          p.mass[i],
+                          p.w[i],
+                          p.type[i],
+                          k ? s.kick_v[i] : Vec3{},
+                          k ? s.kick_w[i] : Vec3{}};
+  }
+
   // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
   struct Moved {
     double pairs = INFINITY, walls = INFINITY;
@@ -111,6 +132,8 @@ class Stepper {
     const std::vector<Vec3>& xw = s.walls.positions_at_build();
     const Vec3* xpair = xp.size() == p.size() ? xp.data() : nullptr;
     const Vec3* xwall = xw.size() == p.size() ? xw.data() : nullptr;
+    s.partner_data.resize(p.size());
+    PartnerData* pd = s.partner_data.data();
     double dp = 0, dw2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : dp, dw2)
     for (int64_t i = 0; i < n; ++i) {
@@ -123,6 +146,7 @@ class Stepper {
       p.w[i] += 2.0 * dw;
       kv[i] = dv;
       kw[i] = dw;
+      pd[i] = PartnerData{xi, p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], dv, dw};
       if (xpair) dp = std::max(dp, norm2(xi - xpair[i]));
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
@@ -143,6 +167,7 @@ class Stepper {
       permute_vectors(order, s.kick_v, s.kick_w);
       permute_wall_history(s.wall_history, order);
       s.walls.permute(order);
+      pack_partners(s, /*with_kicks=*/true);
     }
     s.pairs.build(p, order);
     // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
@@ -179,10 +204,9 @@ class Stepper {
   }
 
   // half_step: the tangential terms use the half-step velocities v - kick_v, w - kick_w.
+  // Partners are read from System::partner_data (their kicks are zero at prime).
   void pair_forces(System& s, bool half_step) const {
     ParticleStore& p = s.particles;
-    const Vec3* kv = kicks(s.kick_v, s, half_step);
-    const Vec3* kw = kicks(s.kick_w, s, half_step);
     NeighborList& nl = s.pairs;
     const double dt = s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
@@ -192,18 +216,21 @@ class Stepper {
     Vec3* fj_out = s.pair_force_j.data();
     Vec3* tj_out = s.pair_torque_j.data();
     const uint32_t* tpos = nl.tpos.data();
+    const PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t ii = 0; ii < n; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
-      const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
-      const double ri = p.radius[i], mi = p.mass[i];
-      const uint16_t ti = p.type[i];
+      const PartnerData& pi = pd[i];
+      const Vec3 xi = pi.x, vi = pi.v, wi = pi.w;
+      const double ri = pi.radius, mi = pi.mass;
+      const uint16_t ti = pi.type;
       Vec3 fi{}, tqi{};
       for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
         const uint32_t j = nl.partner[k];
-        const Vec3 d = xi - p.x[j];
+        const PartnerData& pj = pd[j];
+        const Vec3 d = xi - pj.x;
         const double dist2 = norm2(d);
-        const double rj = p.radius[j], rs = ri + rj;
+        const double rj = pj.radius, rs = ri + rj;
         uint8_t st = nl.state[k];
         if (dist2 >= rs * rs) {
           if constexpr (Cohesion::enabled) {
@@ -238,14 +265,15 @@ class Stepper {
         const double delta = rs - dist;
         // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
         const double ai = dist * ri / rs, aj = dist * rj / rs;
-        const Vec3 vc = law::contact_velocity(vi, wi, ai, p.v[j], p.w[j], aj, nrm);
+        const Vec3 vc = law::contact_velocity(vi, wi, ai, pj.v, pj.w, aj, nrm);
         // Half-step contact velocity: the kicks' part taken off (linear in the velocities).
-        const Vec3 vc_half =
-            kv ? vc - law::contact_velocity(kv[i], kw[i], ai, kv[j], kw[j], aj, nrm) : vc;
-        const double mj = p.mass[j];
+        const Vec3 vc_half = half_step ? vc - law::contact_velocity(pi.kick_v, pi.kick_w, ai,
+                                                                    pj.kick_v, pj.kick_w, aj, nrm)
+                                       : vc;
+        const double mj = pj.mass;
         const double mstar = mi * mj / (mi + mj);
         const law::ContactForce c =
-            law::spring_dashpot(table.pair(ti, p.type[j]), mstar, nrm, delta, vc, vc_half, dt,
+            law::spring_dashpot(table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt,
                                 nl.spring[k], !(st & kTouching));
         Vec3 f = c.force;
         st = kTouching;

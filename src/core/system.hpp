@@ -18,6 +18,19 @@ struct StageTimes {
   double total() const { return predict + neighbors + pair_forces + wall_forces + correct; }
 };
 
+// What the pair loop reads of a particle, packed: a partner costs one cache line when it is
+// not touching (x, radius) and two or three when it is, instead of one line per array. Written
+// by the integrator each step (stepper.hpp); scratch, not part of the state.
+struct alignas(32) PartnerData {
+  Vec3 x;
+  double radius;
+  Vec3 v;  // predicted velocity (m/s)
+  double mass;
+  Vec3 w;  // predicted spin (rad/s)
+  uint16_t type;
+  Vec3 kick_v, kick_w;  // the half kicks dt/2 a(t) of the last predict (0 at prime)
+};
+
 struct System {
   ParticleStore particles;
   ContactTable contacts;
@@ -35,6 +48,7 @@ struct System {
   std::vector<Vec3> pair_force_j, pair_torque_j;
   // Scratch of the integrator: the half kicks dt/2 a(t) applied by the predictor.
   std::vector<Vec3> kick_v, kick_w;
+  std::vector<PartnerData> partner_data;
   StageTimes times;
   bool primed = false;  // forces at the current time have been computed
 };
