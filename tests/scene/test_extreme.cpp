@@ -276,6 +276,7 @@ struct Settled {
   double max_speed = 0;     // m/s, over the whole run
   double ke_ratio = NAN;    // largest translational energy during the hold / threshold
   double rot_growth = NAN;  // rotational energy at the end of the hold / at settling
+  double rot_end = NAN;     // rotational energy at the end of the hold (J)
 };
 
 // Runs until the translational energy has stayed below `threshold` (J) for 400 steps (sampled
@@ -304,7 +305,8 @@ Settled settle(System& s, double threshold, uint64_t max_steps) {
   double ke = 0;
   for (uint64_t k = 0; k < std::max<uint64_t>(out.steps, 2000); k += 50) ke = std::max(ke, chunk());
   out.ke_ratio = ke / threshold;
-  out.rot_growth = rotational_energy(s.particles) / std::max(rot0, 1e-300);
+  out.rot_end = rotational_energy(s.particles);
+  out.rot_growth = out.rot_end / std::max(rot0, 1e-300);
   return out;
 }
 
@@ -412,7 +414,12 @@ void check_pyramid(System& s, const char* what) {
   EXPECT_TRUE(r.finite) << what;
   if (!r.settled) return;
   EXPECT_LT(r.ke_ratio, 1) << what << " kn=" << kn;
-  EXPECT_LE(r.rot_growth, 1 + 1e-9) << what << " kn=" << kn;
+  // The spins do not grow during the hold, unless they sit at the round-off floor (1e-32 ..
+  // 1e-25 m g r per sphere over the sweep, where the ratio wanders by ~10 % without a trend);
+  // the instability this guards against left 7e-4 m g r per sphere, 16 decades above 1e-20.
+  EXPECT_TRUE(r.rot_growth <= 1 + 1e-9 || r.rot_end / n < 1e-20 * m * kG * kBedR)
+      << what << " kn=" << kn << ": rotational energy grew by " << r.rot_growth << " to "
+      << r.rot_end / n / (m * kG * kBedR) << " m g r per sphere";
   EXPECT_LT(translational_energy(p) / n, 1e-12 * m * kG * kBedR) << what << " kn=" << kn;
   // 5 % over the linear bound: the bottom layer's side contacts start exactly touching and some
   // open and close (the law is linear only while a contact stays closed).
@@ -430,7 +437,7 @@ void check_pyramid(System& s, const char* what) {
 // (from the overlaps alone) add up to the weight of the layers from l up, k_n sum delta n_z =
 // m g (16 + 9 + 4 + 1 from the floor, 14 below layer 1, 5, 1). With friction 0.5 it settles and
 // the floor carries the weight at dt = t_c / 40; at dt = auto see
-// DISABLED_FrictionalPyramidComesToRestAtAutoDt.
+// FrictionalPyramidComesToRestAtAutoDt.
 TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
     System s = pyramid(kn, 0.0, kDefaultSpc);
@@ -468,20 +475,20 @@ TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
 // has w0 and z sqrt(n) times a single contact's, so the limit falls ~1 / n. With the half-step
 // velocity (core/stepper.hpp) it is 2 (sqrt(1 + z^2) - z) ~ 1 / z (timestep.hpp), and at t_c / 20
 // the pyramid is at rest after 850 steps at every k_n (floor force / weight - 1 within 1.1e-10,
-// max speed 0.05 of the bound). The test still fails one assertion, rot_growth <= 1 + 1e-9, at
-// 1e5 and 1e6 N/m (1.086 and 1.069), and is kept as written, disabled. Not an instability: the
-// spins decay faster than the translations now, so at settling the rotational energy is already
-// at its round-off floor (~6e-28 and ~7e-27 m g r per sphere at 1e5 and 1e6 N/m, 1e-32 .. 1e-25
-// over 1e2 .. 1e7 N/m, the translational floor 20-200 times that), where it wanders by some 10 %
-// (up to 4 x over 20,000 steps) with no growth; a random spin of 1e-4 rad/s given to every
-// sphere of the settled pyramid (9e-13 m g r) falls by 14 decades within 1,000 steps at every
+// max speed 0.05 of the bound). The growth ratio alone, rot_growth <= 1 + 1e-9, failed at
+// 1e5 and 1e6 N/m (1.086 and 1.069), hence the round-off floor in check_pyramid. Not an
+// instability: the spins decay faster than the translations now, so at settling the rotational
+// energy is already at its round-off floor (~6e-28 and ~7e-27 m g r per sphere at 1e5 and 1e6 N/m,
+// 1e-32 .. 1e-25 over 1e2 .. 1e7 N/m, the translational floor 20-200 times that), where it wanders
+// by some 10 % (up to 4 x over 20,000 steps) with no growth; a random spin of 1e-4 rad/s given to
+// every sphere of the settled pyramid (9e-13 m g r) falls by 14 decades within 1,000 steps at every
 // k_n. At t_c / 40 the spins are still above the floor when the translations settle, so the
 // ratio is below 1 there. Random 27-sphere beds in the same box (dropped from up to 20 r, 4
 // seeds, 1e2 N/m, t_c / 20), after 60 s: with the predicted velocity translational energy
 // 8e-14 .. 2e-6 and rotational 0.01-0.02 m g r per sphere; now 3e-30 .. 5e-29, and in two seeds
 // one sphere keeps spinning about the normal of its only frictional contact (no twisting
 // resistance), its energy constant to 4 digits from 20 s to 60 s.
-TEST(Extreme, DISABLED_FrictionalPyramidComesToRestAtAutoDt) {
+TEST(Extreme, FrictionalPyramidComesToRestAtAutoDt) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
     System s = pyramid(kn, 0.5, kDefaultSpc);
     check_pyramid(s, "pyramid, friction 0.5, dt = auto:");
