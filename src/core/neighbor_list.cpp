@@ -37,7 +37,8 @@ struct LevelGrid {
   std::vector<uint64_t> member_key;    // cell key of each member
   std::vector<MemberPos> member_pos;   // x, y, z, r of each member
   std::vector<uint16_t> member_type;
-  std::vector<uint32_t> cursor;  // scratch
+  std::vector<uint32_t> cursor;       // scratch: bucket of each member, in idx order
+  std::vector<uint64_t> key_scratch;  // scratch: cell key of each member, in idx order
 
   int64_t coord(double v, double o) const {
     const double c = std::floor((v - o) * inv_cell);
@@ -57,10 +58,12 @@ struct LevelGrid {
     bucket_start.assign(cap + 1, 0);
     member_key.resize(m);
     cursor.resize(m);  // first the bucket of each member, in idx order
+    key_scratch.resize(m);
     for (size_t k = 0; k < m; ++k) {
       const Vec3& xk = p.x[idx[k]];
       const int64_t ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y),
                     iz = coord(xk.z, origin.z);
+      key_scratch[k] = pack_cell(ix, iy, iz);
       cursor[k] = static_cast<uint32_t>(bucket(ix, iy, iz));
       ++bucket_start[cursor[k] + 1];
     }
@@ -74,8 +77,7 @@ struct LevelGrid {
       const uint32_t i = idx[k];
       const Vec3& xi = p.x[i];
       members[at] = i;
-      member_key[at] =
-          pack_cell(coord(xi.x, origin.x), coord(xi.y, origin.y), coord(xi.z, origin.z));
+      member_key[at] = key_scratch[k];
       member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i]};
       member_type[at] = p.type[i];
     }
@@ -124,19 +126,6 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   }
   if (j + 1 < start.size()) return find_sorted(partner, start[j], start[j + 1], i);
   return -1;
-}
-
-double NeighborList::max_displacement2(const std::vector<Vec3>& x) const {
-  if (x_at_build_.size() != x.size()) return std::numeric_limits<double>::infinity();
-  double m = 0;
-  const int64_t n = static_cast<int64_t>(x.size());
-#pragma omp parallel for schedule(static) reduction(max : m)
-  for (int64_t i = 0; i < n; ++i) m = std::max(m, norm2(x[i] - x_at_build_[i]));
-  return m;
-}
-
-bool NeighborList::needs_rebuild(const std::vector<Vec3>& x) const {
-  return max_displacement2(x) > 0.25 * skin_ * skin_;
 }
 
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index) {

@@ -60,15 +60,11 @@ class NeighborList {
   // at the previous build (after a reordering), empty = identity.
   void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {});
 
-  // True when some particle moved more than skin/2 since the last build.
-  bool needs_rebuild(const std::vector<Vec3>& x) const;
-  // The same, given the largest squared displacement since the last build (m^2), e.g. computed
-  // by the integrator while it moves the particles.
+  // True when some particle moved more than skin/2 since the last build, given the largest
+  // squared displacement since then (m^2; the integrator measures it while it moves them).
   bool needs_rebuild_given(double max_d2) const { return max_d2 > 0.25 * skin_ * skin_; }
   // Positions at the last build (empty before the first).
   const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
-  // Largest squared displacement since the last build (m^2).
-  double max_displacement2(const std::vector<Vec3>& x) const;
 
   size_t num_particles() const { return start.empty() ? 0 : start.size() - 1; }
   size_t num_pairs() const { return partner.size(); }

@@ -303,11 +303,7 @@ class Stepper {
     half.kw = kicks(s.kick_w, s, half_step);
     half.h = 0.5 * s.dt;
     half.n_planes = walls.planes.size();
-    std::vector<Vec3> spin;  // one per mesh, per step (not per contact)
-    if (half.kv)
-      for (const MeshWall& m : walls.meshes)
-        spin.push_back(pan_pose_at(m.motion, s.time).omega_world);
-    half.spin = spin.data();
+    half.walls = &walls;
     const bool all = !walls.planes.empty();
     const std::vector<uint32_t>& near = walls.mesh_candidates();
     const int64_t count = all ? static_cast<int64_t>(p.size()) : static_cast<int64_t>(near.size());
@@ -322,7 +318,7 @@ class Stepper {
   // What the wall contacts need for their half-step velocity.
   struct WallHalfStep {
     const Vec3 *kv = nullptr, *kw = nullptr;  // the half kicks (kicks()), or null (prime)
-    const Vec3* spin = nullptr;               // angular velocity of each mesh (rad/s, world)
+    const WallSet* walls = nullptr;           // its prepared poses give each mesh's spin
     size_t n_planes = 0;                      // wall index of the first mesh
     double h = 0;                             // dt / 2 (s)
   };
@@ -392,7 +388,7 @@ class Stepper {
         vc_half -= half.kv[i] - ri * cross(half.kw[i], hit.normal);
         if (hit.wall >= half.n_planes) {
           const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
-          vc_half += half.h * cross(half.spin[hit.wall - half.n_planes], ct);
+          vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
         }
       }
       const law::ContactForce c =

@@ -1,9 +1,10 @@
 #include "core/timestep.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+
+#include "core/clamped_damping.hpp"
 
 namespace pellet {
 
@@ -20,20 +21,7 @@ double stable_dt_spring(double k, double mstar, double eta) {
 }
 
 double clamped_restitution(double restitution) {
-  const double z = 0.5 * law::damping_factor(restitution);  // eta = 2 z sqrt(k m*)
-  double x = 0, u = 1;
-  const double h = 1e-4;  // of 1/w0; the contact lasts about pi
-  auto acc = [&](double xx, double uu) { return -std::max(xx + 2 * z * uu, 0.0); };
-  for (int i = 0; i < 1000000; ++i) {
-    const double k1x = u, k1u = acc(x, u);
-    const double k2x = u + 0.5 * h * k1u, k2u = acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u);
-    const double k3x = u + 0.5 * h * k2u, k3u = acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u);
-    const double k4x = u + h * k3u, k4u = acc(x + h * k3x, u + h * k3u);
-    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
-    if (x < 0 || (u < 0 && x + 2 * z * u <= 0)) break;  // parted, or force zero and separating
-  }
-  return -u;
+  return law::clamped_restitution_of_ratio(0.5 * law::damping_factor(restitution));
 }
 
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,

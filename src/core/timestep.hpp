@@ -50,8 +50,8 @@ double stable_dt_spring(double k, double mstar, double eta);
 
 // Restitution the clamped law (normal force max(k delta - eta v_n, 0)) actually gives when eta
 // is derived from `restitution` with law::damping_factor (exact for the unclamped law only):
-// the dimensionless impact x'' = -max(x + 2 z x', 0) integrated with RK4 (z = damping ratio).
-// E.g. 0.1 -> 0.25, 0.5 -> 0.55, 0.9 -> 0.90.
+// the closed form of clamped_damping.hpp at z = damping_factor(e) / 2. E.g. 0.1 -> 0.25,
+// 0.5 -> 0.55, 0.9 -> 0.90.
 double clamped_restitution(double restitution);
 
 // type_mass: mass of each particle type (kg; the smallest of the type when they differ).

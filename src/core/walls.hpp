@@ -97,6 +97,8 @@ class WallSet {
 
   // Computes the meshes' poses at time t; call once per step before hits().
   void prepare(double t);
+  // Pose of mesh m at the prepared time.
+  const PanPose& pose(size_t m) const { return poses_[m]; }
   // Wall hits of a particle (position x, radius r) at the prepared time; returns the count.
   // `near_slot` indexes mesh_candidates() (or -1 when the particle has no mesh candidates).
   int hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max) const;

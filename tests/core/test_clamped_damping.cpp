@@ -74,10 +74,9 @@ TEST(ClampedDamping, ClosedFormMatchesIndependentRK4) {
   EXPECT_DOUBLE_EQ(law::clamped_contact_time(0), law::kPi);
   EXPECT_DOUBLE_EQ(law::clamped_contact_time(1), 2.0);
   EXPECT_NEAR(law::clamped_restitution_of_ratio(1), std::exp(-2.0), 1e-15);
-  // model.md's factor for e = 0.1, clamped: the start-up note's 0.253 (clamped_restitution
-  // integrates the same ODE with its own RK4).
+  // model.md's factor for e = 0.1, clamped: the start-up note's 0.253 (clamped_restitution is
+  // this closed form; HeadOnClamped in test_collision.cpp checks it against the engine).
   const double z_model = 0.5 * law::damping_factor(0.1);
-  EXPECT_NEAR(law::clamped_restitution_of_ratio(z_model), clamped_restitution(0.1), 1e-7);
   EXPECT_NEAR(law::clamped_restitution_of_ratio(z_model), 0.2527, 1e-4);
 }
 
