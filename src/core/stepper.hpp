@@ -80,16 +80,11 @@ class Stepper {
 
  private:
   Cohesion coh_;
+  static constexpr uint32_t kPrefetchAhead = 6;  // pairs (tuned on the 55k paper bed)
 
   void forces(System& s, bool half_step) {
     pair_forces(s, half_step);
     wall_forces(s, half_step);
-  }
-
-  // The half kicks dt/2 a(t) of the last predict, or null where there was none (prime: the
-  // velocities are v(t) itself, and kick_v may be stale or empty).
-  static const Vec3* kicks(const std::vector<Vec3>& k, const System& s, bool half_step) {
-    return half_step && k.size() == s.particles.size() ? k.data() : nullptr;
   }
 
   // Fills System::partner_data from the particle arrays (predict does it in its own pass);
@@ -165,7 +160,8 @@ class Stepper {
       order = space_filling_order(p.x, p.radius);
       p.permute(order);
       permute_vectors(order, s.kick_v, s.kick_w);
-      permute_wall_history(s.wall_history, order);
+      // Per-candidate wall history stays put: the permuted near slots still name its rows.
+      if (wall_history_per_particle(s.walls)) permute_wall_history(s.wall_history, order);
       s.walls.permute(order);
       pack_partners(s, /*with_kicks=*/true);
     }
@@ -174,7 +170,8 @@ class Stepper {
     // interacts and zeroes it when it stops, so a fresh list starts from zero.
     s.pair_force_j.assign(s.pairs.num_pairs(), Vec3{});
     s.pair_torque_j.assign(s.pairs.num_pairs(), Vec3{});
-    if (s.wall_history.slots.size() != p.size() * kWallSlots) s.wall_history.resize(p.size());
+    if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
+      s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
     const bool walls_stale = wall_moved2 < 0 ? s.walls.needs_rebuild(p, s.time)
                                              : s.walls.needs_rebuild_given(wall_moved2, s.time);
@@ -183,16 +180,32 @@ class Stepper {
 
   static void rebuild_walls(System& s) {
     if (s.walls.meshes.empty()) return;
+    if (wall_history_per_particle(s.walls)) {
+      s.walls.build_candidates(s.particles, s.time);
+      return;
+    }
+    // One history row per candidate: carry each particle's row over from its previous one
+    // (the near slots before the build); particles that left the walls' reach lose it.
+    // (Scratch allocated here, not kept: a wall rebuild comes every 10^2 steps or so.)
+    WallHistory& h = s.wall_history;
+    const size_t n = s.particles.size();
+    std::vector<int64_t> previous_row(n);
+    for (size_t i = 0; i < n; ++i) previous_row[i] = s.walls.near_slot(i);
+    std::vector<WallSlot> previous;
+    previous.swap(h.slots);
     s.walls.build_candidates(s.particles, s.time);
-    // Particles that left the walls' reach lose their wall history.
-    if (s.walls.planes.empty()) {
-      const int64_t n = static_cast<int64_t>(s.particles.size());
+    const std::vector<uint32_t>& near = s.walls.mesh_candidates();
+    h.resize(near.size());
+    const int64_t rows = static_cast<int64_t>(near.size());
+    const size_t old_rows = previous.size() / kWallSlots;
 #pragma omp parallel for schedule(static)
-      for (int64_t i = 0; i < n; ++i)
-        if (s.walls.near_slot(i) < 0) {
-          WallSlot* slot = s.wall_history.of(i);
-          for (int k = 0; k < kWallSlots; ++k) slot[k] = WallSlot{};
-        }
+    for (int64_t q = 0; q < rows; ++q) {
+      const int64_t o = previous_row[near[q]];
+      WallSlot* to = h.of(static_cast<size_t>(q));
+      if (o >= 0 && static_cast<size_t>(o) < old_rows)
+        std::copy_n(previous.data() + o * kWallSlots, kWallSlots, to);
+      else
+        std::fill_n(to, kWallSlots, WallSlot{});
     }
   }
 
@@ -217,6 +230,8 @@ class Stepper {
     Vec3* tj_out = s.pair_torque_j.data();
     const uint32_t* tpos = nl.tpos.data();
     const PartnerData* pd = s.partner_data.data();
+    const uint32_t* partner = nl.partner.data();
+    const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
 #pragma omp parallel for schedule(static)
     for (int64_t ii = 0; ii < n; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
@@ -226,7 +241,15 @@ class Stepper {
       const uint16_t ti = pi.type;
       Vec3 fi{}, tqi{};
       for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
-        const uint32_t j = nl.partner[k];
+        // The partners are scattered: ask for the one kPrefetchAhead pairs on now, so its line
+        // arrives while this pair computes (the list is contiguous across particles).
+        if (k + kPrefetchAhead < n_pairs) {
+          const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPrefetchAhead]]);
+          __builtin_prefetch(ahead);
+          __builtin_prefetch(ahead + 64);
+          __builtin_prefetch(ahead + 128);
+        }
+        const uint32_t j = partner[k];
         const PartnerData& pj = pd[j];
         const Vec3 d = xi - pj.x;
         const double dist2 = norm2(d);
@@ -299,8 +322,7 @@ class Stepper {
     WallSet& walls = s.walls;
     walls.prepare(s.time);
     WallHalfStep half;
-    half.kv = kicks(s.kick_v, s, half_step);
-    half.kw = kicks(s.kick_w, s, half_step);
+    half.on = half_step;
     half.h = 0.5 * s.dt;
     half.n_planes = walls.planes.size();
     half.walls = &walls;
@@ -311,28 +333,32 @@ class Stepper {
     for (int64_t q = 0; q < count; ++q) {
       const uint32_t i = all ? static_cast<uint32_t>(q) : near[q];
       const int64_t slot = all ? walls.near_slot(i) : q;
-      wall_forces_of(s, i, slot, half);
+      wall_forces_of(s, i, slot, all ? i : q, half);
     }
   }
 
   // What the wall contacts need for their half-step velocity.
   struct WallHalfStep {
-    const Vec3 *kv = nullptr, *kw = nullptr;  // the half kicks (kicks()), or null (prime)
-    const WallSet* walls = nullptr;           // its prepared poses give each mesh's spin
-    size_t n_planes = 0;                      // wall index of the first mesh
-    double h = 0;                             // dt / 2 (s)
+    bool on = false;                 // false at prime: the velocities are v(t) itself
+    const WallSet* walls = nullptr;  // its prepared poses give each mesh's spin
+    size_t n_planes = 0;             // wall index of the first mesh
+    double h = 0;                    // dt / 2 (s)
   };
 
-  void wall_forces_of(System& s, uint32_t i, int64_t near_slot, const WallHalfStep& half) const {
+  // near_slot: i's index in mesh_candidates() or -1; row: its wall history row.
+  void wall_forces_of(System& s, uint32_t i, int64_t near_slot, int64_t row,
+                      const WallHalfStep& half) const {
     ParticleStore& p = s.particles;
     union HitBuffer {  // uninitialised: zeroing 8 hits per particle and step is measurable
       WallHit h[kMaxWallHits];
       HitBuffer() {}
     } buffer;
     WallHit* hits = buffer.h;
-    const double ri = p.radius[i];
-    const int nh = s.walls.hits(p.x[i], ri, p.type[i], near_slot, hits, kMaxWallHits);
-    WallSlot* slots = s.wall_history.of(i);
+    // The particle from its packed copy: one or two cache lines instead of one per array.
+    const PartnerData& pi = s.partner_data[i];
+    const double ri = pi.radius;
+    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits);
+    WallSlot* slots = s.wall_history.of(static_cast<size_t>(row));
     bool used[kWallSlots] = {false, false, false, false};
     int slot_of[kMaxWallHits];
     // Match hits to existing slots, free the unmatched, then give new contacts free slots.
@@ -344,8 +370,8 @@ class Stepper {
     for (int k = 0; k < kWallSlots; ++k)
       if (!used[k] && slots[k].state) slots[k] = WallSlot{};
     Vec3 f{}, tq{};
-    const Vec3 vi = p.v[i], wi = p.w[i];
-    const double mi = p.mass[i];
+    const Vec3 vi = pi.v, wi = pi.w;
+    const double mi = pi.mass;
     for (int h = 0; h < nh; ++h) {
       const WallHit& hit = hits[h];
       const bool touching = hit.overlap > 0;
@@ -377,22 +403,22 @@ class Stepper {
       }
       const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
       Vec3 vc_half = vc;
-      if (half.kv) {
+      if (half.on) {
         // Particle at t + dt/2: the kicks taken off. Wall at t + dt/2 too: hit.wall_velocity is
         // that of the material under the contact point c now; at mid-step the contact was at
         // c - (dt/2) c' (c' = v_t, the centre's tangential velocity), where a mesh spinning at
         // W about a fixed axis moves at v_wall - (dt/2) W x c'. Without this the pan's
         // centripetal (dt/2) W^2 rho shows as slip: 1.5e-5 m/s 8 cm off the axis at 39 rpm and
         // t_c/50, 7 times the slip a body needs to co-rotate (tests/core/test_mesh_walls.cpp).
-        const Vec3 vh = vi - half.kv[i];
-        vc_half -= half.kv[i] - ri * cross(half.kw[i], hit.normal);
+        const Vec3 vh = vi - pi.kick_v;
+        vc_half -= pi.kick_v - ri * cross(pi.kick_w, hit.normal);
         if (hit.wall >= half.n_planes) {
           const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
           vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
         }
       }
       const law::ContactForce c =
-          law::spring_dashpot(s.contacts.wall(hit.material, p.type[i]), mi, hit.normal, hit.overlap,
+          law::spring_dashpot(s.contacts.wall(hit.material, pi.type), mi, hit.normal, hit.overlap,
                               vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching));
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);

@@ -53,4 +53,16 @@ struct System {
   bool primed = false;  // forces at the current time have been computed
 };
 
+// True when the wall history has one row per particle (there are plane walls), false when it
+// has one per mesh candidate (WallHistory).
+inline bool wall_history_per_particle(const WallSet& w) { return !w.planes.empty(); }
+
+// Row of particle i in System::wall_history, or -1 when it holds none (not a mesh candidate).
+inline int64_t wall_history_row(const System& s, size_t i) {
+  const int64_t row =
+      wall_history_per_particle(s.walls) ? static_cast<int64_t>(i) : s.walls.near_slot(i);
+  return row >= 0 && static_cast<size_t>(row + 1) * kWallSlots <= s.wall_history.slots.size() ? row
+                                                                                              : -1;
+}
+
 }  // namespace pellet

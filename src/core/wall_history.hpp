@@ -20,9 +20,13 @@ struct WallSlot {
   uint8_t state = 0;  // PairStateBits; 0 = free slot
 };
 
+// Rows of kWallSlots slots. A scene with plane walls keeps one row per particle (a plane can
+// touch any particle); a scene of mesh walls only keeps one row per mesh candidate
+// (WallSet::mesh_candidates()), so the few particles near the pan hold history and the wall
+// stage reads it contiguously. wall_history_row() (system.hpp) gives a particle's row.
 struct WallHistory {
-  std::vector<WallSlot> slots;  // kWallSlots per particle
-  void resize(size_t n) { slots.resize(n * kWallSlots); }
+  std::vector<WallSlot> slots;  // kWallSlots per row
+  void resize(size_t rows) { slots.resize(rows * kWallSlots); }
   WallSlot* of(size_t i) { return slots.data() + i * kWallSlots; }
   const WallSlot* of(size_t i) const { return slots.data() + i * kWallSlots; }
 };

@@ -128,8 +128,10 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
   };
   reorder(clearance_, nm);
   reorder(xq_body_, nm);
+  // near_slot_ is kept, permuted: until the next build it names each particle's previous
+  // candidate slot (the stepper carries per-candidate wall history over with it).
+  reorder(near_slot_, 1);
   near_.clear();
-  near_slot_.clear();
   cand_start_.assign(1, 0);
   cand_.clear();
   x_build_.clear();  // forces a candidate rebuild

@@ -90,7 +90,8 @@ class WallSet {
 
   // Particles that have candidate triangles (ascending); planes apply to all particles.
   const std::vector<uint32_t>& mesh_candidates() const { return near_; }
-  // Index into mesh_candidates() of particle i, or -1.
+  // Index into mesh_candidates() of particle i, or -1. Between permute() and the next build:
+  // its index at the last build (the rows of per-candidate wall history, core/wall_history.hpp).
   int64_t near_slot(size_t i) const { return i < near_slot_.size() ? near_slot_[i] : -1; }
   // Reorders the per-particle bookkeeping after the particles were permuted (new k = old order[k]).
   void permute(const std::vector<uint32_t>& order);

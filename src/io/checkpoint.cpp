@@ -25,7 +25,9 @@ namespace pellet::io {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'E', 'L', 'L', 'E', 'T', 'C', 'K'};
-constexpr uint32_t kVersion = 1;
+// Version 2: the wall history of a scene without plane walls has one row per mesh candidate
+// (core/wall_history.hpp); version 1 files (one row per particle) are converted on load.
+constexpr uint32_t kVersion = 2;
 
 // v[tpos[k]] -> out[k], when v holds one value per pair in the transposed order.
 std::vector<Vec3> to_pair_order(const std::vector<Vec3>& v, const std::vector<uint32_t>& tpos) {
@@ -511,12 +513,20 @@ void check_consistency(const Reader& r, const Loaded& L) {
   if (L.primed && (L.start.size() != n + 1 || L.pair_force_j.size() != npairs ||
                    L.pair_torque_j.size() != npairs || L.kick_v.size() != L.kick_w.size()))
     bad("primed, but the force scratch does not match the neighbor list");
-  n_or_0(L.slots.size(), kWallSlots, "wall history");
   const size_t nwalls = L.planes.size() + L.meshes.size();
   for (const WallSlot& sl : L.slots)
     if (sl.state != 0 && sl.wall >= nwalls) bad("wall history names a missing wall");
-  if (L.primed && !(L.planes.empty() && L.meshes.empty()) && L.slots.size() != n * kWallSlots)
-    bad("primed, but the wall history does not match the particles");
+  if (!L.planes.empty()) {  // one row per particle (core/wall_history.hpp)
+    n_or_0(L.slots.size(), kWallSlots, "wall history");
+    if (L.primed && L.slots.size() != n * kWallSlots)
+      bad("primed, but the wall history does not match the particles");
+  } else if (!L.meshes.empty()) {  // one row per mesh candidate
+    const size_t rows = L.walls.near.size() * kWallSlots;
+    if ((L.primed || !L.slots.empty()) && L.slots.size() != rows)
+      bad("the wall history does not match the wall candidates");
+  } else if (!L.slots.empty()) {
+    bad("wall history without walls");
+  }
 
   const WallSet::Snapshot& w = L.walls;
   const size_t nm = L.meshes.size();
@@ -541,8 +551,26 @@ void check_consistency(const Reader& r, const Loaded& L) {
   }
 }
 
-// First pass: the header and the payload checksum. Returns the payload size.
-uint64_t check_file(std::FILE* f, const std::string& path) {
+// Version 1 kept a wall history row per particle in every scene; without plane walls version 2
+// keeps one per mesh candidate (row q = the row of particle near[q]).
+void upgrade_from_v1(Loaded& L) {
+  if (!L.planes.empty()) return;
+  const size_t n = L.particles.size();
+  if (L.meshes.empty() || L.slots.size() != n * kWallSlots) {
+    if (L.meshes.empty()) L.slots.clear();
+    return;  // anything else is left to check_consistency
+  }
+  std::vector<WallSlot> rows(L.walls.near.size() * kWallSlots);
+  for (size_t q = 0; q < L.walls.near.size(); ++q) {
+    const size_t i = L.walls.near[q];
+    if (i >= n) return;  // reported by check_consistency
+    std::copy_n(L.slots.data() + i * kWallSlots, kWallSlots, rows.data() + q * kWallSlots);
+  }
+  L.slots.swap(rows);
+}
+
+// First pass: the header and the payload checksum. Returns the payload size and sets *version.
+uint64_t check_file(std::FILE* f, const std::string& path, uint32_t* version) {
   auto fail = [&](const std::string& why) -> void {
     throw std::runtime_error("checkpoint '" + path + "': " + why);
   };
@@ -567,9 +595,10 @@ uint64_t check_file(std::FILE* f, const std::string& path) {
       return std::string(b);
     }() + ")");
   }
-  if (u32[0] != kVersion)
-    fail("unsupported format version " + std::to_string(u32[0]) + " (this build reads version " +
-         std::to_string(kVersion) + ")");
+  if (u32[0] != kVersion && u32[0] != 1)
+    fail("unsupported format version " + std::to_string(u32[0]) +
+         " (this build reads versions 1 and " + std::to_string(kVersion) + ")");
+  if (version) *version = u32[0];
   if (u32[2] != sizeof(double) || u32[3] != sizeof(Vec3) || u32[4] != uint32_t(kWallSlots))
     fail("size mismatch: written with sizeof(double) = " + std::to_string(u32[2]) +
          ", sizeof(Vec3) = " + std::to_string(u32[3]) + ", kWallSlots = " + std::to_string(u32[4]) +
@@ -617,12 +646,14 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   File f(std::fopen(path.c_str(), "rb"));
   if (!f)
     throw std::runtime_error("checkpoint '" + path + "': cannot open: " + std::strerror(errno));
-  const uint64_t payload_bytes = check_file(f.get(), path);
+  uint32_t version = kVersion;
+  const uint64_t payload_bytes = check_file(f.get(), path, &version);
   if (std::fseek(f.get(), long(kHeaderBytes), SEEK_SET) != 0)
     throw std::runtime_error("checkpoint '" + path + "': seek failed");
   Reader r(f.get(), payload_bytes, path);
   Loaded L;
   read_payload(r, L);
+  if (version == 1) upgrade_from_v1(L);
   check_scene(r, L, s);
   check_consistency(r, L);
 

@@ -38,9 +38,9 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
     }
   });
   for (size_t i = 0; i < n; ++i) {
-    const WallSlot* sl =
-        s.wall_history.slots.size() >= (i + 1) * kWallSlots ? s.wall_history.of(i) : nullptr;
-    if (!sl) break;
+    const int64_t row = wall_history_row(s, i);
+    if (row < 0) continue;
+    const WallSlot* sl = s.wall_history.of(static_cast<size_t>(row));
     for (int k = 0; k < kWallSlots; ++k) {
       if (sl[k].state & kTouching) {
         ++st.wall_contacts;

@@ -185,7 +185,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
       s.particles.liquid[i] = liquid::particle_liquid_volume(
           sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
   }
-  s.wall_history.resize(s.particles.size());
+  if (wall_history_per_particle(s.walls)) s.wall_history.resize(s.particles.size());
   return b;
 }
 

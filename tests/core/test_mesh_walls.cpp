@@ -396,6 +396,61 @@ TEST(MeshWallIncline, BlockSticksWhenTanABelowMu) {
   EXPECT_LE(r.creep, 1e-3 * m * kG * std::sin(a) / (2.0 / 7.0 * kK));
 }
 
+// The wall history (one row per mesh candidate, core/wall_history.hpp) follows its particle
+// through candidate rebuilds and reorderings: the sticking block of the test above, with fast
+// particles flying far above the plate so that both lists are rebuilt every few steps and the
+// particles are reordered along the space-filling curve at every pair-list build. A spring
+// lost once would let the block slip by ~ m g sin a / k_t = 1.5 um; it must not move at all.
+TEST(MeshWallHistory, BlockSticksThroughCandidateRebuildsAndReorders) {
+  const double a = 30 * kPi / 180, mu = 0.7, t1 = 0.05, t2 = 0.12;
+  System s = make_scene(0.1, mu, wall_tc(kR, 0.1) / 50);
+  s.reorder_every = 1;
+  PanMotion tilt;
+  tilt.tilt = a;
+  add_mesh(s, plate(40), tilt);
+  const PanPose pose = pan_pose_at(tilt, 0);
+  const double m = sphere_mass(kR);
+  s.particles.add(pose.to_world({0.0037, 0.15, kR - m * kG * std::cos(a) / kK}), kR, kDensity, 0);
+  s.particles.inv_inertia[0] = 0;
+  const auto block = s.particles.id[0];
+  // Flyers 5 cm above the plate, 1 cm apart across the slope, crossing at +-3 m/s: out of the
+  // walls' and each other's reach, they move 0.06 mm a step.
+  for (int k = 0; k < 6; ++k) {
+    const double dir = k % 2 ? -1 : 1;
+    s.particles.add(pose.to_world({-0.15 * dir, 0.01 * k + 0.12, 0.05}), kR, kDensity, 0,
+                    pose.dir_to_world({3 * dir, 0, 0.6}));
+  }
+  auto index_of_block = [&] {
+    for (size_t i = 0; i < s.particles.size(); ++i)
+      if (s.particles.id[i] == block) return i;
+    return size_t(-1);
+  };
+  Stepper<NoCohesion> st;
+  run_until(s, st, t1, [] {});
+  const Vec3 x1 = s.particles.x[index_of_block()];
+  const size_t wall_builds = s.walls.builds(), pair_builds = s.pairs.builds();
+  size_t moves = 0, last = index_of_block();
+  double v_max = 0;
+  run_until(s, st, t2, [&] {
+    const size_t i = index_of_block();
+    moves += i != last;
+    last = i;
+    v_max = std::max(v_max, norm(s.particles.v[i]));
+  });
+  const size_t i = index_of_block();
+  EXPECT_GE(s.walls.builds() - wall_builds, 100u);
+  EXPECT_GE(s.pairs.builds() - pair_builds, 100u);
+  EXPECT_GE(moves, 3u) << "the block's index must change (reordering) during the run";
+  EXPECT_LE(v_max, 1e-9);
+  EXPECT_LE(norm(s.particles.x[i] - x1), 1e-3 * m * kG * std::sin(a) / (2.0 / 7.0 * kK));
+  ASSERT_GE(wall_history_row(s, i), 0);
+  const WallSlot* sl = s.wall_history.of(size_t(wall_history_row(s, i)));
+  double spring = 0;
+  for (int k = 0; k < kWallSlots; ++k) spring = std::max(spring, norm(sl[k].spring));
+  const double static_spring = m * kG * std::sin(a) / (2.0 / 7.0 * kK);
+  EXPECT_NEAR(spring, static_spring, 1e-6 * static_spring);
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4 and 6. The spinning pan: wall velocity omega x r, co-rotation, carry-up in the tilted pan.
 

@@ -382,14 +382,16 @@ TEST_P(WallBridgePull, HoldsBelowContactForceLetsGoAbove) {
     if (g > 0 && lift_pull < 0) lift_pull = m * s.gravity.z;
     max_gap = std::max(max_gap, g);
     int bridges = 0;
-    for (int k = 0; k < kWallSlots; ++k)
-      bridges += (s.wall_history.of(0)[k].state & kBridgeAlive) != 0;
+    const int64_t row = wall_history_row(s, 0);  // -1: out of the plate's reach, no history
+    for (int k = 0; row >= 0 && k < kWallSlots; ++k)
+      bridges += (s.wall_history.of(size_t(row))[k].state & kBridgeAlive) != 0;
     max_bridges = std::max(max_bridges, bridges);
   }
   const double gap = s.particles.x[0].z - r;
-  const WallSlot* slots = s.wall_history.of(0);
+  const int64_t row = wall_history_row(s, 0);
   int alive = 0;
-  for (int k = 0; k < kWallSlots; ++k) alive += slots[k].state != 0;
+  for (int k = 0; row >= 0 && k < kWallSlots; ++k)
+    alive += s.wall_history.of(size_t(row))[k].state != 0;
   std::printf(
       "[ wet  ] wall pull %.2f F_w at (%.4g, %.4g): F_w %.6e N (%.2f m g), S_c %.4e m; "
       "lift-off pull %.6e N (%.2e F_w off F_w), final gap %.4e m, max gap %.3e m\n",
