@@ -63,7 +63,7 @@ static SystemBytes system_bytes(const System& s) {
   b.pair_scratch = cap_bytes(s.pair_force_j) + cap_bytes(s.pair_torque_j);
   b.walls = double(s.walls.memory_bytes());
   b.wall_history = cap_bytes(s.wall_history.slots);
-  b.kicks = cap_bytes(s.kick_v) + cap_bytes(s.kick_w) + cap_bytes(s.partner_data);
+  b.kicks = cap_bytes(s.partner_data);
   return b;
 }
 
@@ -197,6 +197,11 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             "%.3g particle-steps per CPU-second)\n",
             copy.pairs.num_pairs(), double(copy.pairs.num_pairs()) / copy.particles.size(),
             1e3 * cpu / steps, double(steps) * copy.particles.size() / cpu);
+        const WallSet::Snapshot ws = copy.walls.snapshot();
+        if (!ws.near.empty())
+          std::printf("  wall candidates: %zu particles (%.0f %%), %.1f triangles each\n",
+                      ws.near.size(), 100.0 * double(ws.near.size()) / copy.particles.size(),
+                      double(ws.cand.size()) / double(ws.near.size()));
       }
   const double rss = peak_rss_bytes();
   std::printf(

@@ -72,9 +72,11 @@ struct ContactForce {
 //  (t - dt/2, t + dt/2), are weighted (tau + dt/2) / dt so their impulse covers the time the
 //  contact really existed. Without this, a dashpot switching on at full strength biases the
 //  restitution by O(dt / t_c), depending on where in the step the contact began.
-inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Vec3& n, double delta,
-                                   const Vec3& vc, const Vec3& vc_t, double dt, Vec3& xi,
-                                   bool first_step = false) {
+[[gnu::always_inline]] inline ContactForce spring_dashpot(const PairMaterial& m, double mstar,
+                                                          const Vec3& n, double delta,
+                                                          const Vec3& vc, const Vec3& vc_t,
+                                                          double dt, Vec3& xi,
+                                                          bool first_step = false) {
   ContactForce c;
   const double vn = dot(vc, n);
   double onset = 1, damp = 1;
@@ -116,8 +118,9 @@ inline ContactForce spring_dashpot(const PairMaterial& m, double mstar, const Ve
 // to the contact point. model.md uses a = R; particle pairs here use a_i = d R_i / (R_i + R_j)
 // (so a_i + a_j = d, the centre distance), which makes the pair torques conserve angular
 // momentum exactly and stays positive for any overlap; it differs from R by O(delta).
-inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ai, const Vec3& vj,
-                             const Vec3& wj, double aj, const Vec3& n) {
+[[gnu::always_inline]] inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ai,
+                                                    const Vec3& vj, const Vec3& wj, double aj,
+                                                    const Vec3& n) {
   return (vi - vj) - ai * cross(wi, n) - aj * cross(wj, n);
 }
 

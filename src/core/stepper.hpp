@@ -52,7 +52,7 @@ class Stepper {
   // Computes forces at the current state (first call, or after the state was edited).
   void prime(System& s) {
     rebuild(s, /*allow_reorder=*/false);
-    pack_partners(s, /*with_kicks=*/false);
+    pack_partners(s);
     forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
     s.primed = true;
@@ -87,24 +87,17 @@ class Stepper {
     wall_forces(s, half_step);
   }
 
-  // Fills System::partner_data from the particle arrays (predict does it in its own pass);
-  // with_kicks = false packs zero kicks (prime: the velocities are v(t) itself).
-  static void pack_partners(System& s, bool with_kicks) {
+  // Fills System::partner_data from the particle arrays with zero kicks (prime: the velocities
+  // are v(t) itself); predict fills it in its own pass.
+  static void pack_partners(System& s) {
     const ParticleStore& p = s.particles;
     const int64_t n = static_cast<int64_t>(p.size());
-    const bool k = with_kicks && s.kick_v.size() == p.size() && s.kick_w.size() == p.size();
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i)
-      pd[i] = PartnerData{p.x[i],
-                          p.radius[i],
-                          p.v[i],
-                          p.mass[i],
-                          p.w[i],
-                          p.type[i],
-                          k ? s.kick_v[i] : Vec3{},
-                          k ? s.kick_w[i] : Vec3{}};
+      pd[i] =
+          PartnerData{p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], Vec3{}, Vec3{}};
   }
 
   // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
@@ -119,10 +112,6 @@ class Stepper {
     ParticleStore& p = s.particles;
     const double h = 0.5 * s.dt, dt = s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
-    s.kick_v.resize(p.size());
-    s.kick_w.resize(p.size());
-    Vec3* kv = s.kick_v.data();
-    Vec3* kw = s.kick_w.data();
     const std::vector<Vec3>& xp = s.pairs.positions_at_build();
     const std::vector<Vec3>& xw = s.walls.positions_at_build();
     const Vec3* xpair = xp.size() == p.size() ? xp.data() : nullptr;
@@ -139,8 +128,6 @@ class Stepper {
       p.x[i] = xi;
       p.v[i] = v_half + dv;
       p.w[i] += 2.0 * dw;
-      kv[i] = dv;
-      kw[i] = dw;
       pd[i] = PartnerData{xi, p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], dv, dw};
       if (xpair) dp = std::max(dp, norm2(xi - xpair[i]));
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
@@ -159,11 +146,10 @@ class Stepper {
     if (allow_reorder && s.reorder_every > 0 && s.pairs.builds() % s.reorder_every == 0) {
       order = space_filling_order(p.x, p.radius);
       p.permute(order);
-      permute_vectors(order, s.kick_v, s.kick_w);
+      permute_vectors(order, s.partner_data);  // with this step's kicks
       // Per-candidate wall history stays put: the permuted near slots still name its rows.
       if (wall_history_per_particle(s.walls)) permute_wall_history(s.wall_history, order);
       s.walls.permute(order);
-      pack_partners(s, /*with_kicks=*/true);
     }
     s.pairs.build(p, order);
     // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
@@ -440,6 +426,7 @@ class Stepper {
     const int64_t n = static_cast<int64_t>(p.size());
     const Vec3* fj = s.pair_force_j.data();
     const Vec3* tj = s.pair_torque_j.data();
+    const PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f = p.f[i], t = p.t[i];
@@ -452,8 +439,8 @@ class Stepper {
       p.f[i] = f;
       p.t[i] = t;
       if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
-        p.v[i] += (h * p.inv_mass[i]) * f - s.kick_v[i];
-        p.w[i] += (h * p.inv_inertia[i]) * t - s.kick_w[i];
+        p.v[i] += (h * p.inv_mass[i]) * f - pd[i].kick_v;
+        p.w[i] += (h * p.inv_inertia[i]) * t - pd[i].kick_w;
       }
     }
   }

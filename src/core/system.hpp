@@ -46,8 +46,8 @@ struct System {
 
   // Scratch of the force stage: contribution of each listed pair to its partner j.
   std::vector<Vec3> pair_force_j, pair_torque_j;
-  // Scratch of the integrator: the half kicks dt/2 a(t) applied by the predictor.
-  std::vector<Vec3> kick_v, kick_w;
+  // Scratch of the integrator, written by the predictor: each particle's packed copy with the
+  // half kicks dt/2 a(t) it applied (read by the force stages and the corrector).
   std::vector<PartnerData> partner_data;
   StageTimes times;
   bool primed = false;  // forces at the current time have been computed

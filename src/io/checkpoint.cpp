@@ -171,8 +171,9 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.put_vec(p.id);
 
   w.tag("SCRA");
-  w.put_vec(s.kick_v);
-  w.put_vec(s.kick_w);
+  // The half kicks live within a step (PartnerData); the file keeps their (empty) slots.
+  w.put_vec(std::vector<Vec3>{});
+  w.put_vec(std::vector<Vec3>{});
   // The stepper keeps the pair contributions in the transposed (partner) order; the file holds
   // them in pair order, as format version 1 always did.
   w.put_vec(to_pair_order(s.pair_force_j, s.pairs.tpos));
@@ -666,8 +667,6 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   s.primed = L.primed;
   s.times = L.times;
   s.particles = std::move(L.particles);
-  s.kick_v = std::move(L.kick_v);
-  s.kick_w = std::move(L.kick_w);
   s.pair_force_j = std::move(L.pair_force_j);
   s.pair_torque_j = std::move(L.pair_torque_j);
   NeighborList& nl = s.pairs;
