@@ -6,8 +6,11 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <string>
+#include <utility>
 
 #include "geometry/mesh_topology.hpp"
 
@@ -126,6 +129,9 @@ struct WallMesh::Impl {
     Vec3 n, v0;
   };
   std::vector<Plane> planes;
+  // Per triangle: id of its plane, shared by the triangles whose normal and offset agree to
+  // 1e-12 (the flat pan bottom is one plane).
+  std::vector<uint32_t> plane_group;
 
   double plane_distance(uint32_t t, const Vec3& c) const { return dot(c - tri[t].v[0], tri[t].n); }
 
@@ -194,6 +200,17 @@ WallMesh::WallMesh(TriangleMesh mesh, WallMeshOptions options) : impl_(std::make
     m.planes.push_back({d.n, d.v[0]});
     m.cgal_tris.emplace_back(to_cgal(d.v[0]), to_cgal(d.v[1]), to_cgal(d.v[2]));
   }
+  {
+    std::map<std::array<int64_t, 4>, uint32_t> groups;
+    const double scale = 1 + norm(m.box.size());
+    auto q = [](double v) { return static_cast<int64_t>(std::llround(v * 1e12)); };
+    m.plane_group.resize(nt);
+    for (size_t t = 0; t < nt; ++t) {
+      const Vec3& n = m.tri[t].n;
+      const std::array<int64_t, 4> key{q(n.x), q(n.y), q(n.z), q(dot(n, m.tri[t].v[0]) / scale)};
+      m.plane_group[t] = groups.emplace(key, static_cast<uint32_t>(groups.size())).first->second;
+    }
+  }
   m.vertex_on_boundary.assign(m.mesh.vertices.size(), 0);
   for (uint32_t e = 0; e < m.topo.edges.size(); ++e)
     if (m.topo.edge_valence(e) != 2)
@@ -222,7 +239,8 @@ bool WallMesh::near_bounds(const Vec3& p, double margin) const {
          p.y <= b.hi.y + margin && p.z >= b.lo.z - margin && p.z <= b.hi.z + margin;
 }
 
-void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>& out) const {
+void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>& out,
+                              bool nearest_first) const {
   out.clear();
   if (!(range >= 0)) return;
   const Impl& m = *impl_;
@@ -232,7 +250,19 @@ void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>
   const CGAL::Bbox_3 query(p.x - r, p.y - r, p.z - r, p.x + r, p.y + r, p.z + r);
   RangeTraits traits{m.tri.data(), m.cgal_tris.cbegin(), p, range * range, &out};
   m.tree.traversal(query, traits);
-  std::sort(out.begin(), out.end());
+  if (!nearest_first) {
+    std::sort(out.begin(), out.end());
+    return;
+  }
+  thread_local std::vector<std::pair<double, uint32_t>> by_distance;
+  by_distance.clear();
+  for (uint32_t t : out) {
+    uint8_t f;
+    const TriData& d = m.tri[t];
+    by_distance.push_back({norm2(p - closest_point_on_triangle(p, d.v[0], d.v[1], d.v[2], &f)), t});
+  }
+  std::sort(by_distance.begin(), by_distance.end());
+  for (size_t k = 0; k < out.size(); ++k) out[k] = by_distance[k].second;
 }
 
 int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris, size_t n,
@@ -241,8 +271,10 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
   CandidateSlot slots[kMaxCandidates];
   int nbuf = 0;
   const double reach = radius + m.margin;
+  uint32_t face_plane = UINT32_MAX;  // plane of a front face contact found so far
   for (size_t i = 0; i < n; ++i) {
     const uint32_t t = tris[i];
+    if (m.plane_group[t] == face_plane) continue;
     // Cheap reject: every point of the triangle is at least |plane distance| away, so a sphere
     // clear of the plane in front (s >= r) or beyond the back-side reach cannot touch it.
     const double s_plane = dot(c - m.planes[t].v0, m.planes[t].n);
@@ -294,6 +326,7 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
       cand.overlap = radius - dist;
       cand.key = dist;
       cand.normal = cand.feature == kFeatureFace || dist == 0 ? d.n : diff / dist;
+      if (cand.feature == kFeatureFace) face_plane = m.plane_group[t];
     }
     // Keep slots sorted; when full, drop the last (farthest) candidate.
     if (nbuf == kMaxCandidates) {

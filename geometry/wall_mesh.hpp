@@ -87,11 +87,16 @@ class WallMesh {
 
   // All triangles with distance(p, triangle) <= range, ascending ids (AABB box query, then
   // the exact point-triangle distance). `out` is cleared first; reuse it to avoid allocations.
-  void triangles_near(const Vec3& p, double range, std::vector<uint32_t>& out) const;
+  // nearest_first: ordered by distance to p instead (ties by id), the order sphere_contacts is
+  // fastest with (it skips the triangles coplanar with a face contact it has found).
+  void triangles_near(const Vec3& p, double range, std::vector<uint32_t>& out,
+                      bool nearest_first = false) const;
 
   // Contacts of the sphere (centre, radius) with the candidate triangles tris[0..n) (typically
   // from triangles_near with range >= radius + backside_margin). Writes at most max_out
-  // contacts and returns their number. No heap allocation.
+  // contacts and returns their number. No heap allocation. Once a front face contact is found,
+  // the later candidates in its plane are skipped: in a plane the face point is the nearest,
+  // their edges and vertices are no local minima (rule 2) or fall to rules 5-6.
   int sphere_contacts(const Vec3& centre, double radius, const uint32_t* tris, size_t n,
                       WallContact* out, int max_out) const;
 

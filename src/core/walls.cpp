@@ -87,7 +87,7 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
         Vec3& xq = xq_body_[i * nm + m];
         if (clear >= 0 && clear - norm(xb - xq) > range) continue;  // still far from the mesh
         tris.clear();
-        meshes[m].mesh->triangles_near(xb, range, tris);
+        meshes[m].mesh->triangles_near(xb, range, tris, /*nearest_first=*/true);
         if (tris.empty()) {
           clear = meshes[m].mesh->distance(xb);
           xq = xb;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "geometry/mesh_generators.hpp"
@@ -102,6 +103,47 @@ TEST(WallMeshDistance, TrianglesNearMatchesBruteForce) {
     }
     EXPECT_EQ(near, brute) << i;
   }
+}
+
+// sphere_contacts skips the candidates coplanar with a face contact it has found; the contacts
+// must not depend on the order of the candidates (nearest first lets it skip the most, ascending
+// and descending ids let it skip less or nothing). Spheres of 1-8 mm around random points of the
+// fine paper pan (bottom, corner, rim, rim top), some overlapping deeply or tunnelled.
+TEST(WallMeshContacts, SameContactsWhateverTheCandidateOrder) {
+  const WallMesh wall(make_pan(0.28, 0.07, 256, 24, 8));
+  Rng rng{11};
+  int with_contacts = 0, multi = 0;
+  std::vector<uint32_t> nearest, ascending;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 p{0.3 * (rng.next() - 0.5), 0.3 * (rng.next() - 0.5), 0.08 * rng.next()};
+    const double r = 0.001 + 0.007 * rng.next();
+    const Vec3 u = normalized(Vec3{rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5});
+    const Vec3 c = wall.closest_point(p) + (1.2 * r * rng.next()) * u;
+    const double range = 2 * r + wall.backside_margin();
+    wall.triangles_near(c, range, nearest, /*nearest_first=*/true);
+    wall.triangles_near(c, range, ascending);
+    std::vector<uint32_t> descending(ascending.rbegin(), ascending.rend());
+    ASSERT_EQ(nearest.size(), ascending.size());
+    WallContact a[8], b[8], d[8];
+    const int na = wall.sphere_contacts(c, r, nearest.data(), nearest.size(), a, 8);
+    const int nb = wall.sphere_contacts(c, r, ascending.data(), ascending.size(), b, 8);
+    const int nd = wall.sphere_contacts(c, r, descending.data(), descending.size(), d, 8);
+    ASSERT_EQ(na, nb) << i;
+    ASSERT_EQ(na, nd) << i;
+    for (int k = 0; k < na; ++k) {
+      EXPECT_EQ(a[k].triangle, b[k].triangle) << i;
+      EXPECT_EQ(a[k].triangle, d[k].triangle) << i;
+      expect_same_contact(a[k], b[k], "nearest first vs ascending");
+      expect_same_contact(a[k], d[k], "nearest first vs descending");
+    }
+    with_contacts += na > 0;
+    multi += na > 1;
+  }
+  // The sample must exercise the skip: contacts on most spheres, corners among them.
+  EXPECT_GT(with_contacts, 1500);
+  EXPECT_GT(multi, 20);
+  std::printf("[ sample ] %d of 3000 spheres with contacts, %d with several\n", with_contacts,
+              multi);
 }
 
 TEST(WallMeshDistance, ConcurrentQueriesAgreeWithSerial) {
