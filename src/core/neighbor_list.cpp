@@ -128,6 +128,14 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   return -1;
 }
 
+// Resizes v to n; growing, it reserves n + 1/8 (std::vector::resize would double the capacity
+// when a list grows by a single pair: 2x the memory of the pair arrays for no use).
+template <class T>
+void resize_with_headroom(std::vector<T>& v, size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 8);
+  v.resize(n);
+}
+
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index) {
   const size_t n = p.size();
   const auto& x = p.x;
@@ -218,12 +226,15 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num();
+    // out is kept at its full size (resizing per cell run zero-fills and was 11 % of a step at
+    // dt = 1e-5); `used` counts what is filled.
     std::vector<uint32_t>& out = buf_[tid];
-    out.clear();
+    if (out.size() < 4096) out.resize(4096);
+    size_t used = 0;
 #pragma omp for schedule(static)
     for (int64_t ii = 0; ii < nn; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
-      const size_t first = out.size();
+      const size_t first = used;
       const Vec3 xi = x[i];
       const double ri = r[i];
       const uint16_t ti = p.type[i];
@@ -242,8 +253,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const MemberPos* mpos = g.member_pos.data();
         const uint16_t* mtype = g.member_type.data();
         g.visit_runs(xi, range, [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
-          size_t at = out.size();
-          out.resize(at + (se - sb));
+          size_t at = used;
+          if (at + (se - sb) > out.size()) out.resize(std::max(2 * out.size(), at + (se - sb)));
           uint32_t* dst = out.data();
           for (uint32_t s = sb; s < se; ++s) {
             const MemberPos q = mpos[s];
@@ -255,12 +266,12 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             dst[at] = j;
             at += hit;
           }
-          out.resize(at);
+          used = at;
         });
       }
       // Short lists: insertion sort by partner index.
       uint32_t* list = out.data() + first;
-      const int len = static_cast<int>(out.size() - first);
+      const int len = static_cast<int>(used - first);
       for (int a = 1; a < len; ++a) {
         const uint32_t v = list[a];
         int c = a;
@@ -269,16 +280,16 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       }
       owner_thread_[i] = static_cast<uint32_t>(tid);
       owner_offset_[i] = static_cast<uint32_t>(first);
-      count_[i] = static_cast<uint32_t>(out.size() - first);
+      count_[i] = static_cast<uint32_t>(used - first);
     }
   }
   start.resize(n + 1);
   start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count_[i];
   const size_t npairs = start[n];
-  partner.resize(npairs);
-  spring.resize(npairs);
-  state.resize(npairs);
+  resize_with_headroom(partner, npairs);
+  resize_with_headroom(spring, npairs);
+  resize_with_headroom(state, npairs);
 
   const double t_search = omp_get_wtime();
   // Copy lists into place and carry history over from the previous list.
@@ -333,8 +344,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // thread counts and scatters one block of pairs; blocks are in pair order, so the result does
   // not depend on the thread count.
   tstart.resize(n + 1);
-  tpair.resize(npairs);
-  tpos.resize(npairs);
+  resize_with_headroom(tpos, npairs);
   tcount_.resize(size_t(nthreads) * n);
 #pragma omp parallel
   {
@@ -359,9 +369,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       tstart[n] = acc;
     }
     for (size_t k = k0; k < k1; ++k) {
-      const uint32_t q = cnt[partner[k]]++;
-      tpair[q] = static_cast<uint32_t>(k);
-      tpos[k] = q;
+      tpos[k] = cnt[partner[k]]++;
     }
   }
 
@@ -379,9 +387,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
-         bytes(tpair) + bytes(tpos) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
+         bytes(tpos) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_spring_) + bytes(old_state_) + bytes(count_) + bytes(level_) +
-         bytes(owner_thread_) + bytes(owner_offset_) + bytes(tcount_);
+         bytes(owner_thread_) + bytes(owner_offset_) + bytes(tcount_) + [&] {
+           size_t b = 0;
+           for (const auto& v : buf_) b += bytes(v);
+           return b;
+         }();
 }
 
 }  // namespace pellet

@@ -80,13 +80,19 @@ class NeighborList {
   // Per-pair history, parallel to `partner`.
   std::vector<Vec3> spring;    // tangential spring xi (m), world frame
   std::vector<uint8_t> state;  // PairStateBits
-  // Transpose: pairs in which particle j is the partner: tpair[tstart[j] .. tstart[j+1]).
-  std::vector<uint32_t> tstart, tpair;
-  // Inverse of tpair: pair k sits at tpos[k] in the transposed order, so the force stage can
-  // write each pair's contribution to its partner where the partner reads it contiguously.
-  std::vector<uint32_t> tpos;
-  // Recomputes tpos from tpair (after tpair was restored from a checkpoint).
-  void derive_tpos() {
+  // Transpose: the pairs in which particle j is the partner occupy the slots
+  // [tstart[j], tstart[j+1]) of the transposed order, pair indices ascending; pair k sits at
+  // slot tpos[k], so the force stage can write each pair's contribution to its partner where
+  // the partner reads it contiguously.
+  std::vector<uint32_t> tstart, tpos;
+  // The pair index of each transposed slot (the inverse of tpos; for checkpoints and tests).
+  std::vector<uint32_t> transposed_pairs() const {
+    std::vector<uint32_t> tpair(tpos.size());
+    for (size_t k = 0; k < tpos.size(); ++k) tpair[tpos[k]] = static_cast<uint32_t>(k);
+    return tpair;
+  }
+  // Sets tpos from the pair index of each transposed slot (a checkpoint's tpair).
+  void set_transposed_pairs(const std::vector<uint32_t>& tpair) {
     tpos.resize(tpair.size());
     for (size_t q = 0; q < tpair.size(); ++q) tpos[tpair[q]] = static_cast<uint32_t>(q);
   }

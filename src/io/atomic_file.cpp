@@ -13,6 +13,19 @@ fs::path temp_path_for(const fs::path& target) {
   return target.parent_path() / ("." + target.filename().string() + ".tmp");
 }
 
+size_t remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  size_t removed = 0;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const bool temporary = name.size() > 5 && name[0] == '.' &&
+                           name.compare(name.size() - 4, 4, ".tmp") == 0 && it->is_regular_file(ec);
+    std::error_code ignored;
+    if (temporary && fs::remove(it->path(), ignored)) ++removed;
+  }
+  return removed;
+}
+
 void write_atomically(const fs::path& target, const std::function<void(const fs::path&)>& write) {
   const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   std::error_code ec;

@@ -17,6 +17,10 @@ std::filesystem::path temp_path_for(const std::filesystem::path& target);
 void write_atomically(const std::filesystem::path& target,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
 
+// Removes the temporaries (".<name>.tmp") that a process killed mid-write (SIGKILL, power
+// loss of the process) left in `dir`; returns how many. Other files are left alone.
+size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
 // Replaces `target` atomically with `text`.
 void write_text_atomically(const std::filesystem::path& target, const std::string& text);
 

@@ -193,7 +193,7 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.put_vec(nl.spring);
   w.put_vec(nl.state);
   w.put_vec(nl.tstart);
-  w.put_vec(nl.tpair);
+  w.put_vec(nl.transposed_pairs());
 
   w.tag("WHST");  // field by field: WallSlot has padding
   const std::vector<WallSlot>& slots = s.wall_history.slots;
@@ -676,8 +676,7 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   nl.spring = std::move(L.spring);
   nl.state = std::move(L.state);
   nl.tstart = std::move(L.tstart);
-  nl.tpair = std::move(L.tpair);
-  nl.derive_tpos();
+  nl.set_transposed_pairs(L.tpair);
   // Back to the transposed order; a pair out of contact contributes zero (the force stage
   // writes a pair's slot only while it interacts).
   s.pair_force_j = to_transposed_order(s.pair_force_j, nl.tpos, nl.state);

@@ -109,6 +109,12 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   std::optional<io::OutputSeries> out;
   std::optional<io::CsvLog> log;
   uint64_t next_frame = 0;
+  if (fs::is_directory(dir)) {  // a killed run's half-written files (never listed in a series)
+    const size_t stale = io::remove_stale_temporaries(dir);
+    if (stale && !opt.quiet)
+      std::fprintf(stderr, "removed %zu temporary file(s) left by an interrupted run in %s\n",
+                   stale, dir.c_str());
+  }
   if (opt.resume) {
     // The checkpoint holds the pan's motion at its time: at rest (settling) or spinning.
     try {

@@ -141,17 +141,18 @@ TEST(NeighborList, TransposeListsEveryPairOnceInAscendingOrder) {
     NeighborList nl;
     nl.configure(2.5e-4, 0);
     nl.build(p);
-    ASSERT_EQ(nl.tpair.size(), nl.num_pairs());
+    const std::vector<uint32_t> tpair = nl.transposed_pairs();
+    ASSERT_EQ(tpair.size(), nl.num_pairs());
     ASSERT_EQ(nl.tpos.size(), nl.num_pairs());
     std::vector<int> seen(nl.num_pairs(), 0);
     for (uint32_t j = 0; j < p.size(); ++j)
       for (uint32_t q = nl.tstart[j]; q < nl.tstart[j + 1]; ++q) {
-        const uint32_t k = nl.tpair[q];
+        const uint32_t k = tpair[q];
         ASSERT_LT(k, nl.num_pairs());
         EXPECT_EQ(nl.partner[k], j);
         EXPECT_EQ(nl.tpos[k], q);
         if (q > nl.tstart[j]) {
-          EXPECT_LT(nl.tpair[q - 1], k);
+          EXPECT_LT(tpair[q - 1], k);
         }
         ++seen[k];
       }

@@ -333,6 +333,19 @@ TEST(AtomicWrite, ReplacesExistingFileWhole) {
   EXPECT_TRUE(other_entries(dir, {"a.txt"}).empty());
 }
 
+TEST(AtomicWrite, StaleTemporariesOfAKilledWriterAreRemoved) {
+  const fs::path dir = fresh_dir();
+  write_text_atomically(dir / "frame_0001.vtu", "kept");
+  std::ofstream(temp_path_for(dir / "frame_0002.vtu")) << "half written";
+  std::ofstream(dir / ".hidden") << "not ours";
+  std::ofstream(dir / "notes.tmp") << "not hidden: not ours";
+  EXPECT_EQ(remove_stale_temporaries(dir), 1u);
+  EXPECT_TRUE(other_entries(dir, {"frame_0001.vtu", ".hidden", "notes.tmp"}).empty());
+  EXPECT_EQ(slurp(dir / "frame_0001.vtu"), "kept");
+  EXPECT_EQ(remove_stale_temporaries(dir), 0u);
+  EXPECT_EQ(remove_stale_temporaries(dir / "missing"), 0u);
+}
+
 TEST(VtuReader, MissingFileThrows) {
   const fs::path p = fresh_dir() / "nothing.vtu";
   EXPECT_THROW(read_vtu(p), std::runtime_error);

@@ -20,14 +20,15 @@ namespace fs = std::filesystem;
 
 const fs::path kDir = fs::temp_directory_path() / ("pellet_run_" + std::to_string(::getpid()));
 
-std::string tiny_scene() {
+std::string tiny_scene(double duration = 0.6) {
   fs::create_directories(kDir);
   const fs::path cfg = kDir / "tiny.cfg";
   std::ofstream(cfg)
       << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
       << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
       << "[liquid]\nwater_content = 0.08\n"
-      << "[run]\nduration = 0.6\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
+      << "[run]\nduration = " << duration
+      << "\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
   return cfg.string();
 }
 
@@ -45,8 +46,11 @@ io::VtuContents last_frame(const fs::path& dir) {
   return io::read_vtu(dir / entries.back().file);
 }
 
+// The run goes on for 0.9 s of simulated time after its first checkpoint (at 0.3 s), so the kill
+// 50 ms of wall time after that checkpoint appears lands mid-run however fast the code gets (at
+// 0.6 s the faster stepper sometimes finished first).
 TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
-  const std::string cfg = tiny_scene();
+  const std::string cfg = tiny_scene(1.2);
   const fs::path full = kDir / "full", cut = kDir / "cut";
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --output.dir=" + full.string()), 0);
   // Kill hard (SIGKILL: no chance to clean up) part way, once a periodic checkpoint exists.
@@ -57,7 +61,7 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
   pclose(p);
   for (int k = 0; k < 3000 && !fs::exists(cut / "checkpoint.bin"); ++k) usleep(10000);
-  usleep(150000);  // into the next stretch of frames
+  usleep(50000);  // into the next stretch of frames
   ASSERT_EQ(::kill(pid_t(pid), SIGKILL), 0) << "the run ended before it could be killed";
   usleep(100000);
   ASSERT_TRUE(fs::exists(cut / "checkpoint.bin"))
@@ -68,10 +72,11 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   // The series of the killed run is complete as far as it goes: every listed frame reads.
   const auto entries = io::PvdSeries::read(cut / "particles.pvd");
   for (const auto& e : entries) EXPECT_NO_THROW(io::read_vtu(cut / e.file)) << e.file;
-  for (const auto& f : fs::directory_iterator(cut))
-    EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos);
-  // Resume and compare the final frame with the uninterrupted run.
+  // A kill mid-write leaves the frame's hidden temporary (never listed); the resume removes it.
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --resume --output.dir=" + cut.string()), 0);
+  for (const auto& f : fs::directory_iterator(cut))
+    EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos) << f.path();
+  // Compare the final frame with the uninterrupted run.
   const io::VtuContents a = last_frame(full), b = last_frame(cut);
   ASSERT_EQ(a.points.size(), b.points.size());
   ASSERT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)));
