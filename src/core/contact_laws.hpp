@@ -105,7 +105,7 @@ struct ContactForce {
   const double ft2 = norm2(ft);
   if (ft2 > ft_max * ft_max) {
     ft = ft2 > 0 ? ft * (ft_max / std::sqrt(ft2)) : Vec3{};
-    xi = m.kt > 0 ? -(ft + eta_t * vt) / m.kt : Vec3{};
+    xi = m.kt > 0 ? (-1.0 / m.kt) * (ft + eta_t * vt) : Vec3{};
   }
   c.fn = fn;
   c.ft = ft;

@@ -252,7 +252,7 @@ class Stepper {
                 fj_out[tpos[k]] = tj_out[tpos[k]] = {};
                 continue;
               }
-              const Vec3 nrm = d / dist;
+              const Vec3 nrm = (1.0 / dist) * d;
               const Vec3 f = -coh_.pair_force(p, i, j, gap) * nrm;
               fi += f;
               fj_out[tpos[k]] = -f;
@@ -270,10 +270,11 @@ class Stepper {
           continue;
         }
         const double dist = std::sqrt(dist2);
-        const Vec3 nrm = dist > 0 ? d / dist : Vec3{0, 0, 1};
+        // One division each (a Vec3 / s is three): divisions and square roots bound this loop.
+        const Vec3 nrm = dist > 0 ? (1.0 / dist) * d : Vec3{0, 0, 1};
         const double delta = rs - dist;
         // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
-        const double ai = dist * ri / rs, aj = dist * rj / rs;
+        const double lever = dist / rs, ai = lever * ri, aj = lever * rj;
         const Vec3 vc = law::contact_velocity(vi, wi, ai, pj.v, pj.w, aj, nrm);
         // Half-step contact velocity: the kicks' part taken off (linear in the velocities).
         const Vec3 vc_half = half_step ? vc - law::contact_velocity(pi.kick_v, pi.kick_w, ai,
@@ -319,6 +320,13 @@ class Stepper {
     for (int64_t q = 0; q < count; ++q) {
       const uint32_t i = all ? static_cast<uint32_t>(q) : near[q];
       const int64_t slot = all ? walls.near_slot(i) : q;
+      if (!all && q + kPrefetchAhead < count) {  // near-wall particles are a sparse subset
+        const char* ahead =
+            reinterpret_cast<const char*>(&s.partner_data[near[q + kPrefetchAhead]]);
+        __builtin_prefetch(ahead);
+        __builtin_prefetch(ahead + 64);
+        __builtin_prefetch(ahead + 128);
+      }
       wall_forces_of(s, i, slot, all ? i : q, half);
     }
   }
