@@ -1,9 +1,11 @@
 // One time step as named stages (velocity Verlet, kick-drift-kick):
-//   predict      v += dt/2 F/m, w += dt/2 T/I, x += dt v
+//   predict      v_half = v + dt/2 F/m, w_half = w + dt/2 T/I, x += dt v_half (into the
+//                packed PartnerData the force stages read)
 //   neighbors    rebuild the pair list / wall candidates when the skin is used up
 //   pair_forces  spring-dashpot + friction (+ cohesion) for every listed pair
 //   wall_forces  the same law against planes and meshes
-//   correct      gather pair forces in a fixed order, add gravity, v += dt/2 F/m, w += dt/2 T/I
+//   correct      gather pair forces in a fixed order, add gravity, v = v_half + dt/2 F/m, w
+//   likewise
 // Forces are evaluated at x(t+dt), each velocity-dependent term with the velocity it needs:
 //  - normal dashpot: the predicted full-step velocity v(t) + dt a(t), instead of the half-step
 //    velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
@@ -13,7 +15,7 @@
 //    0.2449-0.2460 (e = 0.1 input) across onset phases, against 0.08-0.10 without. The unclamped
 //    law still ends with a force jump between steps (O(dt/t_c), +-2 % of e at t_c/100).
 //  - tangential spring increment and tangential dashpot: the half-step velocity
-//    v(t+dt/2) = v - kick_v, w - kick_w, the one that moved the particles. The spring then
+//    v(t+dt/2) (PartnerData::v_half, w_half), the one that moved the particles. The spring then
 //    follows the positions exactly (xi += dt v(t+dt/2) is the contact point's displacement; the
 //    predicted velocity added dt^2/2 a per step), and the sticking contact is the central
 //    difference scheme, stable for w0 dt < 2 (sqrt(1 + z^2) - z) (timestep.hpp,
@@ -68,7 +70,7 @@ class Stepper {
     neighbors(s, moved);
     double t2 = omp_get_wtime();
     s.times.neighbors += t2 - t1;
-    pair_forces(s, /*half_step=*/true);
+    pair_forces(s);
     double t3 = omp_get_wtime();
     s.times.pair_forces += t3 - t2;
     wall_forces(s, /*half_step=*/true);
@@ -83,7 +85,7 @@ class Stepper {
   static constexpr uint32_t kPrefetchAhead = 6;  // pairs (tuned on the 55k paper bed)
 
   void forces(System& s, bool half_step) {
-    pair_forces(s, half_step);
+    pair_forces(s);
     wall_forces(s, half_step);
   }
 
@@ -96,8 +98,7 @@ class Stepper {
     PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i)
-      pd[i] =
-          PartnerData{p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], Vec3{}, Vec3{}};
+      pd[i] = pack_partner(p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], {}, {});
   }
 
   // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
@@ -105,7 +106,8 @@ class Stepper {
     double pairs = INFINITY, walls = INFINITY;
   };
 
-  // v_half = v + dt/2 a; x += dt v_half; v <- v_half + dt/2 a (the predicted v(t+dt)).
+  // v_half = v + dt/2 a; x += dt v_half; the force stages read v_half and the predicted
+  // v(t+dt) = v_half + dt/2 a from PartnerData; p.v and p.w keep v(t) until the corrector.
   // The same pass measures how far the particles moved since the lists were built, so the
   // rebuild test costs no extra sweep over the positions.
   static Moved predict(System& s) {
@@ -126,9 +128,7 @@ class Stepper {
       const Vec3 v_half = p.v[i] + dv;
       const Vec3 xi = p.x[i] + dt * v_half;
       p.x[i] = xi;
-      p.v[i] = v_half + dv;
-      p.w[i] += 2.0 * dw;
-      pd[i] = PartnerData{xi, p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], dv, dw};
+      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], p.w[i] + dw, p.type[i], dv, dw);
       if (xpair) dp = std::max(dp, norm2(xi - xpair[i]));
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
@@ -202,9 +202,9 @@ class Stepper {
       rebuild_walls(s);
   }
 
-  // half_step: the tangential terms use the half-step velocities v - kick_v, w - kick_w.
-  // Partners are read from System::partner_data (their kicks are zero at prime).
-  void pair_forces(System& s, bool half_step) const {
+  // Both sides from System::partner_data: the tangential terms use the half-step velocities,
+  // the normal dashpot the predicted ones (equal at prime, where the kicks are zero).
+  void pair_forces(System& s) const {
     ParticleStore& p = s.particles;
     NeighborList& nl = s.pairs;
     const double dt = s.dt;
@@ -222,7 +222,8 @@ class Stepper {
     for (int64_t ii = 0; ii < n; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
       const PartnerData& pi = pd[i];
-      const Vec3 xi = pi.x, vi = pi.v, wi = pi.w;
+      const Vec3 xi = pi.x, vhi = pi.v_half, whi = pi.w_half;
+      const Vec3 vi = pi.v_predicted(), wi = pi.w_predicted();
       const double ri = pi.radius, mi = pi.mass;
       const uint16_t ti = pi.type;
       Vec3 fi{}, tqi{};
@@ -275,11 +276,10 @@ class Stepper {
         const double delta = rs - dist;
         // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
         const double lever = dist / rs, ai = lever * ri, aj = lever * rj;
-        const Vec3 vc = law::contact_velocity(vi, wi, ai, pj.v, pj.w, aj, nrm);
-        // Half-step contact velocity: the kicks' part taken off (linear in the velocities).
-        const Vec3 vc_half = half_step ? vc - law::contact_velocity(pi.kick_v, pi.kick_w, ai,
-                                                                    pj.kick_v, pj.kick_w, aj, nrm)
-                                       : vc;
+        // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
+        const Vec3 vc =
+            law::contact_velocity(vi, wi, ai, pj.v_predicted(), pj.w_predicted(), aj, nrm);
+        const Vec3 vc_half = law::contact_velocity(vhi, whi, ai, pj.v_half, pj.w_half, aj, nrm);
         const double mj = pj.mass;
         const double mstar = mi * mj / (mi + mj);
         const law::ContactForce c =
@@ -364,7 +364,7 @@ class Stepper {
     for (int k = 0; k < kWallSlots; ++k)
       if (!used[k] && slots[k].state) slots[k] = WallSlot{};
     Vec3 f{}, tq{};
-    const Vec3 vi = pi.v, wi = pi.w;
+    const Vec3 vi = pi.v_predicted(), wi = pi.w_predicted();
     const double mi = pi.mass;
     for (int h = 0; h < nh; ++h) {
       const WallHit& hit = hits[h];
@@ -398,14 +398,14 @@ class Stepper {
       const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
       Vec3 vc_half = vc;
       if (half.on) {
-        // Particle at t + dt/2: the kicks taken off. Wall at t + dt/2 too: hit.wall_velocity is
-        // that of the material under the contact point c now; at mid-step the contact was at
-        // c - (dt/2) c' (c' = v_t, the centre's tangential velocity), where a mesh spinning at
-        // W about a fixed axis moves at v_wall - (dt/2) W x c'. Without this the pan's
-        // centripetal (dt/2) W^2 rho shows as slip: 1.5e-5 m/s 8 cm off the axis at 39 rpm and
-        // t_c/50, 7 times the slip a body needs to co-rotate (tests/core/test_mesh_walls.cpp).
-        const Vec3 vh = vi - pi.kick_v;
-        vc_half -= pi.kick_v - ri * cross(pi.kick_w, hit.normal);
+        // Particle at t + dt/2 (its half-step velocities). Wall at t + dt/2 too: hit.wall_velocity
+        // is that of the material under the contact point c now; at mid-step the contact was at c -
+        // (dt/2) c' (c' = v_t, the centre's tangential velocity), where a mesh spinning at W about
+        // a fixed axis moves at v_wall - (dt/2) W x c'. Without this the pan's centripetal (dt/2)
+        // W^2 rho shows as slip: 1.5e-5 m/s 8 cm off the axis at 39 rpm and t_c/50, 7 times the
+        // slip a body needs to co-rotate (tests/core/test_mesh_walls.cpp).
+        const Vec3 vh = pi.v_half;
+        vc_half = vh - ri * cross(pi.w_half, hit.normal) - hit.wall_velocity;
         if (hit.wall >= half.n_planes) {
           const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
           vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
@@ -447,8 +447,8 @@ class Stepper {
       p.f[i] = f;
       p.t[i] = t;
       if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
-        p.v[i] += (h * p.inv_mass[i]) * f - pd[i].kick_v;
-        p.w[i] += (h * p.inv_inertia[i]) * t - pd[i].kick_w;
+        p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
+        p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;
       }
     }
   }

@@ -18,18 +18,43 @@ struct StageTimes {
   double total() const { return predict + neighbors + pair_forces + wall_forces + correct; }
 };
 
-// What the pair loop reads of a particle, packed: a partner costs one cache line when it is
-// not touching (x, radius) and two or three when it is, instead of one line per array. Written
-// by the integrator each step (stepper.hpp); scratch, not part of the state.
-struct alignas(32) PartnerData {
-  Vec3 x;
+// What the force stages read of a particle, packed in two cache lines: a partner costs one
+// line when it is not touching (x, radius) and two when it is, instead of one line per array.
+// Written by the predictor each step (stepper.hpp); scratch, not part of the state.
+// The half-step velocities are exact (the corrector builds v(t+dt) from them); the half kicks
+// dt/2 a(t) are kept in single precision: they only rebuild the predicted velocities
+// v(t+dt/2) + dt/2 a(t) of the normal dashpot, where 6e-8 of a kick is far below round-off of
+// the contact force.
+struct alignas(64) PartnerData {
+  Vec3 x;  // position at t + dt (m)
   double radius;
-  Vec3 v;  // predicted velocity (m/s)
+  Vec3 v_half;  // v(t + dt/2) (m/s): the velocity that moved the particle
   double mass;
-  Vec3 w;  // predicted spin (rad/s)
+  Vec3 w_half;                 // w(t + dt/2) (rad/s)
+  float kick_v[3], kick_w[3];  // dt/2 a(t), dt/2 alpha(t) (0 at prime)
   uint16_t type;
-  Vec3 kick_v, kick_w;  // the half kicks dt/2 a(t) of the last predict (0 at prime)
+
+  Vec3 half_kick_v() const { return {kick_v[0], kick_v[1], kick_v[2]}; }
+  Vec3 half_kick_w() const { return {kick_w[0], kick_w[1], kick_w[2]}; }
+  Vec3 v_predicted() const { return v_half + half_kick_v(); }  // v(t + dt), predicted
+  Vec3 w_predicted() const { return w_half + half_kick_w(); }
 };
+static_assert(sizeof(PartnerData) == 128, "PartnerData is two cache lines");
+
+inline PartnerData pack_partner(const Vec3& x, double radius, const Vec3& v_half, double mass,
+                                const Vec3& w_half, uint16_t type, const Vec3& kick_v,
+                                const Vec3& kick_w) {
+  PartnerData d;
+  d.x = x;
+  d.radius = radius;
+  d.v_half = v_half;
+  d.mass = mass;
+  d.w_half = w_half;
+  d.kick_v[0] = float(kick_v.x), d.kick_v[1] = float(kick_v.y), d.kick_v[2] = float(kick_v.z);
+  d.kick_w[0] = float(kick_w.x), d.kick_w[1] = float(kick_w.y), d.kick_w[2] = float(kick_w.z);
+  d.type = type;
+  return d;
+}
 
 struct System {
   ParticleStore particles;
