@@ -197,6 +197,10 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             "%.3g particle-steps per CPU-second)\n",
             copy.pairs.num_pairs(), double(copy.pairs.num_pairs()) / copy.particles.size(),
             1e3 * cpu / steps, double(steps) * copy.particles.size() / cpu);
+        size_t touching = 0;
+        for (uint8_t st : copy.pairs.state) touching += (st & kTouching) != 0;
+        std::printf("  pairs touching: %zu (%.0f %% of the listed)\n", touching,
+                    100.0 * double(touching) / double(std::max<size_t>(1, copy.pairs.num_pairs())));
         const WallSet::Snapshot ws = copy.walls.snapshot();
         if (!ws.near.empty())
           std::printf("  wall candidates: %zu particles (%.0f %%), %.1f triangles each\n",
