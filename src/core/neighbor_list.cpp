@@ -109,6 +109,35 @@ struct LevelGrid {
   }
 };
 
+// Half of the stencil of a particle in cell (cx, cy, cz): the columns after its own in
+// (x, y) order, and its own column from its own cell up. A pair of particles of one level in
+// different cells is then found from the one in the smaller cell (in (x, y, z) order) only, so
+// the same-level search reads half the candidates; within one cell the smaller index owns it.
+template <class Fn>
+void visit_runs_forward(const LevelGrid& g, const Vec3& c, double range, int64_t cx, int64_t cy,
+                        int64_t cz, Fn&& fn) {
+  if (g.members.empty()) return;
+  const int64_t x1 = g.coord(c.x + range, g.origin.x);
+  const int64_t y0 = g.coord(c.y - range, g.origin.y), y1 = g.coord(c.y + range, g.origin.y);
+  const int64_t z0 = g.coord(c.z - range, g.origin.z), z1 = g.coord(c.z + range, g.origin.z);
+  const uint64_t cap = g.mask + 1;
+  for (int64_t ix = cx; ix <= x1; ++ix)
+    for (int64_t iy = (ix == cx ? cy : y0); iy <= y1; ++iy) {
+      const int64_t zs = (ix == cx && iy == cy) ? cz : z0;
+      const uint64_t nzr = uint64_t(z1 - zs);
+      const uint64_t key0 = pack_cell(ix, iy, zs);
+      const uint64_t b0 = g.bucket(ix, iy, zs), b1 = b0 + nzr + 1;
+      if (nzr + 1 >= cap) {
+        fn(g.bucket_start[0], g.bucket_start[cap], key0, nzr);
+      } else if (b1 <= cap) {
+        fn(g.bucket_start[b0], g.bucket_start[b1], key0, nzr);
+      } else {  // the run wraps around the end of the buckets
+        fn(g.bucket_start[b0], g.bucket_start[cap], key0, nzr);
+        fn(g.bucket_start[0], g.bucket_start[b1 - cap], key0, nzr);
+      }
+    }
+}
+
 // Index of `j` in the sorted range partner[b, e), or -1.
 inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uint32_t e,
                            uint32_t j) {
@@ -245,14 +274,16 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const bool same = (b == li);
         const double range =
             ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
-        // Same level: only partners of higher index (i owns the pair).
-        const uint32_t jmin = same ? i + 1 : 0;
         const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
         const uint32_t* mem = g.members.data();
         const uint64_t* mkey = g.member_key.data();
         const MemberPos* mpos = g.member_pos.data();
         const uint16_t* mtype = g.member_type.data();
-        g.visit_runs(xi, range, [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
+        // Same level: the forward half stencil; in i's own cell only higher indices.
+        const int64_t cx = g.coord(xi.x, g.origin.x), cy = g.coord(xi.y, g.origin.y),
+                      cz = g.coord(xi.z, g.origin.z);
+        const uint64_t own = same ? pack_cell(cx, cy, cz) : ~uint64_t(0);
+        auto scan = [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
           size_t at = used;
           if (at + (se - sb) > out.size()) out.resize(std::max(2 * out.size(), at + (se - sb)));
           uint32_t* dst = out.data();
@@ -261,13 +292,17 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
             const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
             const uint32_t j = mem[s];
-            const bool hit =
-                (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) & (j >= jmin);
+            const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
+                             ((mkey[s] != own) | (j > i));
             dst[at] = j;
             at += hit;
           }
           used = at;
-        });
+        };
+        if (same)
+          visit_runs_forward(g, xi, range, cx, cy, cz, scan);
+        else
+          g.visit_runs(xi, range, scan);
       }
       // Short lists: insertion sort by partner index.
       uint32_t* list = out.data() + first;
@@ -300,8 +335,9 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     const uint32_t* src = buf_[owner_thread_[i]].data() + owner_offset_[i];
     const uint32_t base = start[i];
     if (had_list && !remap && i + 1 < old_start_.size()) {
-      // Same indices as at the last build: a pair keeps its owner, and both lists of i are
-      // sorted by partner, so one merge walk carries the history over.
+      // Same indices as at the last build: both lists of i are sorted by partner, so one merge
+      // walk carries the history over; a pair whose owner changed (one of its particles
+      // moved to another cell) is looked up in the other particle's old list.
       uint32_t o = old_start_[i];
       const uint32_t oe = old_start_[i + 1];
       for (uint32_t k = 0; k < count_[i]; ++k) {
@@ -309,9 +345,12 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const uint32_t pk = base + k;
         partner[pk] = j;
         while (o < oe && old_partner_[o] < j) ++o;
-        if (o < oe && old_partner_[o] == j) {
-          spring[pk] = old_spring_[o];
-          state[pk] = old_state_[o];
+        int64_t ok = (o < oe && old_partner_[o] == j) ? int64_t(o) : -1;
+        if (ok < 0 && j + 1 < old_start_.size())
+          ok = find_sorted(old_partner_, old_start_[j], old_start_[j + 1], i);
+        if (ok >= 0) {
+          spring[pk] = old_spring_[ok];
+          state[pk] = old_state_[ok];
         } else {
           spring[pk] = Vec3{};
           state[pk] = 0;

@@ -5,9 +5,10 @@
 //
 // Levels: particles are grouped by radius, level k holding radii in (r_max 2^-(k+1), r_max 2^-k].
 // Level k's grid has cells of 2 rmax_k + skin + reach. A pair (i, j) is owned (stored in the
-// list of) the particle of the larger level (smaller level index), or the smaller index when
-// both are on one level. Each particle builds its own list, so the build is parallel and its
-// result does not depend on the thread count. Cost: O(N) per build on average.
+// list of) the particle of the larger level (smaller level index); on one level by the particle
+// in the smaller cell ((x, y, z) order: a half stencil), in one cell by the smaller index. Each
+// particle builds its own list, so the build is parallel and its result does not depend on the
+// thread count. Cost: O(N) per build on average.
 #pragma once
 #include <cstdint>
 #include <utility>

@@ -102,17 +102,32 @@ TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
     nl.spring[k] = {double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j])), 1};
     nl.state[k] = kTouching;
   });
-  // Rebuild in place after a small move (the merge path), then check the tags.
-  for (auto& x : p.x) x += Vec3{3e-5, -2e-5, 1e-5};
+  std::set<std::pair<double, double>> before;
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) {
+    before.insert({double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j]))});
+  });
+  // Rebuild in place after a small move (the merge path), then check the tags: every pair
+  // listed before and after keeps its history, also where it changed owner (a same-level
+  // pair belongs to the particle in the smaller cell, and the move takes particles across).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-5e-5, 5e-5);
+  for (auto& x : p.x) x += Vec3{3e-5 + jitter(rng), -2e-5 + jitter(rng), 1e-5 + jitter(rng)};
   nl.build(p);
-  size_t kept = 0;
+  size_t kept = 0, fresh = 0;
   nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
-    if (nl.state[k] != kTouching) return;  // pairs new to the list start empty
-    EXPECT_EQ(nl.spring[k].x, double(std::min(p.id[i], p.id[j])));
-    EXPECT_EQ(nl.spring[k].y, double(std::max(p.id[i], p.id[j])));
+    const double a = double(std::min(p.id[i], p.id[j])), b = double(std::max(p.id[i], p.id[j]));
+    if (!before.count({a, b})) {  // new to the list: starts empty
+      EXPECT_EQ(nl.state[k], 0);
+      ++fresh;
+      return;
+    }
+    ASSERT_EQ(nl.state[k], kTouching) << "history lost for the pair of ids " << a << ", " << b;
+    EXPECT_EQ(nl.spring[k].x, a);
+    EXPECT_EQ(nl.spring[k].y, b);
     ++kept;
   });
   EXPECT_GT(kept, 100u);
+  EXPECT_GT(fresh, 0u);
   nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
     nl.spring[k] = {double(std::min(p.id[i], p.id[j])), double(std::max(p.id[i], p.id[j])), 1};
     nl.state[k] = kTouching;
