@@ -141,10 +141,14 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   }
   std::vector<double> dts = g_measure_dt;
   if (dts.empty()) dts.push_back(s.dt);
-  std::vector<double> skins = g_measure_skin;
-  if (skins.empty()) skins.push_back(s.pairs.skin());
+  // Without --measure-skin: the scene's skin, or with run.skin = auto the auto skin of each dt.
+  double r_min = INFINITY;
+  for (double d : sc.particles.diameters) r_min = std::min(r_min, 0.5 * d);
   for (double dt : dts)
-    for (double skin : skins)
+    for (double skin :
+         g_measure_skin.empty()
+             ? std::vector<double>{sc.run.skin > 0 ? sc.run.skin : auto_skin(r_min, dt)}
+             : g_measure_skin)
       for (int nt : threads) {
         s.dt = dt;
         omp_set_num_threads(nt);

@@ -77,6 +77,11 @@ class WallSet {
   }
   double reach_of(uint16_t type) const { return type_reach_.empty() ? reach_ : type_reach_[type]; }
   double skin() const { return skin_; }
+  // Changes the skin, keeping the reach; the next step rebuilds the candidates.
+  void set_skin(double skin) {
+    skin_ = skin;
+    x_build_.clear();
+  }
   double reach() const { return reach_; }
 
   // Rebuilds the candidate triangles of every particle for the pose at time t.

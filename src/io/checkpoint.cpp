@@ -460,6 +460,7 @@ void check_scene(const Reader& r, const Loaded& L, const System& s) {
   }
   // The search ranges come from the scene (skin, liquid bridge rupture gaps). They must be the
   // ones the saved lists were built with, or the scene's cohesion law and the lists disagree.
+  // (A different skin is fine: the loaded System takes the scene's and rebuilds its lists.)
   const NeighborList::Snapshot np = s.pairs.snapshot();
   const WallSet::Snapshot wp = s.walls.snapshot();
   auto same_range = [&](const char* what, double a, double b) {
@@ -467,9 +468,7 @@ void check_scene(const Reader& r, const Loaded& L, const System& s) {
       r.fail(std::string(what) + " differs: checkpoint " + fmt(a) + ", scene " + fmt(b) +
              " (configure the scene's lists before loading)");
   };
-  same_range("neighbor list skin", L.nl.skin, np.skin);
   same_range("neighbor list reach", L.nl.reach, np.reach);
-  same_range("wall skin", L.walls.skin, wp.skin);
   same_range("wall reach", L.walls.reach, wp.reach);
   if (L.nl.type_reach != np.type_reach || L.nl.n_types != np.n_types)
     r.fail("neighbor list per-type reach table differs from the scene's");
@@ -670,6 +669,7 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   s.pair_force_j = std::move(L.pair_force_j);
   s.pair_torque_j = std::move(L.pair_torque_j);
   NeighborList& nl = s.pairs;
+  const double pair_skin = nl.skin(), wall_skin = s.walls.skin();  // the scene's
   nl.restore(std::move(L.nl));
   nl.start = std::move(L.start);
   nl.partner = std::move(L.partner);
@@ -683,6 +683,10 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   s.pair_torque_j = to_transposed_order(s.pair_torque_j, nl.tpos, nl.state);
   s.wall_history.slots = std::move(L.slots);
   s.walls.restore(std::move(L.walls));
+  // The scene asks for another skin (e.g. run.skin = auto at another dt): take it; both lists
+  // are rebuilt at the next step (the bookkeeping of their builds is dropped).
+  if (nl.skin() != pair_skin) nl.set_skin(pair_skin);
+  if (s.walls.skin() != wall_skin) s.walls.set_skin(wall_skin);
   meta = std::move(L.meta);
 }
 

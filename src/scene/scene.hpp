@@ -68,7 +68,7 @@ struct RunSpec {
   double steps_per_contact = 20;
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores
-  double skin = 0;        // neighbour skin (m); 0 = auto (half the smallest radius)
+  double skin = 0;        // neighbour skin (m); 0 = auto (auto_skin: max(r_min / 2, 50 m/s dt))
   double gravity = 9.81;  // m/s^2
   bool guards = true;     // stop on NaN, excessive overlap, energy blow-up, escaped particle
   double max_overlap =

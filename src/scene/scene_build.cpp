@@ -158,9 +158,11 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   b.timestep = analyse_timestep(s.contacts, b.type_mass, true, damping);
   s.dt = sc.run.dt > 0 ? sc.run.dt : b.timestep.tc_min / sc.run.steps_per_contact;
   const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
-  const double skin = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;
+  const double skin = sc.run.skin > 0 ? sc.run.skin : auto_skin(rmin, s.dt);
   s.pairs.configure(skin, 0);
-  s.walls.configure(std::max(4 * skin, 1e-3), 0);
+  // The wall candidates' skin does not follow dt: the candidate search is cheap per particle.
+  const double wall_base = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;
+  s.walls.configure(std::max(4 * wall_base, 1e-3), 0);
 
   if (place_particles) {
     // Fill region: the body-frame cylinder inside the mesh, from its bottom up.
@@ -188,5 +190,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   if (wall_history_per_particle(s.walls)) s.wall_history.resize(s.particles.size());
   return b;
 }
+
+double auto_skin(double r_min, double dt) { return std::max(0.5 * r_min, 50.0 * dt); }
 
 }  // namespace pellet

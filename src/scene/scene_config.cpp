@@ -215,7 +215,8 @@ const std::vector<Key>& keys() {
         "run.threads", "-", "threads (0 = all cores)",
         [](const Scene& s) { return int64_t(s.run.threads); },
         [](Scene& s, int64_t v) { s.run.threads = int(v); }));
-    k.push_back(dbl("run.skin", "m", "neighbour-list skin (0 = auto: half the smallest radius)",
+    k.push_back(dbl("run.skin", "m",
+                    "neighbour-list skin (0 = auto: max(half the smallest radius, dt x 50 m/s))",
                     [](Scene& s) -> double& { return s.run.skin; }));
     k.push_back(dbl("run.gravity", "m/s^2", "gravitational acceleration",
                     [](Scene& s) -> double& { return s.run.gravity; }));

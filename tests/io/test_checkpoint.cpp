@@ -302,9 +302,13 @@ TEST_F(CheckpointErrors, SceneMismatch) {
   types.contacts = ContactTable(2, 1, law::make_material(1000, 300, 0.3, 0.5));
   EXPECT_MESSAGE(load_error(*good_, types), "contact table size mismatch");
 
+  // Another skin is no error: the System keeps the scene's and rebuilds its list next step.
   System skin = plane_box(60);
   skin.pairs.configure(3e-4, 0.0);
-  EXPECT_MESSAGE(load_error(*good_, skin), "neighbor list skin differs");
+  EXPECT_EQ(load_error(*good_, skin), "");
+  EXPECT_EQ(skin.pairs.skin(), 3e-4);
+  EXPECT_TRUE(skin.pairs.positions_at_build().empty());
+  EXPECT_EQ(skin.particles.size(), 60u);
 
   System reach = plane_box(60);
   reach.pairs.configure(2e-4, {1e-4}, 1);
