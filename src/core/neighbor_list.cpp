@@ -260,7 +260,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     std::vector<uint32_t>& out = buf_[tid];
     if (out.size() < 4096) out.resize(4096);
     size_t used = 0;
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 256)
     for (int64_t ii = 0; ii < nn; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
       const size_t first = used;
