@@ -45,8 +45,10 @@ static double cpu_seconds() {
 
 // Heap bytes held by one System (capacities), by part.
 struct SystemBytes {
-  double particles = 0, pairs = 0, pair_scratch = 0, walls = 0, wall_history = 0, kicks = 0;
-  double total() const { return particles + pairs + pair_scratch + walls + wall_history + kicks; }
+  double particles = 0, pairs = 0, pair_scratch = 0, walls = 0, wall_history = 0, partner_data = 0;
+  double total() const {
+    return particles + pairs + pair_scratch + walls + wall_history + partner_data;
+  }
 };
 template <class V>
 static double cap_bytes(const V& v) {
@@ -63,7 +65,7 @@ static SystemBytes system_bytes(const System& s) {
   b.pair_scratch = cap_bytes(s.pair_force_j) + cap_bytes(s.pair_torque_j);
   b.walls = double(s.walls.memory_bytes());
   b.wall_history = cap_bytes(s.wall_history.slots);
-  b.kicks = cap_bytes(s.partner_data);
+  b.partner_data = cap_bytes(s.partner_data);
   return b;
 }
 
@@ -222,7 +224,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
       mb.total() / double(s.particles.size()), mb.particles / double(s.particles.size()),
       mb.pairs / double(s.particles.size()), mb.pair_scratch / double(s.particles.size()),
       mb.walls / double(s.particles.size()), mb.wall_history / double(s.particles.size()),
-      mb.kicks / double(s.particles.size()));
+      mb.partner_data / double(s.particles.size()));
 }
 
 int main(int argc, char** argv) {

@@ -41,6 +41,7 @@ struct RangeTraits {
   Vec3 p;
   double range2;
   std::vector<uint32_t>* out;
+  std::vector<std::pair<double, uint32_t>>* with_distance;  // if set: (d^2, t) instead of out
   bool go_further() const { return true; }
   void intersection(const CGAL::Bbox_3&, const Primitive& primitive);
   bool do_intersect(const CGAL::Bbox_3& query,
@@ -78,7 +79,11 @@ void RangeTraits::intersection(const CGAL::Bbox_3&, const Primitive& primitive) 
   const uint32_t t = static_cast<uint32_t>(primitive.id() - base);
   uint8_t f;
   const TriData& d = tri[t];
-  if (norm2(p - closest_point_on_triangle(p, d.v[0], d.v[1], d.v[2], &f)) <= range2)
+  const double d2 = norm2(p - closest_point_on_triangle(p, d.v[0], d.v[1], d.v[2], &f));
+  if (d2 > range2) return;
+  if (with_distance)
+    with_distance->push_back({d2, t});
+  else
     out->push_back(t);
 }
 
@@ -248,20 +253,21 @@ void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>
   // exactly `range`; the exact distance decides.
   const double r = range * (1 + 1e-9) + 1e-12 * (1 + norm(m.box.size()));
   const CGAL::Bbox_3 query(p.x - r, p.y - r, p.z - r, p.x + r, p.y + r, p.z + r);
-  RangeTraits traits{m.tri.data(), m.cgal_tris.cbegin(), p, range * range, &out};
+  thread_local std::vector<std::pair<double, uint32_t>> by_distance;
+  by_distance.clear();
+  RangeTraits traits{m.tri.data(),
+                     m.cgal_tris.cbegin(),
+                     p,
+                     range * range,
+                     &out,
+                     nearest_first ? &by_distance : nullptr};
   m.tree.traversal(query, traits);
   if (!nearest_first) {
     std::sort(out.begin(), out.end());
     return;
   }
-  thread_local std::vector<std::pair<double, uint32_t>> by_distance;
-  by_distance.clear();
-  for (uint32_t t : out) {
-    uint8_t f;
-    const TriData& d = m.tri[t];
-    by_distance.push_back({norm2(p - closest_point_on_triangle(p, d.v[0], d.v[1], d.v[2], &f)), t});
-  }
   std::sort(by_distance.begin(), by_distance.end());
+  out.resize(by_distance.size());
   for (size_t k = 0; k < out.size(); ++k) out[k] = by_distance[k].second;
 }
 

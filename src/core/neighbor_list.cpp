@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace pellet {
 namespace {
@@ -82,61 +81,50 @@ struct LevelGrid {
       member_type[at] = p.type[i];
     }
   }
-  // Calls fn(begin, end, key0, nzr) for each run of member slots [begin, end) that holds the
-  // cells overlapping the box centre +- range along one z column; a member of such a run is
-  // in one of those cells iff member_key - key0 <= nzr (unsigned).
+  // Calls fn(begin, end, key0, nzr) for the member slots [begin, end) of the cells z0..z1 of
+  // column (ix, iy), one run or two where it wraps around the buckets; a member of such a run
+  // is in one of those cells iff member_key - key0 <= nzr (unsigned).
+  template <class Fn>
+  void visit_column(int64_t ix, int64_t iy, int64_t z0, int64_t z1, Fn&& fn) const {
+    const uint64_t cap = mask + 1, nzr = uint64_t(z1 - z0);
+    const uint64_t key0 = pack_cell(ix, iy, z0);
+    const uint64_t b0 = bucket(ix, iy, z0), b1 = b0 + nzr + 1;
+    if (nzr + 1 >= cap) {
+      fn(bucket_start[0], bucket_start[cap], key0, nzr);
+    } else if (b1 <= cap) {
+      fn(bucket_start[b0], bucket_start[b1], key0, nzr);
+    } else {  // the run wraps around the end of the buckets
+      fn(bucket_start[b0], bucket_start[cap], key0, nzr);
+      fn(bucket_start[0], bucket_start[b1 - cap], key0, nzr);
+    }
+  }
+  // The runs of the cells overlapping the box centre +- range, one z column at a time.
   template <class Fn>
   void visit_runs(const Vec3& c, double range, Fn&& fn) const {
     if (members.empty()) return;
     const int64_t x0 = coord(c.x - range, origin.x), x1 = coord(c.x + range, origin.x);
     const int64_t y0 = coord(c.y - range, origin.y), y1 = coord(c.y + range, origin.y);
     const int64_t z0 = coord(c.z - range, origin.z), z1 = coord(c.z + range, origin.z);
-    const uint64_t nzr = uint64_t(z1 - z0);
-    const uint64_t cap = mask + 1;
     for (int64_t ix = x0; ix <= x1; ++ix)
-      for (int64_t iy = y0; iy <= y1; ++iy) {
-        const uint64_t key0 = pack_cell(ix, iy, z0);
-        const uint64_t b0 = bucket(ix, iy, z0), b1 = b0 + nzr + 1;
-        if (nzr + 1 >= cap) {
-          fn(bucket_start[0], bucket_start[cap], key0, nzr);
-        } else if (b1 <= cap) {
-          fn(bucket_start[b0], bucket_start[b1], key0, nzr);
-        } else {  // the run wraps around the end of the buckets
-          fn(bucket_start[b0], bucket_start[cap], key0, nzr);
-          fn(bucket_start[0], bucket_start[b1 - cap], key0, nzr);
-        }
-      }
+      for (int64_t iy = y0; iy <= y1; ++iy) visit_column(ix, iy, z0, z1, fn);
+  }
+  // Half of that stencil for a particle in cell (cx, cy, cz): the columns after its own in
+  // (x, y) order, and its own column from its own cell up. A pair of particles of one level in
+  // different cells is then found from the one in the smaller cell (in (x, y, z) order) only,
+  // so the same-level search reads half the candidates; within one cell the smaller index owns
+  // it.
+  template <class Fn>
+  void visit_runs_forward(const Vec3& c, double range, int64_t cx, int64_t cy, int64_t cz,
+                          Fn&& fn) const {
+    if (members.empty()) return;
+    const int64_t x1 = coord(c.x + range, origin.x);
+    const int64_t y0 = coord(c.y - range, origin.y), y1 = coord(c.y + range, origin.y);
+    const int64_t z0 = coord(c.z - range, origin.z), z1 = coord(c.z + range, origin.z);
+    for (int64_t ix = cx; ix <= x1; ++ix)
+      for (int64_t iy = (ix == cx ? cy : y0); iy <= y1; ++iy)
+        visit_column(ix, iy, (ix == cx && iy == cy) ? cz : z0, z1, fn);
   }
 };
-
-// Half of the stencil of a particle in cell (cx, cy, cz): the columns after its own in
-// (x, y) order, and its own column from its own cell up. A pair of particles of one level in
-// different cells is then found from the one in the smaller cell (in (x, y, z) order) only, so
-// the same-level search reads half the candidates; within one cell the smaller index owns it.
-template <class Fn>
-void visit_runs_forward(const LevelGrid& g, const Vec3& c, double range, int64_t cx, int64_t cy,
-                        int64_t cz, Fn&& fn) {
-  if (g.members.empty()) return;
-  const int64_t x1 = g.coord(c.x + range, g.origin.x);
-  const int64_t y0 = g.coord(c.y - range, g.origin.y), y1 = g.coord(c.y + range, g.origin.y);
-  const int64_t z0 = g.coord(c.z - range, g.origin.z), z1 = g.coord(c.z + range, g.origin.z);
-  const uint64_t cap = g.mask + 1;
-  for (int64_t ix = cx; ix <= x1; ++ix)
-    for (int64_t iy = (ix == cx ? cy : y0); iy <= y1; ++iy) {
-      const int64_t zs = (ix == cx && iy == cy) ? cz : z0;
-      const uint64_t nzr = uint64_t(z1 - zs);
-      const uint64_t key0 = pack_cell(ix, iy, zs);
-      const uint64_t b0 = g.bucket(ix, iy, zs), b1 = b0 + nzr + 1;
-      if (nzr + 1 >= cap) {
-        fn(g.bucket_start[0], g.bucket_start[cap], key0, nzr);
-      } else if (b1 <= cap) {
-        fn(g.bucket_start[b0], g.bucket_start[b1], key0, nzr);
-      } else {  // the run wraps around the end of the buckets
-        fn(g.bucket_start[b0], g.bucket_start[cap], key0, nzr);
-        fn(g.bucket_start[0], g.bucket_start[b1 - cap], key0, nzr);
-      }
-    }
-}
 
 // Index of `j` in the sorted range partner[b, e), or -1.
 inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uint32_t e,
@@ -280,9 +268,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const MemberPos* mpos = g.member_pos.data();
         const uint16_t* mtype = g.member_type.data();
         // Same level: the forward half stencil; in i's own cell only higher indices.
-        const int64_t cx = g.coord(xi.x, g.origin.x), cy = g.coord(xi.y, g.origin.y),
-                      cz = g.coord(xi.z, g.origin.z);
-        const uint64_t own = same ? pack_cell(cx, cy, cz) : ~uint64_t(0);
+        int64_t cx = 0, cy = 0, cz = 0;
+        uint64_t own = ~uint64_t(0);
+        if (same) {
+          cx = g.coord(xi.x, g.origin.x), cy = g.coord(xi.y, g.origin.y);
+          cz = g.coord(xi.z, g.origin.z);
+          own = pack_cell(cx, cy, cz);
+        }
         auto scan = [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
           size_t at = used;
           if (at + (se - sb) > out.size()) out.resize(std::max(2 * out.size(), at + (se - sb)));
@@ -300,7 +292,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
           used = at;
         };
         if (same)
-          visit_runs_forward(g, xi, range, cx, cy, cz, scan);
+          g.visit_runs_forward(xi, range, cx, cy, cz, scan);
         else
           g.visit_runs(xi, range, scan);
       }

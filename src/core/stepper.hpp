@@ -232,9 +232,8 @@ class Stepper {
         // arrives while this pair computes (the list is contiguous across particles).
         if (k + kPrefetchAhead < n_pairs) {
           const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPrefetchAhead]]);
-          __builtin_prefetch(ahead);
+          __builtin_prefetch(ahead);  // both lines of the 128-byte record
           __builtin_prefetch(ahead + 64);
-          __builtin_prefetch(ahead + 128);
         }
         const uint32_t j = partner[k];
         const PartnerData& pj = pd[j];
@@ -325,7 +324,6 @@ class Stepper {
             reinterpret_cast<const char*>(&s.partner_data[near[q + kPrefetchAhead]]);
         __builtin_prefetch(ahead);
         __builtin_prefetch(ahead + 64);
-        __builtin_prefetch(ahead + 128);
       }
       wall_forces_of(s, i, slot, all ? i : q, half);
     }
@@ -396,20 +394,18 @@ class Stepper {
         continue;
       }
       const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
-      Vec3 vc_half = vc;
-      if (half.on) {
-        // Particle at t + dt/2 (its half-step velocities). Wall at t + dt/2 too: hit.wall_velocity
-        // is that of the material under the contact point c now; at mid-step the contact was at c -
-        // (dt/2) c' (c' = v_t, the centre's tangential velocity), where a mesh spinning at W about
-        // a fixed axis moves at v_wall - (dt/2) W x c'. Without this the pan's centripetal (dt/2)
-        // W^2 rho shows as slip: 1.5e-5 m/s 8 cm off the axis at 39 rpm and t_c/50, 7 times the
-        // slip a body needs to co-rotate (tests/core/test_mesh_walls.cpp).
-        const Vec3 vh = pi.v_half;
-        vc_half = vh - ri * cross(pi.w_half, hit.normal) - hit.wall_velocity;
-        if (hit.wall >= half.n_planes) {
-          const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
-          vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
-        }
+      // Particle at t + dt/2 (its half-step velocities; at prime the kicks are 0 and this is vc).
+      const Vec3 vh = pi.v_half;
+      Vec3 vc_half = vh - ri * cross(pi.w_half, hit.normal) - hit.wall_velocity;
+      if (half.on && hit.wall >= half.n_planes) {
+        // Wall at t + dt/2 too: hit.wall_velocity is that of the material under the contact point
+        // c now; at mid-step the contact was at c - (dt/2) c' (c' = v_t, the centre's tangential
+        // velocity), where a mesh spinning at W about a fixed axis moves at v_wall - (dt/2) W x c'.
+        // Without this the pan's centripetal (dt/2) W^2 rho shows as slip: 1.5e-5 m/s 8 cm off
+        // the axis at 39 rpm and t_c/50, 7 times the slip a body needs to co-rotate
+        // (tests/core/test_mesh_walls.cpp).
+        const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
+        vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
       }
       const law::ContactForce c =
           law::spring_dashpot(s.contacts.wall(hit.material, pi.type), mi, hit.normal, hit.overlap,

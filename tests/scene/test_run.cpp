@@ -47,8 +47,9 @@ io::VtuContents last_frame(const fs::path& dir) {
 }
 
 // The run goes on for 0.9 s of simulated time after its first checkpoint (at 0.3 s), so the kill
-// 50 ms of wall time after that checkpoint appears lands mid-run however fast the code gets (at
-// 0.6 s the faster stepper sometimes finished first).
+// 50 ms of wall time after that checkpoint appears lands mid-run with margin as the code gets
+// faster. (The test once failed because a kill during a frame write left its hidden temporary,
+// which it then required to be absent; runs now remove those when they start.)
 TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   const std::string cfg = tiny_scene(1.2);
   const fs::path full = kDir / "full", cut = kDir / "cut";
