@@ -16,7 +16,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Release, Debug, RelWithDebInfo or Sanitize" FORCE)
 endif()
 
-option(PELLET_NATIVE "Compile with -march=native (off: CI and users' machines differ)" OFF)
+# -march=native: the instruction set of the machine that builds (AVX2/AVX-512 where present),
+# 9-13 % faster on the paper bed (bench/README.md). Turn off for a binary that must run on
+# other x86-64 machines.
+option(PELLET_NATIVE "Compile for the building machine's instruction set (-march=native)" ON)
 option(PELLET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PELLET_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -29,6 +32,9 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 
 add_compile_options(-Wall -Wextra)
+# No contraction of a * b + c into FMA (GCC contracts by default in C++): a native build then
+# computes the same numbers, bit for bit, as a portable one on the same machine.
+add_compile_options(-ffp-contract=off)
 if(PELLET_NATIVE)
   add_compile_options(-march=native)
 endif()
