@@ -62,7 +62,7 @@ static SystemBytes system_bytes(const System& s) {
                 cap_bytes(p.inv_inertia) + cap_bytes(p.liquid) + cap_bytes(p.type) +
                 cap_bytes(p.id);
   b.pairs = double(s.pairs.memory_bytes());
-  b.pair_scratch = cap_bytes(s.pair_force_j) + cap_bytes(s.pair_torque_j);
+  b.pair_scratch = cap_bytes(s.partner_share);
   b.walls = double(s.walls.memory_bytes());
   b.wall_history = cap_bytes(s.wall_history.slots);
   b.partner_data = cap_bytes(s.partner_data);

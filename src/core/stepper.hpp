@@ -154,8 +154,7 @@ class Stepper {
     s.pairs.build(p, order);
     // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
     // interacts and zeroes it when it stops, so a fresh list starts from zero.
-    s.pair_force_j.assign(s.pairs.num_pairs(), Vec3{});
-    s.pair_torque_j.assign(s.pairs.num_pairs(), Vec3{});
+    s.partner_share.assign(s.pairs.num_pairs(), PartnerShare{});
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -212,8 +211,7 @@ class Stepper {
     const ContactTable& table = s.contacts;
     // Each pair's contribution to its partner goes to the slot where the partner's gather
     // reads it contiguously (tpos): scattered writes here instead of scattered reads there.
-    Vec3* fj_out = s.pair_force_j.data();
-    Vec3* tj_out = s.pair_torque_j.data();
+    PartnerShare* share = s.partner_share.data();
     const uint32_t* tpos = nl.tpos.data();
     const PartnerData* pd = s.partner_data.data();
     const uint32_t* partner = nl.partner.data();
@@ -249,14 +247,13 @@ class Stepper {
               if (gap > coh_.pair_rupture_gap(p, i, j)) {
                 nl.state[k] = 0;
                 nl.spring[k] = {};
-                fj_out[tpos[k]] = tj_out[tpos[k]] = {};
+                share[tpos[k]] = {};
                 continue;
               }
               const Vec3 nrm = (1.0 / dist) * d;
               const Vec3 f = -coh_.pair_force(p, i, j, gap) * nrm;
               fi += f;
-              fj_out[tpos[k]] = -f;
-              tj_out[tpos[k]] = {};
+              share[tpos[k]] = {-f, {}};
               nl.state[k] = kBridgeAlive;
               nl.spring[k] = {};
               continue;
@@ -265,7 +262,7 @@ class Stepper {
           if (st) {
             nl.state[k] = 0;
             nl.spring[k] = {};
-            fj_out[tpos[k]] = tj_out[tpos[k]] = {};
+            share[tpos[k]] = {};
           }
           continue;
         }
@@ -293,8 +290,7 @@ class Stepper {
         const Vec3 nxf = cross(nrm, c.ft);
         fi += f;
         tqi -= ai * nxf;
-        fj_out[tpos[k]] = -f;
-        tj_out[tpos[k]] = -aj * nxf;
+        share[tpos[k]] = {-f, -aj * nxf};
         nl.state[k] = st;
       }
       p.f[i] = fi;
@@ -428,16 +424,15 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const Vec3 g = s.gravity;
     const int64_t n = static_cast<int64_t>(p.size());
-    const Vec3* fj = s.pair_force_j.data();
-    const Vec3* tj = s.pair_torque_j.data();
+    const PartnerShare* share = s.partner_share.data();
     const PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f = p.f[i], t = p.t[i];
       // Pairs out of contact hold zero: adding it leaves the sum bit for bit as if skipped.
       for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
-        f += fj[q];
-        t += tj[q];
+        f += share[q].force;
+        t += share[q].torque;
       }
       f += p.mass[i] * g;
       p.f[i] = f;

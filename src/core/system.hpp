@@ -56,6 +56,13 @@ inline PartnerData pack_partner(const Vec3& x, double radius, const Vec3& v_half
   return d;
 }
 
+// A pair's force and torque on its partner j (N, N m), in the slot where j's gather reads it
+// (NeighborList::tpos): one 48-byte record, so the force stage's scattered write of a touching
+// pair dirties one or two cache lines instead of two or three.
+struct PartnerShare {
+  Vec3 force, torque;
+};
+
 struct System {
   ParticleStore particles;
   ContactTable contacts;
@@ -69,8 +76,9 @@ struct System {
   int reorder_every =
       16;  // reorder particles along a space-filling curve every k list builds (0: never)
 
-  // Scratch of the force stage: contribution of each listed pair to its partner j.
-  std::vector<Vec3> pair_force_j, pair_torque_j;
+  // Scratch of the force stage: contribution of each listed pair to its partner j, in the
+  // transposed order; zero while the pair does not interact.
+  std::vector<PartnerShare> partner_share;
   // Scratch of the integrator, written by the predictor: each particle's packed copy with the
   // half kicks dt/2 a(t) it applied (read by the force stages and the corrector).
   std::vector<PartnerData> partner_data;

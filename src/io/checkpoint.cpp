@@ -30,19 +30,25 @@ constexpr char kMagic[8] = {'P', 'E', 'L', 'L', 'E', 'T', 'C', 'K'};
 constexpr uint32_t kVersion = 2;
 
 // v[tpos[k]] -> out[k], when v holds one value per pair in the transposed order.
-std::vector<Vec3> to_pair_order(const std::vector<Vec3>& v, const std::vector<uint32_t>& tpos) {
-  if (v.size() != tpos.size()) return v;
+// One part (the force or the torque) of each partner share, in pair order.
+std::vector<Vec3> to_pair_order(const std::vector<PartnerShare>& v, Vec3 PartnerShare::*part,
+                                const std::vector<uint32_t>& tpos) {
   std::vector<Vec3> out(v.size());
-  for (size_t k = 0; k < v.size(); ++k) out[k] = v[tpos[k]];
+  if (v.size() != tpos.size()) return out;
+  for (size_t k = 0; k < v.size(); ++k) out[k] = v[tpos[k]].*part;
   return out;
 }
-// The inverse, with zero for pairs whose state is 0 (not interacting).
-std::vector<Vec3> to_transposed_order(const std::vector<Vec3>& v, const std::vector<uint32_t>& tpos,
-                                      const std::vector<uint8_t>& state) {
-  if (v.size() != tpos.size() || v.size() != state.size()) return v;
-  std::vector<Vec3> out(v.size(), Vec3{});
-  for (size_t k = 0; k < v.size(); ++k)
-    if (state[k]) out[tpos[k]] = v[k];
+// The inverse, with zero for pairs whose state is 0 (not interacting). Sizes are checked by
+// the caller.
+std::vector<PartnerShare> to_transposed_order(const std::vector<Vec3>& force,
+                                              const std::vector<Vec3>& torque,
+                                              const std::vector<uint32_t>& tpos,
+                                              const std::vector<uint8_t>& state) {
+  std::vector<PartnerShare> out(force.size());
+  if (force.size() != tpos.size() || torque.size() != force.size() || state.size() != force.size())
+    return out;
+  for (size_t k = 0; k < force.size(); ++k)
+    if (state[k]) out[tpos[k]] = {force[k], torque[k]};
   return out;
 }
 constexpr uint32_t kEndianMarker = 0x01020304;
@@ -176,8 +182,8 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.put_vec(std::vector<Vec3>{});
   // The stepper keeps the pair contributions in the transposed (partner) order; the file holds
   // them in pair order, as format version 1 always did.
-  w.put_vec(to_pair_order(s.pair_force_j, s.pairs.tpos));
-  w.put_vec(to_pair_order(s.pair_torque_j, s.pairs.tpos));
+  w.put_vec(to_pair_order(s.partner_share, &PartnerShare::force, s.pairs.tpos));
+  w.put_vec(to_pair_order(s.partner_share, &PartnerShare::torque, s.pairs.tpos));
 
   w.tag("NLST");
   const NeighborList& nl = s.pairs;
@@ -666,8 +672,6 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   s.primed = L.primed;
   s.times = L.times;
   s.particles = std::move(L.particles);
-  s.pair_force_j = std::move(L.pair_force_j);
-  s.pair_torque_j = std::move(L.pair_torque_j);
   NeighborList& nl = s.pairs;
   const double pair_skin = nl.skin(), wall_skin = s.walls.skin();  // the scene's
   nl.restore(std::move(L.nl));
@@ -679,8 +683,7 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   nl.set_transposed_pairs(L.tpair);
   // Back to the transposed order; a pair out of contact contributes zero (the force stage
   // writes a pair's slot only while it interacts).
-  s.pair_force_j = to_transposed_order(s.pair_force_j, nl.tpos, nl.state);
-  s.pair_torque_j = to_transposed_order(s.pair_torque_j, nl.tpos, nl.state);
+  s.partner_share = to_transposed_order(L.pair_force_j, L.pair_torque_j, nl.tpos, nl.state);
   s.wall_history.slots = std::move(L.slots);
   s.walls.restore(std::move(L.walls));
   // The scene asks for another skin (e.g. run.skin = auto at another dt): take it; both lists
