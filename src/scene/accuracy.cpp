@@ -186,26 +186,38 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
 // ---- analytic join: head-on restitution ----
 
 struct RestitutionResult {
-  double restitution = kNaN, wall_s = 0;  // wall_s: per collision
+  double restitution = kNaN;    // mean over the onset phases
+  double lo = kNaN, hi = kNaN;  // least and largest over them
+  double wall_s = 0;            // per collision
 };
 
+// Onset phases per head-on rung: a contact begins at a random point of a step, and where it
+// begins moves the restitution by O(dt / t_c) (Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt),
+// more than the bias of the mean that the dt ladder is to show; so each rung averages phases.
+constexpr int kOnsetPhases = 16;
+
 // Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s; unclamped
-// dashpot, for which the linear spring-dashpot restitution is exactly e.
+// dashpot, for which the linear spring-dashpot restitution is exactly e. Run once per onset
+// phase (the start gap grows by (k + 1/2) / kOnsetPhases of the closing in one step).
 RestitutionResult head_on(double r, double density, double kn, double e, double spc) {
   const double v0 = 0.5;
   const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, /*clamp=*/false);
   RestitutionResult res;
-  const int repeats = 20;
+  double sum = 0;
+  res.lo = INFINITY, res.hi = -INFINITY;
   const auto t0 = Clock::now();
-  for (int rep = 0; rep < repeats; ++rep) {
+  for (int phase = 0; phase < kOnsetPhases; ++phase) {
     System s;
     s.contacts = ContactTable(1, 1, mat);
     s.gravity = {0, 0, 0};
     s.pairs.configure(0.2 * r, 0.0);
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
-    const double mstar = s.particles.mass[0] / 2;
-    s.dt = law::contact_duration(kn, mstar, mat.cn * std::sqrt(mstar * kn)) / spc;
+    const double m_star = s.particles.mass[0] / 2;
+    s.dt = law::contact_duration(kn, m_star, mat.cn * std::sqrt(m_star * kn)) / spc;
+    const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
+    s.particles.x[0].x -= shift;
+    s.particles.x[1].x += shift;
     Stepper<NoCohesion> st;
     st.prime(s);
     bool touched = false;
@@ -215,9 +227,12 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
       touched = touched || touching;
       if (touched && !touching) break;
     }
-    res.restitution = (s.particles.v[1].x - s.particles.v[0].x) / v0;
+    const double restitution = (s.particles.v[1].x - s.particles.v[0].x) / v0;
+    sum += restitution;
+    res.lo = std::min(res.lo, restitution), res.hi = std::max(res.hi, restitution);
   }
-  res.wall_s = seconds_since(t0) / repeats;
+  res.restitution = sum / kOnsetPhases;
+  res.wall_s = seconds_since(t0) / kOnsetPhases;
   return res;
 }
 
@@ -552,6 +567,7 @@ int run_accuracy(const AccuracyOptions& opt) {
       *std::min_element(base.particles.diameters.begin(), base.particles.diameters.end()) / 2;
   std::map<double, std::vector<std::pair<double, double>>> rest_curves;  // e -> (wall, err)
   std::map<double, std::vector<double>> rest_err;
+  std::map<double, std::string> rest_spread;  // e -> "t_c/5: lo..hi, ..." over onset phases
   const double e_scene = base.contact.restitution;
   std::vector<double> es{0.1, 0.5};
   if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
@@ -567,6 +583,9 @@ int run_accuracy(const AccuracyOptions& opt) {
       rows.push_back(row);
       rest_curves[e].push_back({r.wall_s, row.rel_err});
       rest_err[e].push_back(row.rel_err);
+      std::string& spread = rest_spread[e];
+      spread += (spread.empty() ? "" : ", ") + std::string("t_c/") + num(spc, "%g") + " " +
+                num(r.lo, "%.4g") + ".." + num(r.hi, "%.4g");
     }
   }
 
@@ -668,7 +687,8 @@ int run_accuracy(const AccuracyOptions& opt) {
       }
     }
     std::ostringstream o;
-    o << "smallest steps per contact with restitution error < 1 % at the scene's e = "
+    o << "smallest steps per contact with restitution error (mean over onset phases) < 1 % at "
+         "the scene's e = "
       << num(e_scene, "%g") << " (unclamped, analytic)";
     if (!tol_name.empty())
       o << " and scene errors (centre of mass " << num(tol_com, "%.3g") << " m, coarse max height "
@@ -806,10 +826,14 @@ int run_accuracy(const AccuracyOptions& opt) {
                "gives the clamped law exactly e (tests/core/test_clamped_damping.cpp)."
              : "the scene itself clamps the dashpot, which raises e by a dt-independent amount "
                "(tests/core/test_collision.cpp; contact.damping = exact_clamped removes it).")
-     << " These contacts start near a step boundary; over the "
-        "phase at which a contact starts within a step the restitution spreads by O(dt / t_c): "
-        "for e = 0.1, 0.080..0.101 at t_c/20 and 0.0945..0.1001 at t_c/80 "
-        "(Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt).\n";
+     << " Where in a step a contact begins moves its restitution by O(dt / t_c) "
+        "(Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt), so each rung runs "
+     << kOnsetPhases
+     << " onset phases and its error is that of their mean; over the phases the restitution "
+        "spreads:";
+  for (const auto& [e, spread] : rest_spread)
+    md << " e = " << num(e, "%g") << ": " << spread << ";";
+  md << "\n";
   md << "Bridge closures: force error relative to the reference's contact force (gap 0) at the "
         "same V*, max over "
         "the sample points; 'rel. error' against the direct toroidal solve, the last error column "
