@@ -158,6 +158,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         // identical runs spreads by 20 % or more; the fastest is the least disturbed.
         System copy;
         double wall = INFINITY, cpu = 0;
+        size_t spilled = 0;         // over the rim during the timed runs (parked after them)
+        std::string guard_failure;  // the first guard a timed run tripped
         const size_t builds0 = s.pairs.builds(), wb0 = s.walls.builds();
         for (int rep = 0; rep < g_repeat; ++rep) {
           System trial = s;  // same state for every thread count
@@ -169,6 +171,9 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           st.run(trial, steps);
           const double w =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+          // Issue 8: no particle lost through the mesh or ejected in these runs.
+          spilled += park_spilled(trial, limits).size();
+          if (guard_failure.empty()) guard_failure = check_guards(trial, limits);
           if (w < wall) {
             wall = w;
             cpu = cpu_seconds() - cpu0;
@@ -190,6 +195,9 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             100 * t.predict / t.total(), 100 * t.neighbors / t.total(),
             100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
             100 * t.correct / t.total());
+        std::printf("  after the %d timed runs: %zu particles spilled over the rim; guards: %s\n",
+                    g_repeat, spilled,
+                    guard_failure.empty() ? "none tripped" : guard_failure.c_str());
         const auto& bt = copy.pairs.build_times;
         const double bt_all = bt.grids + bt.search + bt.history + bt.transpose;
         std::printf(
