@@ -17,7 +17,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 # -march=native: the instruction set of the machine that builds (AVX2/AVX-512 where present),
-# 9-13 % faster on the paper bed (bench/README.md). Turn off for a binary that must run on
+# ~10 % faster on the paper bed (bench/README.md). Turn off for a binary that must run on
 # other x86-64 machines.
 option(PELLET_NATIVE "Compile for the building machine's instruction set (-march=native)" ON)
 option(PELLET_BUILD_TESTS "Build the GoogleTest suite" ON)
