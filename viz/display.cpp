@@ -4,13 +4,17 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace pellet::viz {
 
@@ -35,12 +39,38 @@ bool display_usable() {
   return stat(("/tmp/.X11-unix/X" + number).c_str(), &st) == 0;
 }
 
-std::unique_ptr<VirtualDisplay> ensure_display(double timeout_s) {
-  if (display_usable()) return nullptr;
-  if (!xvfb_available())
-    throw std::runtime_error(
-        "no X display for rendering: DISPLAY is unset and Xvfb is not installed "
-        "(Debian: apt-get install xvfb xauth), or run under an X server");
+namespace {
+
+void stop(pid_t pid) {
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+}
+
+// True once the X server `pid` on display `number` accepts a connection on its socket, within
+// timeout_s; false if it exits or does not accept by then.
+bool accepts_connections(pid_t pid, const std::string& number, double timeout_s) {
+  const std::string path = "/tmp/.X11-unix/X" + number;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // it exited
+    const int s = socket(AF_UNIX, SOCK_STREAM, 0);
+    if (s >= 0) {
+      sockaddr_un a{};
+      a.sun_family = AF_UNIX;
+      path.copy(a.sun_path, sizeof(a.sun_path) - 1);
+      const bool ok = connect(s, reinterpret_cast<const sockaddr*>(&a), sizeof(a)) == 0;
+      close(s);
+      if (ok) return true;
+    }
+    usleep(20000);
+  }
+  return false;
+}
+
+// Starts Xvfb on a display it picks (-displayfd); returns its pid and display number, or throws.
+std::pair<pid_t, std::string> start_xvfb(double timeout_s) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("cannot start Xvfb: pipe() failed");
   const pid_t parent = getpid();
@@ -77,15 +107,37 @@ std::unique_ptr<VirtualDisplay> ensure_display(double timeout_s) {
   }
   close(fds[0]);
   if (number.empty()) {
-    kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
+    stop(pid);
     throw std::runtime_error("Xvfb did not start (no display number reported within " +
                              std::to_string(static_cast<int>(timeout_s)) + " s)");
   }
-  const std::string display = ":" + number;
-  setenv("DISPLAY", display.c_str(), 1);
-  return std::make_unique<VirtualDisplay>(pid, display);
+  return {pid, number};
+}
+
+}  // namespace
+
+std::unique_ptr<VirtualDisplay> ensure_display(double timeout_s) {
+  if (display_usable()) return nullptr;
+  if (!xvfb_available())
+    throw std::runtime_error(
+        "no X display for rendering: DISPLAY is unset and Xvfb is not installed "
+        "(Debian: apt-get install xvfb xauth), or run under an X server");
+  // A server that reported its display may still die or lose its socket (seen once under heavy
+  // load, with VTK then aborting on "bad X server connection"): check that it accepts a
+  // connection, and start another if not.
+  std::string last;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const auto [pid, number] = start_xvfb(timeout_s);
+    if (accepts_connections(pid, number, 5.0)) {
+      const std::string display = ":" + number;
+      setenv("DISPLAY", display.c_str(), 1);
+      return std::make_unique<VirtualDisplay>(pid, display);
+    }
+    stop(pid);
+    last = number;
+  }
+  throw std::runtime_error("Xvfb started three times (last on display :" + last +
+                           ") but accepted no connection");
 }
 
 }  // namespace pellet::viz
