@@ -87,8 +87,10 @@ std::pair<pid_t, std::string> start_xvfb(double timeout_s) {
       dup2(devnull, 2);
     }
     const std::string fd = std::to_string(fds[1]);
+    // -noreset: an X server resets when its last client disconnects, and a client that
+    // connects during the reset is refused; VTK (and our own check below) may connect twice.
     execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "2560x2048x24", "-nolisten",
-           "tcp", static_cast<char*>(nullptr));
+           "tcp", "-noreset", static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[1]);
@@ -122,9 +124,8 @@ std::unique_ptr<VirtualDisplay> ensure_display(double timeout_s) {
     throw std::runtime_error(
         "no X display for rendering: DISPLAY is unset and Xvfb is not installed "
         "(Debian: apt-get install xvfb xauth), or run under an X server");
-  // A server that reported its display may still die or lose its socket (seen once under heavy
-  // load, with VTK then aborting on "bad X server connection"): check that it accepts a
-  // connection, and start another if not.
+  // A server that reported its display may still die or lose its socket: check that it
+  // accepts a connection, and start another if not.
   std::string last;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const auto [pid, number] = start_xvfb(timeout_s);
