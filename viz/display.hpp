@@ -1,8 +1,8 @@
 // An X display for offscreen rendering. Debian's VTK 9.1 renders through GLX, so even offscreen
 // windows need an X server: without one (DISPLAY unset, or pointing at a local display whose
-// socket does not exist) we start our own Xvfb on a free display number (Xvfb -displayfd) and
-// set DISPLAY for this process. The server never outlives us (PR_SET_PDEATHSIG). Needs the
-// Debian package `xvfb`.
+// socket does not exist) we start our own Xvfb on a free display number (Xvfb -displayfd,
+// -noreset), check that it accepts a connection, and set DISPLAY for this process. The server
+// never outlives us (PR_SET_PDEATHSIG). Needs the Debian package `xvfb`.
 #pragma once
 #include <memory>
 #include <string>
