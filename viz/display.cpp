@@ -17,13 +17,22 @@
 #include <utility>
 
 namespace pellet::viz {
+namespace {
+
+// Stops the X server we started and reaps it.
+void stop(pid_t pid) {
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+}
+
+// The socket of local display ":number".
+std::string socket_path(const std::string& number) { return "/tmp/.X11-unix/X" + number; }
+
+}  // namespace
 
 VirtualDisplay::~VirtualDisplay() {
-  if (pid_ > 0) {
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-  }
+  if (pid_ > 0) stop(pid_);
 }
 
 bool xvfb_available() { return std::system("command -v Xvfb >/dev/null 2>&1") == 0; }
@@ -36,21 +45,15 @@ bool display_usable() {
   const std::string number =
       s.substr(1, s.find('.') == std::string::npos ? std::string::npos : s.find('.') - 1);
   struct stat st;
-  return stat(("/tmp/.X11-unix/X" + number).c_str(), &st) == 0;
+  return stat(socket_path(number).c_str(), &st) == 0;
 }
 
 namespace {
 
-void stop(pid_t pid) {
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-}
-
 // True once the X server `pid` on display `number` accepts a connection on its socket, within
 // timeout_s; false if it exits or does not accept by then.
 bool accepts_connections(pid_t pid, const std::string& number, double timeout_s) {
-  const std::string path = "/tmp/.X11-unix/X" + number;
+  const std::string path = socket_path(number);
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
     int status = 0;

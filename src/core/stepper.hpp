@@ -4,8 +4,8 @@
 //   neighbors    rebuild the pair list / wall candidates when the skin is used up
 //   pair_forces  spring-dashpot + friction (+ cohesion) for every listed pair
 //   wall_forces  the same law against planes and meshes
-//   correct      gather pair forces in a fixed order, add gravity, v = v_half + dt/2 F/m, w
-//   likewise
+//   correct      gather pair forces in a fixed order, add gravity, v = v_half + dt/2 F/m,
+//                w = w_half + dt/2 T/I
 // Forces are evaluated at x(t+dt), each velocity-dependent term with the velocity it needs:
 //  - normal dashpot: the predicted full-step velocity v(t) + dt a(t), instead of the half-step
 //    velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for

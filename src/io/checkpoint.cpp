@@ -38,8 +38,8 @@ std::vector<Vec3> to_pair_order(const std::vector<PartnerShare>& v, Vec3 Partner
   for (size_t k = 0; k < v.size(); ++k) out[k] = v[tpos[k]].*part;
   return out;
 }
-// The inverse, with zero for pairs whose state is 0 (not interacting). Sizes are checked by
-// the caller.
+// The inverse, with zero for pairs whose state is 0 (not interacting); all zero when the sizes
+// do not match (an unprimed file holds no shares).
 std::vector<PartnerShare> to_transposed_order(const std::vector<Vec3>& force,
                                               const std::vector<Vec3>& torque,
                                               const std::vector<uint32_t>& tpos,

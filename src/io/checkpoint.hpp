@@ -3,10 +3,11 @@
 // thread count may differ: the stepper's results do not depend on it).
 //
 // Saved: every particle array, clock (time, step), dt, gravity, reorder_every, the stepper's
-// scratch that carries over between steps (primed, kick_v/kick_w, partner_share),
-// the neighbour list with its history and build bookkeeping, the wall history, the wall
-// candidate bookkeeping, StageTimes, and CheckpointMeta. Not saved (they come from the scene and
-// are only verified): the walls' geometry and motion, the contact table's dimensions.
+// scratch that carries over between steps (primed, partner_share; the file keeps empty
+// kick_v/kick_w slots), the neighbour list with its history and build bookkeeping, the wall
+// history, the wall candidate bookkeeping, StageTimes, and CheckpointMeta. Not saved (they come
+// from the scene and are only verified): the walls' geometry and motion, the contact table's
+// dimensions.
 // Layout and error behaviour: io/README.md, "Checkpoints".
 #pragma once
 #include <cstdint>

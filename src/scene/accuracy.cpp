@@ -213,8 +213,8 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
     s.pairs.configure(0.2 * r, 0.0);
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
-    const double m_star = s.particles.mass[0] / 2;
-    s.dt = law::contact_duration(kn, m_star, mat.cn * std::sqrt(m_star * kn)) / spc;
+    const double mstar = s.particles.mass[0] / 2;
+    s.dt = law::contact_duration(kn, mstar, mat.cn * std::sqrt(mstar * kn)) / spc;
     const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
     s.particles.x[0].x -= shift;
     s.particles.x[1].x += shift;
