@@ -26,8 +26,9 @@ enum PairStateBits : uint8_t {
 
 class NeighborList {
  public:
-  // skin: extra distance (m) beyond contact kept in the list; the list is rebuilt when a
-  // particle has moved more than skin/2 since the last build. reach: extra interaction range
+  // skin: extra distance (m) beyond contact kept in the list; the list is rebuilt when two
+  // particles together may have closed a gap of skin since the last build (the two largest
+  // displacements sum to more than skin, needs_rebuild_given). reach: extra interaction range
   // (m) beyond touching, e.g. the largest liquid-bridge rupture gap; 0 for dry scenes.
   void configure(double skin, double reach) {
     skin_ = skin;
@@ -61,9 +62,12 @@ class NeighborList {
   // at the previous build (after a reordering), empty = identity.
   void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {});
 
-  // True when some particle moved more than skin/2 since the last build, given the largest
-  // squared displacement since then (m^2; the integrator measures it while it moves them).
-  bool needs_rebuild_given(double max_d2) const { return max_d2 > 0.25 * skin_ * skin_; }
+  // True when the list may miss an interacting pair, given the two largest displacements since
+  // the last build summed (m; the integrator measures them while it moves the particles). A
+  // pair left out had a gap of at least skin + reach at the build; the gap of i and j shrinks
+  // by at most d_i + d_j <= d_1 + d_2. (The usual rule, 2 d_1 > skin, rebuilds as often when
+  // every particle moves alike and sooner when one moves fastest, e.g. a particle in flight.)
+  bool needs_rebuild_given(double top_two_sum) const { return top_two_sum > skin_; }
   // Positions at the last build (empty before the first).
   const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
 

@@ -101,9 +101,24 @@ class Stepper {
       pd[i] = pack_partner(p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], {}, {});
   }
 
-  // Largest squared displacements (m^2) since the last pair-list and wall-candidate builds.
+  // Since the last pair-list build: the two largest displacements summed (m); since the last
+  // wall-candidate build: the largest squared displacement (m^2).
   struct Moved {
     double pairs = INFINITY, walls = INFINITY;
+  };
+  // The two largest of a set of squared displacements (m^2), for the pair list's rule.
+  struct TopTwo {
+    double first = 0, second = 0;
+    void add(double v) {
+      if (v > second) {
+        second = std::min(v, first);
+        first = std::max(v, first);
+      }
+    }
+    void merge(const TopTwo& o) {
+      add(o.first);
+      add(o.second);
+    }
   };
 
   // v_half = v + dt/2 a; x += dt v_half; the force stages read v_half and the predicted
@@ -120,8 +135,10 @@ class Stepper {
     const Vec3* xwall = xw.size() == p.size() ? xw.data() : nullptr;
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
-    double dp = 0, dw2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : dp, dw2)
+    TopTwo dp;
+    double dw2 = 0;
+#pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
+#pragma omp parallel for schedule(static) reduction(top_two : dp) reduction(max : dw2)
     for (int64_t i = 0; i < n; ++i) {
       const Vec3 dv = (h * p.inv_mass[i]) * p.f[i];
       const Vec3 dw = (h * p.inv_inertia[i]) * p.t[i];
@@ -129,11 +146,11 @@ class Stepper {
       const Vec3 xi = p.x[i] + dt * v_half;
       p.x[i] = xi;
       pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], p.w[i] + dw, p.type[i], dv, dw);
-      if (xpair) dp = std::max(dp, norm2(xi - xpair[i]));
+      if (xpair) dp.add(norm2(xi - xpair[i]));
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
     Moved m;
-    if (xpair) m.pairs = dp;
+    if (xpair) m.pairs = std::sqrt(dp.first) + std::sqrt(dp.second);
     if (xwall) m.walls = dw2;
     return m;
   }

@@ -36,7 +36,10 @@ bool WallSet::needs_rebuild_given(double max_d2, double t) const {
   double turn = 0;
   for (const auto& m : meshes) turn = std::max(turn, std::fabs(m.motion.omega) * (t - t_build_));
   // Body-frame displacement <= world displacement + rotation angle * distance from origin.
-  return std::sqrt(max_d2) + std::min(turn, 2.0) * rho_max_ > 0.5 * skin_;
+  // A triangle left out was farther than 2 r + skin + reach from the centre at the build (the
+  // range of build_candidates); it reaches the contact range r + reach only after the centre
+  // moved r + skin relative to the mesh, so a body displacement up to skin is safe.
+  return std::sqrt(max_d2) + std::min(turn, 2.0) * rho_max_ > skin_;
 }
 
 void WallSet::build_candidates(const ParticleStore& p, double t) {

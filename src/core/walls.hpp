@@ -4,8 +4,8 @@
 // in the body frame; the particles' query points are moved into that frame each step.
 //
 // Candidate triangles per particle are found at rebuild time within r + wall_skin + reach and
-// reused until a particle may have moved wall_skin/2 relative to the mesh (translation plus
-// the pan's rotation), so a step does no tree query at all.
+// reused until a particle may have moved wall_skin relative to the mesh (translation plus the
+// pan's rotation), so a step does no tree query at all.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -86,7 +86,7 @@ class WallSet {
 
   // Rebuilds the candidate triangles of every particle for the pose at time t.
   void build_candidates(const ParticleStore& p, double t);
-  // True when some particle may have moved skin/2 relative to a mesh since the last build.
+  // True when some particle may have moved skin relative to a mesh since the last build.
   bool needs_rebuild(const ParticleStore& p, double t) const;
   // The same, given the largest squared world displacement since the last build (m^2).
   bool needs_rebuild_given(double max_d2, double t) const;
@@ -98,6 +98,12 @@ class WallSet {
   // Index into mesh_candidates() of particle i, or -1. Between permute() and the next build:
   // its index at the last build (the rows of per-candidate wall history, core/wall_history.hpp).
   int64_t near_slot(size_t i) const { return i < near_slot_.size() ? near_slot_[i] : -1; }
+  // Candidate triangles [first, second) of mesh m for the particle at `near_slot` (for tests
+  // and diagnostics).
+  std::pair<const uint32_t*, const uint32_t*> candidates(int64_t near_slot, size_t m) const {
+    const size_t at = static_cast<size_t>(near_slot) * meshes.size() + m;
+    return {cand_.data() + cand_start_[at], cand_.data() + cand_start_[at + 1]};
+  }
   // Reorders the per-particle bookkeeping after the particles were permuted (new k = old order[k]).
   void permute(const std::vector<uint32_t>& order);
 

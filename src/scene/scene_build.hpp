@@ -30,9 +30,10 @@ struct BuiltScene {
 BuiltScene build_scene(const Scene& scene, bool place_particles = true);
 
 // The neighbour-list skin of run.skin = 0 (m): max(r_min / 2, dt x 50 m/s), so a particle at
-// 1 m/s uses a list for >= 25 steps. A performance choice only (the list is rebuilt before any
-// particle moves skin / 2). Measured on the 55k paper bed (bench/README.md): best skin
-// 0.5-0.8 mm at dt = 1e-5 (0.25 mm: 20-30 % slower), 0.25 mm at dt = 1e-6.
+// 1 m/s uses a list for >= 25 steps. A performance choice only (the list is rebuilt before two
+// particles' displacements sum to skin, NeighborList::needs_rebuild_given). Measured on the 55k
+// paper bed (bench/README.md): best skin 0.5-0.8 mm at dt = 1e-5 (0.25 mm: 20-30 % slower), 0.25 mm
+// at dt = 1e-6.
 double auto_skin(double r_min, double dt);
 
 // contact.damping as the law's enum (the scene is validated: "model" or "exact_clamped").

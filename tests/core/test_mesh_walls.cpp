@@ -657,13 +657,17 @@ struct BedRun {
   double max_zb = 0;    // highest body-frame centre (m)
   double seconds = 0;   // wall-clock time of the run
   uint64_t steps = 0;
+  size_t checked_triangles = 0, missed_triangles = 0;  // with check_candidates
+  size_t wall_builds = 0;
 };
 
 // n spheres of 2-4 mm diameter (radius uniform in [1, 2] mm), Table 1 contact parameters
 // (k = 1000 N/m, e = 0.1, mu = 0.484), dt = t_c / 20 of the smallest pair (1.4e-5 s), placed on a
 // loose lattice in the lower half of the 280 x 70 mm pan tilted by 50 deg and spinning at 39 rpm
 // from the start: the layer avalanches into the low corner, forms a bed and is carried round.
-BedRun bed_in_pan(int n, double t_end) {
+// check_candidates: after every step, each particle's candidate triangles must hold every
+// triangle within its radius (a fresh tree query); misses are counted in BedRun.
+BedRun bed_in_pan(int n, double t_end, bool check_candidates = false) {
   const double r_min = 0.001, r_max = 0.002, mu = 0.484, e = 0.1;
   const double m_min = sphere_mass(r_min), mstar = m_min / 2;
   const double tc =
@@ -707,7 +711,21 @@ BedRun bed_in_pan(int n, double t_end) {
       // The centre crossed the rim circle (which circumscribes the facets) or the bottom, or
       // the particle is above the rim top (thrown out of the open pan).
       if (rho >= kPanD / 2 || xb.z <= 0 || xb.z >= kPanH) out[p.id[i]] = 1;
+      if (!check_candidates) continue;
+      std::vector<uint32_t> touching;
+      s.walls.meshes[0].mesh->triangles_near(xb, p.radius[i], touching);
+      const int64_t slot = s.walls.near_slot(i);
+      for (uint32_t t : touching) {
+        bool found = false;
+        if (slot >= 0) {
+          const auto [first, last] = s.walls.candidates(slot, 0);
+          found = std::find(first, last, t) != last;
+        }
+        b.missed_triangles += !found;
+        b.checked_triangles += 1;
+      }
     }
+    b.wall_builds = s.walls.builds();
   });
   b.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   b.steps = s.step;
@@ -733,6 +751,50 @@ void expect_bed_inside(const BedRun& b) {
 // Short variant: 2000 particles, 0.25 s, ~9 s on one core: the layer avalanches into the low
 // corner at up to ~1 m/s (the hardest moment for the rim corner) and the bed forms.
 TEST(MeshWallPanBed, BedStaysInsideShort) { expect_bed_inside(bed_in_pan(2000, 0.25)); }
+
+// A small sphere flies straight at a plate from just beyond its candidate range (2 r + skin):
+// the candidates are rebuilt once it has moved one skin, before it can touch (it needs r + skin).
+// Skin > r here, so a rule that waited for two skins would let it reach the plate unseen.
+TEST(MeshWallCandidates, SphereFlyingAtThePlateFindsItBeforeTouching) {
+  const double r = 3e-4, skin = 5e-4, v = 0.5;
+  System s = make_scene(0.5, 0.3, 2e-6);
+  s.gravity = {};
+  s.walls.configure(skin, 0.0);
+  add_mesh(s, plate(4));
+  s.particles.add({0.01, 0.02, 2 * r + 1.05 * skin}, r, kDensity, 0, {0, 0, -v});
+  Stepper<NoCohesion> st;
+  int touching_steps = 0, unseen = 0;
+  run_until(s, st, 0.004, [&] {
+    std::vector<uint32_t> touched;
+    s.walls.meshes[0].mesh->triangles_near(s.particles.x[0], r, touched);
+    if (touched.empty()) return;
+    ++touching_steps;
+    const int64_t slot = s.walls.near_slot(0);
+    for (uint32_t t : touched) {
+      if (slot < 0) {
+        ++unseen;
+        continue;
+      }
+      const auto [first, last] = s.walls.candidates(slot, 0);
+      unseen += std::find(first, last, t) == last;
+    }
+  });
+  EXPECT_GT(touching_steps, 10);
+  EXPECT_EQ(unseen, 0);
+  EXPECT_GT(s.particles.v[0].z, 0.1) << "it bounced";
+}
+
+// The candidate triangles are reused until a particle may have moved one wall skin relative to
+// the pan (WallSet::needs_rebuild_given); at every step of a bed falling into the spinning pan
+// they hold every triangle the particle touches.
+TEST(MeshWallPanBed, CandidatesHoldEveryTouchedTriangle) {
+  const BedRun b = bed_in_pan(300, 0.12, /*check_candidates=*/true);
+  std::printf("[ mesh ] %llu steps, %zu candidate builds, %zu touched triangles checked\n",
+              static_cast<unsigned long long>(b.steps), b.wall_builds, b.checked_triangles);
+  EXPECT_EQ(b.missed_triangles, 0u);
+  EXPECT_GT(b.checked_triangles, 10000u);
+  EXPECT_LT(b.wall_builds, b.steps / 10);  // the candidates are reused
+}
 
 // Two revolutions (3.1 s simulated, 214k steps): ~90 s CPU on one core, over 3 min wall time on
 // a loaded machine; exclude with ctest -E Slow.

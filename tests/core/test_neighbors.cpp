@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -174,6 +176,102 @@ TEST(NeighborList, TransposeListsEveryPairOnceInAscendingOrder) {
     for (int c : seen) ASSERT_EQ(c, 1);
     EXPECT_GT(nl.num_pairs(), 1000u);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The rebuild rule: the list is reused until the two largest displacements since its build sum
+// to more than the skin (NeighborList::needs_rebuild_given), the bound on how far any pair's gap
+// can have closed.
+
+// A gas of polydisperse spheres on a jittered lattice, random velocities up to 1 m/s, no walls
+// and no gravity: colliding and separating pairs at every step.
+System colliding_gas(double skin) {
+  const double k = 1000, r_min = 0.0005;
+  // Contact time of the smallest pair: pi sqrt(m*/k) = 8.2e-5 s; dt = t_c / 20.
+  const double m_min = 2600 * 4.0 / 3.0 * law::kPi * r_min * r_min * r_min;
+  System s = testing::make_system(law::make_material(k, 2.0 / 7.0 * k, 0.5, 0.3),
+                                  law::kPi * std::sqrt(0.5 * m_min / k) / 20, skin);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> speed(-1, 1), jitter(-2e-4, 2e-4);
+  const double radii[] = {0.002, 0.001, 0.0005};
+  const double pitch = 0.0042;
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 6; ++c)
+        s.particles.add({a * pitch + jitter(rng), b * pitch + jitter(rng), c * pitch + jitter(rng)},
+                        radii[(a + 2 * b + 3 * c) % 3], 2600, 0,
+                        {speed(rng), speed(rng), speed(rng)});
+  return s;
+}
+
+TEST(NeighborListRebuild, ListHoldsEveryTouchingPairAtEveryStep) {
+  System s = colliding_gas(2e-4);
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  size_t touching = 0, missed = 0;
+  const uint64_t steps = 3000;
+  for (uint64_t n = 0; n < steps; ++n) {
+    st.step(s);
+    for (const auto& [i, j] : brute_force(s.particles, 0.0)) {
+      ++touching;
+      missed += s.pairs.find(i, j) < 0;
+    }
+  }
+  std::printf("[ list ] %llu steps, %zu list builds, %zu touching pairs checked\n",
+              static_cast<unsigned long long>(steps), s.pairs.builds(), touching);
+  EXPECT_EQ(missed, 0u);
+  EXPECT_GT(touching, 5000u);  // the gas collides
+  EXPECT_GT(s.pairs.builds(), 5u);
+  EXPECT_LT(s.pairs.builds(), steps / 5);  // and the list is reused
+}
+
+// Two spheres on a head-on course, their gap just over the skin at the first build (so not
+// listed): both displacements count (d_1 + d_2 = 2 v t), and the list takes them in before they
+// touch. A rule that waited for d_1 + d_2 > 2 skin would let them meet unlisted.
+TEST(NeighborListRebuild, HeadOnPairIsListedBeforeItTouches) {
+  const double skin = 2e-4, v = 0.5, r = 0.001;
+  System s = testing::make_system(law::make_material(1000, 2000.0 / 7.0, 0.5, 0.3), 1e-6, skin);
+  s.particles.add({0, 0, 0}, r, 2600, 0, {v, 0, 0});
+  s.particles.add({2 * r + 1.1 * skin, 0, 0}, r, 2600, 0, {-v, 0, 0});
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  EXPECT_LT(s.pairs.find(0, 1), 0);  // not listed at first
+  int touching_steps = 0, unlisted = 0;
+  for (int n = 0; n < 1000; ++n) {
+    st.step(s);
+    if (norm2(s.particles.x[0] - s.particles.x[1]) < 4 * r * r) {
+      ++touching_steps;
+      unlisted += s.pairs.find(0, 1) < 0;
+    }
+  }
+  EXPECT_GT(touching_steps, 50);
+  EXPECT_EQ(unlisted, 0);
+  EXPECT_LT(dot(s.particles.v[0] - s.particles.v[1], s.particles.x[1] - s.particles.x[0]), 0)
+      << "they bounced";
+}
+
+// One sphere flies past others at rest: the largest displacement alone bounds every gap's
+// change, so the list lasts until it has moved one skin (the common 2 d_max > skin rule would
+// rebuild twice as often). It still collides with what it meets.
+TEST(NeighborListRebuild, LoneMoverRebuildsOncePerSkin) {
+  const double skin = 2e-4, v = 1.0, r = 0.001;
+  System s = testing::make_system(law::make_material(1000, 2000.0 / 7.0, 0.5, 0.3), 2e-6, skin);
+  s.particles.add({0, 0, 0}, r, 2600, 0, {v, 0, 0});
+  for (int k = 1; k <= 10; ++k) s.particles.add({k * 0.003, 0.0025, 0}, r, 2600, 0);  // beside
+  s.particles.add({0.0325, 0, 0}, r, 2600, 0);  // ahead: hit after 3 cm
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  const uint64_t steps = 14000;  // 2.8 cm
+  st.run(s, steps);
+  const double travelled = v * s.dt * steps;
+  EXPECT_NEAR(double(s.pairs.builds()), travelled / skin, 2.0);  // prime's build + one per skin
+  auto ahead = [&] {  // the list builds reorder the particles: find it by its id
+    return static_cast<size_t>(std::find(s.particles.id.begin(), s.particles.id.end(), 11) -
+                               s.particles.id.begin());
+  };
+  EXPECT_EQ(s.particles.v[ahead()], Vec3{});  // not reached yet (2.5 mm to go)
+  st.run(s, 3000);                            // 6 mm further: it was hit
+  EXPECT_GT(s.particles.v[ahead()].x, 0.5);   // (1 + e) / 2 v = 0.75 m/s
 }
 
 }  // namespace
