@@ -22,11 +22,15 @@ System settling_box(unsigned seed) {
                     {{L, 0, 0}, {-1, 0, 0}, 0},
                     {{0, 0, 0}, {0, 1, 0}, 0},
                     {{0, L, 0}, {0, -1, 0}, 0}};
+  // A jittered lattice (pitch 5.2 mm, apart at the start), 25 per layer, falling onto the floor.
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0.003, L - 0.003);
-  const double radii[] = {0.0025, 0.001, 0.0005};
+  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+  const double radii[] = {0.0025, 0.001, 0.0005}, pitch = 0.0052;
   for (int k = 0; k < 600; ++k)
-    s.particles.add({u(rng), u(rng), 0.002 + 0.06 * k / 600.0}, radii[k % 3], 2600, 0);
+    s.particles.add(
+        {0.003 + pitch * (k % 5) + jitter(rng), 0.003 + pitch * (k / 5 % 5) + jitter(rng),
+         0.003 + pitch * (k / 25) + jitter(rng)},
+        radii[k % 3], 2600, 0);
   s.reorder_every = 2;
   return s;
 }
@@ -40,6 +44,7 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   Stepper<NoCohesion>().run(b, 3000);
   omp_set_num_threads(saved);
   ASSERT_GT(a.pairs.builds(), 3u) << "the run must rebuild (and reorder) the list";
+  ASSERT_LT(a.pairs.builds(), 1000u) << "and reuse it between builds";
   ASSERT_EQ(a.particles.size(), b.particles.size());
   for (size_t i = 0; i < a.particles.size(); ++i) {
     ASSERT_EQ(a.particles.id[i], b.particles.id[i]);
