@@ -4,6 +4,8 @@
 # on 1 and 2 threads, plus the paper mix at N = 5,000 .. 55,202 for the cost-per-particle-step
 # plot. Settled beds are prepared once and kept in $STATE (default bench-state/): the first run
 # takes long (it settles each bed 0.3 s and spins it 0.1 s at dt = 1e-5), later runs only time.
+# With LARGE=1 the plot also gets 500,000 spheres of the mix in the paper pan scaled 2.09x (its
+# volume 9.1x); settling that bed (0.25 s + 0.05 s) takes about 35 minutes on 2 cores.
 #   bench/run_table.sh [BUILD_DIR]       (default build) -> $OUT/table.txt, $OUT/cost_vs_n.{csv,png}
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,13 +34,15 @@ run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$step
 
 # Cost per particle-step against N: the paper mix scaled down (same fractions).
 echo "n,dt,threads,particle_steps_per_s,ns_per_particle_step" > "$out/cost_vs_n.csv"
-for n in 5000 10000 20000 55202; do
+for n in 5000 10000 20000 55202 ${LARGE:+500000}; do
   counts=$(awk -v n="$n" 'BEGIN { split("2,43,1466,11868,41823", c, ","); t = 55202;
     s = 0; for (k = 1; k <= 4; ++k) { m[k] = int(c[k] * n / t + 0.5); if (m[k] < 1) m[k] = 1; s += m[k] }
     printf "%d,%d,%d,%d,%d", m[1], m[2], m[3], m[4], n - s }')
   name="mix_$n"
   [[ $n == 55202 ]] && name=paper_mix
-  run "$name" --particles.counts="$counts" --steps "$steps" --threads 1,2 --measure-dt 1e-6 |
+  large=()
+  [[ $n == 500000 ]] && large=(--pan.mesh_scale=2.09 --particles.settle_time=0.25 --run.duration=0.05)
+  run "$name" --particles.counts="$counts" "${large[@]}" --steps "$steps" --threads 1,2 --measure-dt 1e-6 |
     sed -nE 's/^dt = ([^ ]+) s, skin [^ ]+ m, threads ([0-9]+): ([^ ]+) particle-steps.*/\1 \2 \3/p' |
     awk -v n="$n" '{ printf "%d,%s,%s,%s,%.1f\n", n, $1, $2, $3, 1e9 / $3 }' >> "$out/cost_vs_n.csv"
 done
