@@ -100,14 +100,28 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
                 g_state.c_str(), s.time);
   } else {
     // As run.cpp does: in chunks, park what went over the rim and stop if a guard trips.
+    // Progress on stderr every 30 s (a 500k bed takes over half an hour).
+    const uint64_t total = settle + warm;
+    uint64_t prepared = 0;
+    double last_report = 0;
     auto advance = [&](uint64_t n) {
       for (uint64_t done = 0; done < n;) {
         const uint64_t chunk = std::min<uint64_t>(500, n - done);
         st.run(s, chunk);
         done += chunk;
+        prepared += chunk;
         park_spilled(s, limits);
         const std::string bad = check_guards(s, limits);
         if (!bad.empty()) throw std::runtime_error("preparing the bed: " + bad);
+        const double now =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (now - last_report >= 30 && prepared < total) {
+          last_report = now;
+          std::fprintf(
+              stderr, "preparing the bed: step %llu of %llu, %.0f s so far, ~%.0f s left\n",
+              static_cast<unsigned long long>(prepared), static_cast<unsigned long long>(total),
+              now, now * double(total - prepared) / double(prepared));
+        }
       }
     };
     set_pan_motion(b, false);

@@ -40,6 +40,17 @@ int pelletizer(const std::string& args) {
                            : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1);
 }
 
+std::string pelletizer_output(const std::string& args, int* rc) {
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  const int status = pclose(p);
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
 io::VtuContents last_frame(const fs::path& dir) {
   const auto entries = io::PvdSeries::read(dir / "particles.pvd");
   EXPECT_FALSE(entries.empty());
@@ -74,7 +85,10 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   const auto entries = io::PvdSeries::read(cut / "particles.pvd");
   for (const auto& e : entries) EXPECT_NO_THROW(io::read_vtu(cut / e.file)) << e.file;
   // A kill mid-write leaves the frame's hidden temporary (never listed); the resume removes it.
-  ASSERT_EQ(pelletizer("run " + cfg + " --quiet --resume --output.dir=" + cut.string()), 0);
+  int resumed = -1;
+  const std::string said =
+      pelletizer_output("run " + cfg + " --quiet --resume --output.dir=" + cut.string(), &resumed);
+  ASSERT_EQ(resumed, 0) << said;
   for (const auto& f : fs::directory_iterator(cut))
     EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos) << f.path();
   // Compare the final frame with the uninterrupted run.
@@ -94,17 +108,6 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   EXPECT_TRUE(fs::exists(full / "log.csv"));
   EXPECT_TRUE(fs::exists(full / "bridges.pvd"));
   fs::remove_all(kDir);
-}
-
-std::string pelletizer_output(const std::string& args, int* rc) {
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  const int status = pclose(p);
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
 }
 
 // A dt past the integrator's stability limit is refused with the limit in the message; forced,
