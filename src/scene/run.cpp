@@ -129,8 +129,13 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
       std::fprintf(stderr, "note: the scene differs from the one the checkpoint was made with\n");
     set_pan_motion(b, int64_t(s.step) >= settle_step);
     next_frame = meta.frames_written;
-    out.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, s.time));
-    log.emplace(io::CsvLog::resume(dir / "log.csv", log_columns, s.time));
+    // A checkpoint taken at a frame's step comes before that frame (written at the top of the
+    // next pass), so a run killed after it has written the frame at the checkpoint's own time.
+    // The resumed run writes it again: the series and the log then keep only what came before.
+    const bool frame_due = frame_step(next_frame) <= int64_t(s.step);
+    const double keep_until = frame_due ? std::nextafter(s.time, -INFINITY) : s.time;
+    out.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, keep_until));
+    log.emplace(io::CsvLog::resume(dir / "log.csv", log_columns, keep_until));
     if (!opt.quiet)
       std::fprintf(stderr, "resumed at t = %.6g s (step %llu)\n", s.time,
                    (unsigned long long)s.step);

@@ -11,8 +11,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/checkpoint.hpp"
 #include "io/pvd_series.hpp"
 #include "io/vtu_reader.hpp"
+#include "scene/scene_build.hpp"
+#include "scene/scene_config.hpp"
 
 namespace pellet {
 namespace {
@@ -107,6 +110,54 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   EXPECT_TRUE(fs::exists(full / "scene.cfg"));
   EXPECT_TRUE(fs::exists(full / "log.csv"));
   EXPECT_TRUE(fs::exists(full / "bridges.pvd"));
+  fs::remove_all(kDir);
+}
+
+size_t line_count(const fs::path& file) {
+  std::ifstream in(file);
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
+// A checkpoint taken at a frame's step comes before that frame, which the next pass writes; a
+// run killed just after it has the frame in its series and log already. (A clean-clone CI hit
+// this: the resume then failed on writing the frame again.) Made here without a kill: the
+// final checkpoint of a finished run, with its last frame (at the checkpoint's time) not
+// counted. Resumed for longer, the run must write that frame again and end bit-identical to an
+// uninterrupted run, with one log row per frame.
+TEST(RunEndToEnd, ResumesFromACheckpointTakenAtAFrameStep) {
+  const std::string cfg = tiny_scene(0.2);
+  const fs::path full = kDir / "full_at_frame", cut = kDir / "cut_at_frame";
+  const std::string dry = " --quiet --liquid.water_content=0";
+  ASSERT_EQ(pelletizer("run " + cfg + dry + " --run.duration=0.3 --output.dir=" + full.string()),
+            0);
+  ASSERT_EQ(pelletizer("run " + cfg + dry + " --run.duration=0.2 --output.dir=" + cut.string()), 0);
+  {
+    const Scene sc = load_scene(cfg, {"--liquid.water_content=0", "--run.duration=0.2"});
+    BuiltScene b = build_scene(sc, false);
+    set_pan_motion(b, true);
+    io::CheckpointMeta meta;
+    const std::string ckpt = (cut / "checkpoint.bin").string();
+    io::load_checkpoint(ckpt, b.system, meta);
+    const auto entries = io::PvdSeries::read(cut / "particles.pvd");
+    ASSERT_EQ(meta.frames_written, entries.size());
+    ASSERT_EQ(entries.back().time, b.system.time) << "the run must end on a frame";
+    meta.frames_written -= 1;
+    io::save_checkpoint(ckpt, b.system, meta);
+  }
+  int rc = -1;
+  const std::string said = pelletizer_output(
+      "run " + cfg + dry + " --run.duration=0.3 --resume --output.dir=" + cut.string(), &rc);
+  ASSERT_EQ(rc, 0) << said;
+  const io::VtuContents a = last_frame(full), b = last_frame(cut);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)));
+  const auto fa = io::PvdSeries::read(full / "particles.pvd");
+  const auto fb = io::PvdSeries::read(cut / "particles.pvd");
+  ASSERT_EQ(fa.size(), fb.size());
+  for (size_t k = 0; k < fa.size(); ++k) EXPECT_EQ(fa[k].time, fb[k].time) << k;
+  EXPECT_EQ(line_count(full / "log.csv"), line_count(cut / "log.csv"));
   fs::remove_all(kDir);
 }
 
