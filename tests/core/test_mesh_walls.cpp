@@ -21,6 +21,7 @@
 #include <random>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "geometry/mesh_generators.hpp"
@@ -649,6 +650,19 @@ TEST(MeshWallPan, TiltedPanCarriesParticleUpAndItFallsBack) {
 // ---------------------------------------------------------------------------------------------
 // 5. A bed in the rotating tilted pan loses no particle through the mesh.
 
+// Triangles of mesh 0 within particle i's radius of its body-frame centre xb (a fresh tree
+// query), and how many of them are missing from its wall candidates.
+std::pair<size_t, size_t> touched_but_not_candidates(const System& s, size_t i, const Vec3& xb) {
+  std::vector<uint32_t> touched;
+  s.walls.meshes[0].mesh->triangles_near(xb, s.particles.radius[i], touched);
+  const int64_t slot = s.walls.near_slot(i);
+  if (slot < 0) return {touched.size(), touched.size()};
+  const auto [first, last] = s.walls.candidates(slot, 0);
+  size_t missed = 0;
+  for (uint32_t t : touched) missed += std::find(first, last, t) == last;
+  return {touched.size(), missed};
+}
+
 struct BedRun {
   size_t particles = 0;
   size_t outside = 0;   // centre crossed the rim or the bottom, or above the rim top
@@ -712,18 +726,9 @@ BedRun bed_in_pan(int n, double t_end, bool check_candidates = false) {
       // the particle is above the rim top (thrown out of the open pan).
       if (rho >= kPanD / 2 || xb.z <= 0 || xb.z >= kPanH) out[p.id[i]] = 1;
       if (!check_candidates) continue;
-      std::vector<uint32_t> touching;
-      s.walls.meshes[0].mesh->triangles_near(xb, p.radius[i], touching);
-      const int64_t slot = s.walls.near_slot(i);
-      for (uint32_t t : touching) {
-        bool found = false;
-        if (slot >= 0) {
-          const auto [first, last] = s.walls.candidates(slot, 0);
-          found = std::find(first, last, t) != last;
-        }
-        b.missed_triangles += !found;
-        b.checked_triangles += 1;
-      }
+      const auto [touched, missed] = touched_but_not_candidates(s, i, xb);
+      b.checked_triangles += touched;
+      b.missed_triangles += missed;
     }
     b.wall_builds = s.walls.builds();
   });
@@ -765,19 +770,9 @@ TEST(MeshWallCandidates, SphereFlyingAtThePlateFindsItBeforeTouching) {
   Stepper<NoCohesion> st;
   int touching_steps = 0, unseen = 0;
   run_until(s, st, 0.004, [&] {
-    std::vector<uint32_t> touched;
-    s.walls.meshes[0].mesh->triangles_near(s.particles.x[0], r, touched);
-    if (touched.empty()) return;
-    ++touching_steps;
-    const int64_t slot = s.walls.near_slot(0);
-    for (uint32_t t : touched) {
-      if (slot < 0) {
-        ++unseen;
-        continue;
-      }
-      const auto [first, last] = s.walls.candidates(slot, 0);
-      unseen += std::find(first, last, t) == last;
-    }
+    const auto [touched, missed] = touched_but_not_candidates(s, 0, s.particles.x[0]);
+    touching_steps += touched > 0;
+    unseen += static_cast<int>(missed);
   });
   EXPECT_GT(touching_steps, 10);
   EXPECT_EQ(unseen, 0);
