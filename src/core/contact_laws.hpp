@@ -90,12 +90,23 @@ struct ContactForce {
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
   const Vec3 vt = vc_t - dot(vc_t, n) * n;
 
-  // Rotate the spring into the current tangent plane, keeping its length.
+  // Rotate the spring into the current tangent plane, keeping its length: p = xi - (xi.n) n,
+  // xi = p |xi| / |p| = p (1 - u)^(-1/2) with u = (xi.n)^2 / |xi|^2.
   const double xi_len2 = norm2(xi);
   if (xi_len2 > 0) {
-    Vec3 p = xi - dot(xi, n) * n;
-    const double p_len2 = norm2(p);
-    xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : Vec3{};
+    const double c = dot(xi, n);
+    const Vec3 p = xi - c * n;
+    // 1 / |xi|^2 needs only the stored spring, so it does not wait for n. The normal turns by
+    // a small angle per step (u ~ angle^2): there the series 1 + u/2 + 3u^2/8 + 5u^3/16 is the
+    // rescale to within 35/128 u^4 < 3e-17 (u < 1e-4), without a square root and a division
+    // on the contact's longest chain of dependent operations (the pair stage waits on it).
+    const double u = c * c * (1.0 / xi_len2);
+    if (u < 1e-4) {
+      xi = p * (1.0 + u * (0.5 + u * (0.375 + u * 0.3125)));
+    } else {
+      const double p_len2 = norm2(p);
+      xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : Vec3{};
+    }
   }
   xi += (onset * dt) * vt;
 
@@ -118,6 +129,7 @@ struct ContactForce {
 // to the contact point. model.md uses a = R; particle pairs here use a_i = d R_i / (R_i + R_j)
 // (so a_i + a_j = d, the centre distance), which makes the pair torques conserve angular
 // momentum exactly and stays positive for any overlap; it differs from R by O(delta).
+// Only the products a n enter: the stepper passes (a_i / d, the centre-to-centre vector).
 [[gnu::always_inline]] inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ai,
                                                     const Vec3& vj, const Vec3& wj, double aj,
                                                     const Vec3& n) {

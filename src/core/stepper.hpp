@@ -169,15 +169,28 @@ class Stepper {
       s.walls.permute(order);
     }
     s.pairs.build(p, order);
-    // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
-    // interacts and zeroes it when it stops, so a fresh list starts from zero.
-    s.partner_share.assign(s.pairs.num_pairs(), PartnerShare{});
+    zero_partner_share(s);
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
     const bool walls_stale = wall_moved2 < 0 ? s.walls.needs_rebuild(p, s.time)
                                              : s.walls.needs_rebuild_given(wall_moved2, s.time);
     if (!order.empty() || walls_stale) rebuild_walls(s);
+  }
+
+  // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
+  // interacts and zeroes it when it stops, so a fresh list starts from zero. Zeroed in place,
+  // with room for 1/8 more pairs: reallocated at each build that listed a few more pairs, the
+  // 14 MB of the 55k bed at dt = 1e-5 cost their first-touch page faults again each time.
+  static void zero_partner_share(System& s) {
+    const size_t n = s.pairs.num_pairs();
+    std::vector<PartnerShare>& share = s.partner_share;
+    if (share.capacity() < n) share.reserve(n + n / 8);
+    share.resize(n);
+    PartnerShare* d = share.data();
+    const int64_t count = static_cast<int64_t>(n);
+#pragma omp parallel for schedule(static)
+    for (int64_t k = 0; k < count; ++k) d[k] = PartnerShare{};
   }
 
   static void rebuild_walls(System& s) {
@@ -283,16 +296,20 @@ class Stepper {
           }
           continue;
         }
+        // The contact's chain of dependent operations bounds this loop: 1/dist from 1/dist^2,
+        // which does not wait for the square root, and nothing before the law waits for the
+        // normal.
         const double dist = std::sqrt(dist2);
-        // One division each (a Vec3 / s is three): divisions and square roots bound this loop.
-        const Vec3 nrm = dist > 0 ? (1.0 / dist) * d : Vec3{0, 0, 1};
+        const double inv_dist2 = 1.0 / dist2;
+        const Vec3 nrm = dist2 > 0 ? (dist * inv_dist2) * d : Vec3{0, 0, 1};
         const double delta = rs - dist;
-        // Lever arms to the contact point, a_i + a_j = dist (see law::contact_velocity).
-        const double lever = dist / rs, ai = lever * ri, aj = lever * rj;
+        // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
+        // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
+        const double inv_rs = 1.0 / rs, bi = ri * inv_rs, bj = rj * inv_rs;
         // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
         const Vec3 vc =
-            law::contact_velocity(vi, wi, ai, pj.v_predicted(), pj.w_predicted(), aj, nrm);
-        const Vec3 vc_half = law::contact_velocity(vhi, whi, ai, pj.v_half, pj.w_half, aj, nrm);
+            law::contact_velocity(vi, wi, bi, pj.v_predicted(), pj.w_predicted(), bj, d);
+        const Vec3 vc_half = law::contact_velocity(vhi, whi, bi, pj.v_half, pj.w_half, bj, d);
         const double mj = pj.mass;
         const double mstar = mi * mj / (mi + mj);
         const law::ContactForce c =
@@ -304,10 +321,10 @@ class Stepper {
           f -= coh_.pair_force(p, i, j, -delta) * nrm;
           st |= kBridgeAlive;
         }
-        const Vec3 nxf = cross(nrm, c.ft);
+        const Vec3 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
         fi += f;
-        tqi -= ai * nxf;
-        share[tpos[k]] = {-f, -aj * nxf};
+        tqi -= bi * dxf;
+        share[tpos[k]] = {-f, -bj * dxf};
         nl.state[k] = st;
       }
       p.f[i] = fi;
