@@ -57,8 +57,12 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
     if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())
       warnings_.push_back(w);
   }
+  pp_contact_.resize(n * n);
+  for (size_t k = 0; k < n * n; ++k) pp_contact_[k] = pair_table_->force(pp_[k], 0.0);
+  pw_contact_.resize(n);
   for (size_t a = 0; a < n; ++a) {
     pw_[a] = prepare(*wall_table_, wr[a], wv[a]);
+    pw_contact_[a] = wall_table_->force(pw_[a], 0.0);
     wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
     const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);
     if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())

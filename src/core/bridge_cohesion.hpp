@@ -27,17 +27,16 @@ class BridgeCohesion {
   // Builds the tables over the V* range the scene's pairs use.
   explicit BridgeCohesion(const BridgeSetup& setup);
 
-  double pair_rupture_gap(const ParticleStore& p, uint32_t i, uint32_t j) const {
-    return pp_[p.type[i] * n_ + p.type[j]].rupture_gap;
+  double pair_rupture_gap(uint16_t ti, uint16_t tj) const { return pp_[ti * n_ + tj].rupture_gap; }
+  // Touching (gap <= 0) the table's value at gap 0, kept per type pair: a touching pair, most
+  // of the pairs with a bridge, then needs no stencil.
+  double pair_force(uint16_t ti, uint16_t tj, double gap) const {
+    const size_t k = ti * n_ + tj;
+    return gap <= 0 ? pp_contact_[k] : pair_table_->force(pp_[k], gap);
   }
-  double pair_force(const ParticleStore& p, uint32_t i, uint32_t j, double gap) const {
-    return pair_table_->force(pp_[p.type[i] * n_ + p.type[j]], gap);
-  }
-  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const {
-    return pw_[p.type[i]].rupture_gap;
-  }
-  double wall_force(const ParticleStore& p, uint32_t i, double gap) const {
-    return wall_table_->force(pw_[p.type[i]], gap);
+  double wall_rupture_gap(uint16_t ti) const { return pw_[ti].rupture_gap; }
+  double wall_force(uint16_t ti, double gap) const {
+    return gap <= 0 ? pw_contact_[ti] : wall_table_->force(pw_[ti], gap);
   }
   // Largest rupture gaps (m): how far the neighbour search and wall queries must reach.
   double pair_reach() const { return pair_reach_; }
@@ -61,6 +60,7 @@ class BridgeCohesion {
   int n_ = 0;
   std::shared_ptr<const liquid::BridgeTable> pair_table_, wall_table_;
   std::vector<liquid::BridgeTable::Prepared> pp_, pw_;
+  std::vector<double> pp_contact_, pw_contact_;  // force at gap 0 (N)
   double pair_reach_ = 0, wall_reach_ = 0;
   std::vector<std::string> warnings_;
 };
@@ -71,17 +71,14 @@ class BridgeCohesionDirect {
   static constexpr bool enabled = true;
   BridgeCohesionDirect() = default;
   explicit BridgeCohesionDirect(const BridgeSetup& setup);
-  double pair_rupture_gap(const ParticleStore& p, uint32_t i, uint32_t j) const {
-    return pair_sc_[p.type[i] * n_ + p.type[j]];
-  }
-  double pair_force(const ParticleStore& p, uint32_t i, uint32_t j, double gap) const {
-    const size_t k = p.type[i] * n_ + p.type[j];
+  double pair_rupture_gap(uint16_t ti, uint16_t tj) const { return pair_sc_[ti * n_ + tj]; }
+  double pair_force(uint16_t ti, uint16_t tj, double gap) const {
+    const size_t k = ti * n_ + tj;
     return liquid::bridge_force_direct(pair_reff_[k], pair_v_[k], gap, s_.particle_params);
   }
-  double wall_rupture_gap(const ParticleStore& p, uint32_t i) const { return wall_sc_[p.type[i]]; }
-  double wall_force(const ParticleStore& p, uint32_t i, double gap) const {
-    const size_t k = p.type[i];
-    return liquid::bridge_force_direct(wall_reff_[k], wall_v_[k], gap, s_.wall_params);
+  double wall_rupture_gap(uint16_t ti) const { return wall_sc_[ti]; }
+  double wall_force(uint16_t ti, double gap) const {
+    return liquid::bridge_force_direct(wall_reff_[ti], wall_v_[ti], gap, s_.wall_params);
   }
   double pair_reach() const;
   double wall_reach() const;

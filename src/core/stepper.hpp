@@ -274,14 +274,14 @@ class Stepper {
             if (st & kBridgeAlive) {
               const double dist = std::sqrt(dist2);
               const double gap = dist - rs;
-              if (gap > coh_.pair_rupture_gap(p, i, j)) {
+              if (gap > coh_.pair_rupture_gap(ti, pj.type)) {
                 nl.state[k] = 0;
                 nl.spring[k] = {};
                 share[tpos[k]] = {};
                 continue;
               }
               const Vec3 nrm = (1.0 / dist) * d;
-              const Vec3 f = -coh_.pair_force(p, i, j, gap) * nrm;
+              const Vec3 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
               fi += f;
               share[tpos[k]] = {-f, {}};
               nl.state[k] = kBridgeAlive;
@@ -318,7 +318,7 @@ class Stepper {
         Vec3 f = c.force;
         st = kTouching;
         if constexpr (Cohesion::enabled) {
-          f -= coh_.pair_force(p, i, j, -delta) * nrm;
+          f -= coh_.pair_force(ti, pj.type, -delta) * nrm;
           st |= kBridgeAlive;
         }
         const Vec3 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
@@ -413,8 +413,8 @@ class Stepper {
       sl.normal = hit.normal;
       if (!touching) {
         if constexpr (Cohesion::enabled) {
-          if ((sl.state & kBridgeAlive) && -hit.overlap <= coh_.wall_rupture_gap(p, i)) {
-            f -= coh_.wall_force(p, i, -hit.overlap) * hit.normal;
+          if ((sl.state & kBridgeAlive) && -hit.overlap <= coh_.wall_rupture_gap(pi.type)) {
+            f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
             sl.state = kBridgeAlive;
             sl.spring = {};
             continue;
@@ -444,7 +444,7 @@ class Stepper {
       tq -= ri * cross(hit.normal, c.ft);
       sl.state = kTouching;
       if constexpr (Cohesion::enabled) {
-        f -= coh_.wall_force(p, i, -hit.overlap) * hit.normal;
+        f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
         sl.state |= kBridgeAlive;
       }
     }

@@ -147,7 +147,7 @@ TEST_P(PairBridgeBinds, SettlesAtStaticOverlapOfBridgeContactForce) {
   EXPECT_LT(max_gap_after, s_c) << "the bridge should never have been stretched to rupture";
   EXPECT_TRUE(s.pairs.state[k] & kBridgeAlive);
   // Equilibrium: exactly the engine's own (table) contact force...
-  const double f_engine = coh.pair_force(s.particles, 0, 1, -delta);
+  const double f_engine = coh.pair_force(s.particles.type[0], s.particles.type[1], -delta);
   EXPECT_NEAR(kK * delta, f_engine, 1e-9 * f_engine);
   // ...and the closure's within the table's error.
   EXPECT_NEAR(delta, delta_eq, kTableError * delta_eq);
@@ -478,7 +478,8 @@ std::vector<Vec3> trajectory(System& s, const Cohesion& coh, int steps, int* min
         s.pairs.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) {
           const double g = norm(s.particles.x[i] - s.particles.x[j]) - s.particles.radius[i] -
                            s.particles.radius[j];
-          if (g > 0 && g < coh.pair_rupture_gap(s.particles, i, j)) ++*min_lane_gaps;
+          if (g > 0 && g < coh.pair_rupture_gap(s.particles.type[i], s.particles.type[j]))
+            ++*min_lane_gaps;
         });
     if (k % 100) continue;
     for (size_t i = 0; i < s.particles.size(); ++i) {
@@ -549,15 +550,23 @@ TEST(DryRunsNoBridgeCode, DryClassAmongWetHasNoBridge) {
   p.add({0, 0, 0}, r, kDensity, 1);
   const double v01 = liquid::bridge_volume_pair(setup.type_liquid[0], 0);
   const double reff = liquid::r_eff_pair(r, r);
-  EXPECT_EQ(coh.pair_rupture_gap(p, 1, 1), 0);
-  EXPECT_EQ(coh.pair_force(p, 1, 1, -1e-7), 0);
-  EXPECT_EQ(coh.wall_rupture_gap(p, 1), 0);
-  EXPECT_EQ(coh.wall_force(p, 1, -1e-7), 0);
+  EXPECT_EQ(coh.pair_rupture_gap(p.type[1], p.type[1]), 0);
+  EXPECT_EQ(coh.pair_force(p.type[1], p.type[1], -1e-7), 0);
+  EXPECT_EQ(coh.wall_rupture_gap(p.type[1]), 0);
+  EXPECT_EQ(coh.wall_force(p.type[1], -1e-7), 0);
   const double f01 = liquid::bridge_force_direct(reff, v01, 0, setup.particle_params);
-  EXPECT_NEAR(coh.pair_force(p, 0, 1, 0), f01, kTableError * f01);
-  EXPECT_NEAR(coh.pair_rupture_gap(p, 0, 1), liquid::rupture_gap(reff, v01, setup.particle_params),
-              kTableRuptureError * coh.pair_rupture_gap(p, 0, 1));
-  EXPECT_GT(coh.wall_force(p, 0, 0), 0);
+  EXPECT_NEAR(coh.pair_force(p.type[0], p.type[1], 0), f01, kTableError * f01);
+  EXPECT_NEAR(coh.pair_rupture_gap(p.type[0], p.type[1]),
+              liquid::rupture_gap(reff, v01, setup.particle_params),
+              kTableRuptureError * coh.pair_rupture_gap(p.type[0], p.type[1]));
+  EXPECT_GT(coh.wall_force(p.type[0], 0), 0);
+  // Touching, the force is the value kept per type pair: the table's at gap 0, the limit of
+  // its values at small positive gaps (where the stencil is evaluated).
+  const double f_touch = coh.pair_force(p.type[0], p.type[1], -1e-7);
+  EXPECT_EQ(f_touch, coh.pair_force(p.type[0], p.type[1], 0.0));
+  EXPECT_NEAR(f_touch, coh.pair_force(p.type[0], p.type[1], 1e-14), 1e-9 * f_touch);
+  const double w_touch = coh.wall_force(p.type[0], -1e-7);
+  EXPECT_NEAR(w_touch, coh.wall_force(p.type[0], 1e-14), 1e-9 * w_touch);
 }
 
 // ---------------------------------------------------------------------------------------------
