@@ -52,11 +52,14 @@ inline PairMaterial make_material(double kn, double kt, double restitution, doub
 }
 
 // Result of one spring-dashpot contact: force on the first body and the tangential part.
-struct ContactForce {
-  Vec3 force;     // total contact force on body i (N) = fn n + ft
-  Vec3 ft;        // tangential part (N); torque on i is (-R_i n) x ft
+// V: Vec3, or V4 (core/vec4.hpp) in the pair loop.
+template <class V = Vec3>
+struct ContactForceT {
+  V force;        // total contact force on body i (N) = fn n + ft
+  V ft;           // tangential part (N); torque on i is (-R_i n) x ft
   double fn = 0;  // normal force magnitude along n (N), >= 0 when clamped
 };
+using ContactForce = ContactForceT<Vec3>;
 
 // Linear spring-dashpot normal force + tangential spring with history, dashpot and Coulomb
 // slip (model.md section 2).
@@ -72,12 +75,12 @@ struct ContactForce {
 //  (t - dt/2, t + dt/2), are weighted (tau + dt/2) / dt so their impulse covers the time the
 //  contact really existed. Without this, a dashpot switching on at full strength biases the
 //  restitution by O(dt / t_c), depending on where in the step the contact began.
-[[gnu::always_inline]] inline ContactForce spring_dashpot(const PairMaterial& m, double mstar,
-                                                          const Vec3& n, double delta,
-                                                          const Vec3& vc, const Vec3& vc_t,
-                                                          double dt, Vec3& xi,
-                                                          bool first_step = false) {
-  ContactForce c;
+template <class V>
+[[gnu::always_inline]] inline ContactForceT<V> spring_dashpot(const PairMaterial& m, double mstar,
+                                                              const V& n, double delta, const V& vc,
+                                                              const V& vc_t, double dt, V& xi,
+                                                              bool first_step = false) {
+  ContactForceT<V> c;
   const double vn = dot(vc, n);
   double onset = 1, damp = 1;
   if (first_step && vn < 0) {
@@ -88,14 +91,14 @@ struct ContactForce {
   const double eta_n = damp * m.cn_sqrt_kn * sqrt_m;
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
-  const Vec3 vt = vc_t - dot(vc_t, n) * n;
+  const V vt = vc_t - dot(vc_t, n) * n;
 
   // Rotate the spring into the current tangent plane, keeping its length: p = xi - (xi.n) n,
   // xi = p |xi| / |p| = p (1 - u)^(-1/2) with u = (xi.n)^2 / |xi|^2.
   const double xi_len2 = norm2(xi);
   if (xi_len2 > 0) {
     const double c = dot(xi, n);
-    const Vec3 p = xi - c * n;
+    const V p = xi - c * n;
     // 1 / |xi|^2 needs only the stored spring, so it does not wait for n. The normal turns by
     // a small angle per step (u ~ angle^2): there the series 1 + u/2 + 3u^2/8 + 5u^3/16 is the
     // rescale to within 35/128 u^4 < 3e-17 (u < 1e-4), without a square root and a division
@@ -105,18 +108,18 @@ struct ContactForce {
       xi = p * (1.0 + u * (0.5 + u * (0.375 + u * 0.3125)));
     } else {
       const double p_len2 = norm2(p);
-      xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : Vec3{};
+      xi = p_len2 > 0 ? p * std::sqrt(xi_len2 / p_len2) : V{};
     }
   }
   xi += (onset * dt) * vt;
 
   const double eta_t = damp * m.ct_sqrt_kt * sqrt_m;
-  Vec3 ft = -m.kt * xi - eta_t * vt;
+  V ft = -m.kt * xi - eta_t * vt;
   const double ft_max = m.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);
   if (ft2 > ft_max * ft_max) {
-    ft = ft2 > 0 ? ft * (ft_max / std::sqrt(ft2)) : Vec3{};
-    xi = m.kt > 0 ? (-1.0 / m.kt) * (ft + eta_t * vt) : Vec3{};
+    ft = ft2 > 0 ? ft * (ft_max / std::sqrt(ft2)) : V{};
+    xi = m.kt > 0 ? (-1.0 / m.kt) * (ft + eta_t * vt) : V{};
   }
   c.fn = fn;
   c.ft = ft;
@@ -130,9 +133,9 @@ struct ContactForce {
 // (so a_i + a_j = d, the centre distance), which makes the pair torques conserve angular
 // momentum exactly and stays positive for any overlap; it differs from R by O(delta).
 // Only the products a n enter: the stepper passes (a_i / d, the centre-to-centre vector).
-[[gnu::always_inline]] inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ai,
-                                                    const Vec3& vj, const Vec3& wj, double aj,
-                                                    const Vec3& n) {
+template <class V>
+[[gnu::always_inline]] inline V contact_velocity(const V& vi, const V& wi, double ai, const V& vj,
+                                                 const V& wj, double aj, const V& n) {
   return (vi - vj) - ai * cross(wi, n) - aj * cross(wj, n);
 }
 

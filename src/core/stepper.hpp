@@ -36,6 +36,7 @@
 #include "core/contact_laws.hpp"
 #include "core/reorder.hpp"
 #include "core/system.hpp"
+#include "core/vec4.hpp"
 
 namespace pellet {
 
@@ -250,11 +251,12 @@ class Stepper {
     for (int64_t ii = 0; ii < n; ++ii) {
       const uint32_t i = static_cast<uint32_t>(ii);
       const PartnerData& pi = pd[i];
-      const Vec3 xi = pi.x, vhi = pi.v_half, whi = pi.w_half;
-      const Vec3 vi = pi.v_predicted(), wi = pi.w_predicted();
+      // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
+      const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
+      const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
       const double ri = pi.radius, mi = pi.mass;
       const uint16_t ti = pi.type;
-      Vec3 fi{}, tqi{};
+      V4 fi, tqi;
       for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
         // The partners are scattered: ask for the one kPrefetchAhead pairs on now, so its line
         // arrives while this pair computes (the list is contiguous across particles).
@@ -265,7 +267,7 @@ class Stepper {
         }
         const uint32_t j = partner[k];
         const PartnerData& pj = pd[j];
-        const Vec3 d = xi - pj.x;
+        const V4 d = xi - V4::of(pj.x);
         const double dist2 = norm2(d);
         const double rj = pj.radius, rs = ri + rj;
         uint8_t st = nl.state[k];
@@ -280,10 +282,10 @@ class Stepper {
                 share[tpos[k]] = {};
                 continue;
               }
-              const Vec3 nrm = (1.0 / dist) * d;
-              const Vec3 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
+              const V4 nrm = (1.0 / dist) * d;
+              const V4 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
               fi += f;
-              share[tpos[k]] = {-f, {}};
+              share[tpos[k]] = {(-f).vec3(), {}};
               nl.state[k] = kBridgeAlive;
               nl.spring[k] = {};
               continue;
@@ -301,34 +303,36 @@ class Stepper {
         // normal.
         const double dist = std::sqrt(dist2);
         const double inv_dist2 = 1.0 / dist2;
-        const Vec3 nrm = dist2 > 0 ? (dist * inv_dist2) * d : Vec3{0, 0, 1};
+        const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
         const double delta = rs - dist;
         // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
         // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
         const double inv_rs = 1.0 / rs, bi = ri * inv_rs, bj = rj * inv_rs;
         // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
-        const Vec3 vc =
-            law::contact_velocity(vi, wi, bi, pj.v_predicted(), pj.w_predicted(), bj, d);
-        const Vec3 vc_half = law::contact_velocity(vhi, whi, bi, pj.v_half, pj.w_half, bj, d);
+        const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
+        const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
+                                            whj + V4::of(pj.kick_w), bj, d);
+        const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
         const double mj = pj.mass;
         const double mstar = mi * mj / (mi + mj);
-        const law::ContactForce c =
-            law::spring_dashpot(table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt,
-                                nl.spring[k], !(st & kTouching));
-        Vec3 f = c.force;
+        V4 spring = V4::of(nl.spring[k]);
+        const law::ContactForceT<V4> c = law::spring_dashpot(
+            table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt, spring, !(st & kTouching));
+        nl.spring[k] = spring.vec3();
+        V4 f = c.force;
         st = kTouching;
         if constexpr (Cohesion::enabled) {
           f -= coh_.pair_force(ti, pj.type, -delta) * nrm;
           st |= kBridgeAlive;
         }
-        const Vec3 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
+        const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
         fi += f;
         tqi -= bi * dxf;
-        share[tpos[k]] = {-f, -bj * dxf};
+        share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
         nl.state[k] = st;
       }
-      p.f[i] = fi;
-      p.t[i] = tqi;
+      p.f[i] = fi.vec3();
+      p.t[i] = tqi.vec3();
     }
   }
 

@@ -2,12 +2,16 @@
 // spring turned into a new tangent plane keeps its length and lies in the plane, by the series
 // for small turns and by the square root for large ones; the contact velocity from the lever
 // arms times the normal equals the one from the centre-to-centre vector scaled as the stepper
-// passes it.
+// passes it; and the law in SIMD lanes (V4, the pair loop's) gives the Vec3 law's numbers bit
+// for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "core/contact_laws.hpp"
+#include "core/vec4.hpp"
 
 namespace pellet {
 namespace {
@@ -64,6 +68,66 @@ TEST(ContactVelocity, LeverArmsTimesNormalEqualScaledCentreVector) {
   const Vec3 ai = (dist * ri / rs) * n, aj = (dist * rj / rs) * n;
   const Vec3 expect = vi - vj - cross(wi, ai) - cross(wj, aj);
   EXPECT_NEAR(norm(b - expect), 0.0, 1e-15 * norm(expect));
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
+
+TEST(V4, ArithmeticIsBitIdenticalToVec3) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3, 3);
+  auto any = [&] { return Vec3{u(rng), u(rng) * 1e-3, u(rng) * 1e5}; };
+  for (int k = 0; k < 1000; ++k) {
+    const Vec3 a = any(), b = any();
+    const double s = u(rng);
+    const V4 A = V4::of(a), B = V4::of(b);
+    ASSERT_TRUE(same_bits((A + B).vec3(), a + b));
+    ASSERT_TRUE(same_bits((A - B).vec3(), a - b));
+    ASSERT_TRUE(same_bits((-A).vec3(), -a));
+    ASSERT_TRUE(same_bits((s * A).vec3(), s * a));
+    ASSERT_TRUE(same_bits((A * s).vec3(), a * s));
+    ASSERT_TRUE(same_bits(dot(A, B), dot(a, b)));
+    ASSERT_TRUE(same_bits(norm2(A), norm2(a)));
+    ASSERT_TRUE(same_bits(cross(A, B).vec3(), cross(a, b)));
+  }
+}
+
+// The law over random contacts (first steps, sticking and sliding, small and large turns of the
+// spring) in Vec3 and in V4: the same force, tangential force and spring, bit for bit.
+TEST(V4, SpringDashpotIsBitIdenticalToVec3) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const law::PairMaterial m = law::make_material(1000, 2000.0 / 7.0, 0.1, 0.484);
+  int slipped = 0, first = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Vec3 n = normalized(Vec3{u(rng), u(rng), u(rng)});
+    const Vec3 vc{u(rng), u(rng), u(rng)}, vc_t = vc + Vec3{1e-3 * u(rng), 0, 1e-3 * u(rng)};
+    // Springs of a few um, nearly in the tangent plane (the series turns them) or anywhere
+    // (the square root does).
+    const Vec3 r{u(rng), u(rng), u(rng)};
+    const double off_plane = k % 2 ? 0.005 : 1.0;
+    const Vec3 xi0 = 3e-6 * (r - (1 - off_plane) * dot(r, n) * n);
+    const double delta = 1e-6 * (1 + u(rng)), mstar = 1e-6 * (1.5 + u(rng));
+    const bool first_step = k % 5 == 0;
+    Vec3 xi = xi0;
+    V4 xi4 = V4::of(xi0);
+    const law::ContactForce c =
+        law::spring_dashpot(m, mstar, n, delta, vc, vc_t, 1e-6, xi, first_step);
+    const law::ContactForceT<V4> c4 = law::spring_dashpot(m, mstar, V4::of(n), delta, V4::of(vc),
+                                                          V4::of(vc_t), 1e-6, xi4, first_step);
+    ASSERT_TRUE(same_bits(c.force, c4.force.vec3())) << k;
+    ASSERT_TRUE(same_bits(c.ft, c4.ft.vec3())) << k;
+    ASSERT_TRUE(same_bits(c.fn, c4.fn)) << k;
+    ASSERT_TRUE(same_bits(xi, xi4.vec3())) << k;
+    slipped += norm2(c.ft) >= 0.99 * (m.mu * c.fn) * (m.mu * c.fn);
+    first += first_step;
+  }
+  // Both branches of the law were taken.
+  EXPECT_GT(slipped, 100);
+  EXPECT_LT(slipped, 3900);
+  EXPECT_EQ(first, 800);
 }
 
 }  // namespace
