@@ -145,14 +145,6 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   return -1;
 }
 
-// Resizes v to n; growing, it reserves n + 1/8 (std::vector::resize would double the capacity
-// when a list grows by a single pair: 2x the memory of the pair arrays for no use).
-template <class T>
-void resize_with_headroom(std::vector<T>& v, size_t n) {
-  if (v.capacity() < n) v.reserve(n + n / 8);
-  v.resize(n);
-}
-
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index) {
   const size_t n = p.size();
   const auto& x = p.x;

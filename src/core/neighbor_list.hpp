@@ -24,6 +24,15 @@ enum PairStateBits : uint8_t {
   kBridgeAlive = 2,  // a liquid bridge exists (formed at first touch, see liquid/)
 };
 
+// Resizes v to n; growing, it reserves n + 1/8 (std::vector::resize would double the capacity
+// when a list grows by a single pair: 2x the memory of the pair arrays for no use). For the
+// per-pair arrays, which a list build resizes.
+template <class T>
+void resize_with_headroom(std::vector<T>& v, size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 8);
+  v.resize(n);
+}
+
 class NeighborList {
  public:
   // skin: extra distance (m) beyond contact kept in the list; the list is rebuilt when two

@@ -181,14 +181,13 @@ class Stepper {
 
   // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
   // interacts and zeroes it when it stops, so a fresh list starts from zero. Zeroed in place,
-  // with room for 1/8 more pairs: reallocated at each build that listed a few more pairs, the
-  // 14 MB of the 55k bed at dt = 1e-5 cost their first-touch page faults again each time.
+  // with room for 1/8 more pairs like the list's own arrays: reallocated at each build that
+  // listed a few more pairs, the 14 MB of the 55k bed at dt = 1e-5 cost their first-touch page
+  // faults again each time.
   static void zero_partner_share(System& s) {
     const size_t n = s.pairs.num_pairs();
-    std::vector<PartnerShare>& share = s.partner_share;
-    if (share.capacity() < n) share.reserve(n + n / 8);
-    share.resize(n);
-    PartnerShare* d = share.data();
+    resize_with_headroom(s.partner_share, n);
+    PartnerShare* d = s.partner_share.data();
     const int64_t count = static_cast<int64_t>(n);
 #pragma omp parallel for schedule(static)
     for (int64_t k = 0; k < count; ++k) d[k] = PartnerShare{};
@@ -298,9 +297,8 @@ class Stepper {
           }
           continue;
         }
-        // The contact's chain of dependent operations bounds this loop: 1/dist from 1/dist^2,
-        // which does not wait for the square root, and nothing before the law waits for the
-        // normal.
+        // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
+        // not wait for the square root, and nothing before the law waits for the normal.
         const double dist = std::sqrt(dist2);
         const double inv_dist2 = 1.0 / dist2;
         const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});

@@ -122,12 +122,12 @@ TEST(V4, SpringDashpotIsBitIdenticalToVec3) {
     ASSERT_TRUE(same_bits(c.fn, c4.fn)) << k;
     ASSERT_TRUE(same_bits(xi, xi4.vec3())) << k;
     slipped += norm2(c.ft) >= 0.99 * (m.mu * c.fn) * (m.mu * c.fn);
-    first += first_step;
+    first += first_step && dot(vc, n) < 0;  // the onset weighting applies
   }
-  // Both branches of the law were taken.
+  // The law's slip and stick branches and its onset weighting were all taken.
   EXPECT_GT(slipped, 100);
   EXPECT_LT(slipped, 3900);
-  EXPECT_EQ(first, 800);
+  EXPECT_GT(first, 100);
 }
 
 }  // namespace
