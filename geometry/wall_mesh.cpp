@@ -272,11 +272,15 @@ void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>
 }
 
 int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris, size_t n,
-                              WallContact* out, int max_out) const {
+                              WallContact* out, int max_out, double* clearance) const {
   const Impl& m = *impl_;
   CandidateSlot slots[kMaxCandidates];
   int nbuf = 0;
   const double reach = radius + m.margin;
+  // Smallest move of the centre that could let a rejected triangle pass the three distance
+  // tests below (plane distance and point distance change by at most the move); 0 once one
+  // passed them.
+  double clear = INFINITY;
   uint32_t face_plane = UINT32_MAX;  // plane of a front face contact found so far
   for (size_t i = 0; i < n; ++i) {
     const uint32_t t = tris[i];
@@ -284,17 +288,27 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     // Cheap reject: every point of the triangle is at least |plane distance| away, so a sphere
     // clear of the plane in front (s >= r) or beyond the back-side reach cannot touch it.
     const double s_plane = dot(c - m.planes[t].v0, m.planes[t].n);
-    if (s_plane >= radius || s_plane < -reach) continue;
+    if (s_plane >= radius || s_plane < -reach) {
+      clear = std::min(clear, s_plane >= radius ? s_plane - radius : -reach - s_plane);
+      continue;
+    }
     const TriData& d = m.tri[t];
     Candidate cand;
     cand.point = closest_point_on_triangle(c, d.v[0], d.v[1], d.v[2], &cand.feature);
     const Vec3 diff = c - cand.point;
     const double d2 = norm2(diff);
-    if (d2 > reach * reach) continue;
+    if (d2 > reach * reach) {
+      clear = std::min(clear, std::sqrt(d2) - reach);
+      continue;
+    }
     // In front of this triangle's plane, the centre is behind no feature of it (a back-side
     // edge or vertex contact needs the centre behind every face around it, this one included):
     // only a front contact is possible, and it needs distance < radius.
-    if (s_plane >= 0 && d2 >= radius * radius) continue;
+    if (s_plane >= 0 && d2 >= radius * radius) {
+      clear = std::min(clear, std::min(s_plane, std::sqrt(d2) - radius));  // to go behind, or in
+      continue;
+    }
+    clear = 0;
     cand.triangle = t;
     bool boundary = false, behind = true;
     double dist;
@@ -361,6 +375,7 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     out[nout++] = WallContact{cand.point,    cand.normal,  cand.overlap,
                               cand.triangle, cand.feature, cand.behind};
   }
+  if (clearance) *clearance = std::max(clear, 0.0);
   return nout;
 }
 

@@ -97,8 +97,11 @@ class WallMesh {
   // contacts and returns their number. No heap allocation. Once a front face contact is found,
   // the later candidates in its plane are skipped: in a plane the face point is the nearest,
   // their edges and vertices are no local minima (rule 2) or fall to rules 5-6.
+  // clearance (optional): 0 if some candidate came within the contact tests' range; else how
+  // far (m) the centre may move, any direction, before one could: until then the same
+  // candidates give no contact, whatever max_out.
   int sphere_contacts(const Vec3& centre, double radius, const uint32_t* tris, size_t n,
-                      WallContact* out, int max_out) const;
+                      WallContact* out, int max_out, double* clearance = nullptr) const;
 
   // Unsigned distance to the mesh and the closest point on it (CGAL accelerated).
   double distance(const Vec3& p) const;

@@ -344,20 +344,46 @@ class Stepper {
     half.h = 0.5 * s.dt;
     half.n_planes = walls.planes.size();
     half.walls = &walls;
-    const bool all = !walls.planes.empty();
-    const std::vector<uint32_t>& near = walls.mesh_candidates();
-    const int64_t count = all ? static_cast<int64_t>(p.size()) : static_cast<int64_t>(near.size());
+    if (!walls.planes.empty()) {  // planes reach every particle
+      const int64_t n = static_cast<int64_t>(p.size());
 #pragma omp parallel for schedule(static)
-    for (int64_t q = 0; q < count; ++q) {
-      const uint32_t i = all ? static_cast<uint32_t>(q) : near[q];
-      const int64_t slot = all ? walls.near_slot(i) : q;
-      if (!all && q + kPrefetchAhead < count) {  // near-wall particles are a sparse subset
-        const char* ahead =
-            reinterpret_cast<const char*>(&s.partner_data[near[q + kPrefetchAhead]]);
-        __builtin_prefetch(ahead);
-        __builtin_prefetch(ahead + 64);
+      for (int64_t i = 0; i < n; ++i)
+        wall_forces_of(s, static_cast<uint32_t>(i), walls.near_slot(i), i, half);
+      return;
+    }
+    // Meshes only: the mesh candidates, but not those whose last query found no contact and
+    // which have not moved its clearance since (WallSet::quiet; about two thirds of them in a
+    // settled bed). First each thread lists the others of its block, then it computes them
+    // with their scattered data (packed copy, history row, force) prefetched.
+    const std::vector<uint32_t>& near = walls.mesh_candidates();
+    const int64_t count = static_cast<int64_t>(near.size());
+    if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
+    uint32_t* active = s.wall_active.data();
+    const PartnerData* pd = s.partner_data.data();
+#pragma omp parallel
+    {
+      const int64_t nt = omp_get_num_threads(), tid = omp_get_thread_num();
+      const int64_t q0 = count * tid / nt, q1 = count * (tid + 1) / nt;
+      int64_t end = q0;
+      for (int64_t q = q0; q < q1; ++q) {
+        if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
+        if (!walls.quiet(p.x[near[q]], q)) active[end++] = static_cast<uint32_t>(q);
       }
-      wall_forces_of(s, i, slot, all ? i : q, half);
+      for (int64_t k = q0; k < end; ++k) {
+        if (k + kPrefetchAhead < end) {
+          const uint32_t qa = active[k + kPrefetchAhead], ia = near[qa];
+          const char* data = reinterpret_cast<const char*>(&pd[ia]);
+          __builtin_prefetch(data);
+          __builtin_prefetch(data + 64);
+          const char* row = reinterpret_cast<const char*>(s.wall_history.of(qa));
+          for (size_t b = 0; b < kWallSlots * sizeof(WallSlot); b += 64)
+            __builtin_prefetch(row + b);
+          __builtin_prefetch(&p.f[ia]);
+          __builtin_prefetch(&p.t[ia]);
+        }
+        const uint32_t q = active[k];
+        wall_forces_of(s, near[q], q, q, half);
+      }
     }
   }
 
@@ -381,7 +407,9 @@ class Stepper {
     // The particle from its packed copy: one or two cache lines instead of one per array.
     const PartnerData& pi = s.partner_data[i];
     const double ri = pi.radius;
-    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits);
+    bool quiet = false;
+    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits, &quiet);
+    if (quiet) return;  // no hits now nor at its last query, which freed its wall slots
     WallSlot* slots = s.wall_history.of(static_cast<size_t>(row));
     bool used[kWallSlots] = {false, false, false, false};
     int slot_of[kMaxWallHits];

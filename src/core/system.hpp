@@ -82,6 +82,9 @@ struct System {
   // Scratch of the integrator, written by the predictor: each particle's packed copy with the
   // half kicks dt/2 a(t) it applied (read by the force stages and the corrector).
   std::vector<PartnerData> partner_data;
+  // Scratch of the wall stage: the mesh candidates (indices into mesh_candidates()) that need
+  // their walls queried this step, each thread's in its own block.
+  std::vector<uint32_t> wall_active;
   StageTimes times;
   bool primed = false;  // forces at the current time have been computed
 };

@@ -33,7 +33,8 @@ struct WallHistory {
 
 // Slot of `hits` contact with (wall, normal) among the particle's slots, or a free one; -1 when
 // all are taken. `used` marks slots already matched this step.
-inline int match_wall_slot(const WallSlot* s, uint16_t wall, const Vec3& normal, const bool* used) {
+[[gnu::always_inline]] inline int match_wall_slot(const WallSlot* s, uint16_t wall,
+                                                  const Vec3& normal, const bool* used) {
   int best = -1;
   double best_dot = 0.5;  // cos 60 deg
   for (int k = 0; k < kWallSlots; ++k) {

@@ -118,6 +118,7 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
   }
   near_slot_.assign(n, -1);
   for (size_t k = 0; k < near_.size(); ++k) near_slot_[near_[k]] = static_cast<int64_t>(k);
+  quiet_.assign(near_.size() * nm, QuietQuery{});
 }
 
 void WallSet::permute(const std::vector<uint32_t>& order) {
@@ -137,11 +138,13 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
   near_.clear();
   cand_start_.assign(1, 0);
   cand_.clear();
+  quiet_.clear();
   x_build_.clear();  // forces a candidate rebuild
 }
 
-int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out,
-                  int max) const {
+int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max,
+                  bool* quiet) const {
+  if (quiet) *quiet = false;
   int count = 0;
   const double reach = reach_of(type);
   for (size_t k = 0; k < planes.size() && count < max; ++k) {
@@ -165,13 +168,28 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
     ContactBuffer() {}
   } buffer;
   WallContact* local = buffer.c;
+  const double range = r + reach;
+  // Only the stepper, which frees its wall history on a count of 0, passes `quiet` and so
+  // uses and keeps the per-slot record of the last query.
+  QuietQuery* last =
+      quiet && quiet_.size() == near_.size() * nm ? &quiet_[near_slot * nm] : nullptr;
+  bool queried = false;
   for (size_t m = 0; m < nm && count < max; ++m) {
     const uint32_t b = cand_start_[near_slot * nm + m], e = cand_start_[near_slot * nm + m + 1];
     if (b == e) continue;
     const PanPose& pose = poses_[m];
     const Vec3 xb = pose.to_body(x);
-    const int got = meshes[m].mesh->sphere_contacts(xb, r + reach, cand_.data() + b, e - b, local,
-                                                    std::min(kMaxWallHits, max - count));
+    if (last && norm2(xb - last[m].x_body) < last[m].clear2) continue;
+    queried = true;
+    double clear = 0;
+    const int got = meshes[m].mesh->sphere_contacts(xb, range, cand_.data() + b, e - b, local,
+                                                    std::min(kMaxWallHits, max - count), &clear);
+    if (last) {
+      // 1 nm less than the clearance: round-off in the transformed centre and in the tests is
+      // some 1e-17 m, and the next query sees at most the clearance's worth of motion.
+      const double safe = clear - 1e-9;
+      last[m] = {xb, got == 0 && safe > 0 ? safe * safe : -1};
+    }
     for (int c = 0; c < got; ++c) {
       WallHit& h = out[count++];
       h.normal = pose.dir_to_world(local[c].normal);
@@ -183,13 +201,25 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
       h.behind = local[c].behind;
     }
   }
+  if (quiet) *quiet = planes.empty() && !queried;
   return count;
+}
+
+bool WallSet::quiet(const Vec3& x, int64_t near_slot) const {
+  const size_t nm = meshes.size();
+  if (!planes.empty() || near_slot < 0 || quiet_.size() != near_.size() * nm) return false;
+  const QuietQuery* last = &quiet_[near_slot * nm];
+  for (size_t m = 0; m < nm; ++m) {
+    if (cand_start_[near_slot * nm + m] == cand_start_[near_slot * nm + m + 1]) continue;
+    if (!(norm2(poses_[m].to_body(x) - last[m].x_body) < last[m].clear2)) return false;
+  }
+  return true;
 }
 
 size_t WallSet::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(x_build_) + bytes(clearance_) + bytes(xq_body_) + bytes(near_) + bytes(cand_start_) +
-         bytes(cand_);
+         bytes(cand_) + bytes(quiet_);
 }
 
 }  // namespace pellet

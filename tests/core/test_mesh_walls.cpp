@@ -779,6 +779,42 @@ TEST(MeshWallCandidates, SphereFlyingAtThePlateFindsItBeforeTouching) {
   EXPECT_GT(s.particles.v[0].z, 0.1) << "it bounced";
 }
 
+// The stepper's hits skip a particle whose last query found no contact until it has moved its
+// clearance: a sphere descending onto the spinning, tilted pan in small steps gets the same
+// hits as a query without the record, and is skipped while far (WallSet::quiet).
+TEST(MeshWallCandidates, QuietParticlesGetTheSameHitsAsAQuery) {
+  System s = make_scene(0.5, 0.3, 1e-5);
+  PanMotion motion;
+  motion.omega = 4.08;
+  motion.tilt = 40 * kPi / 180;
+  add_mesh(s, std::make_shared<const WallMesh>(make_pan(0.28, 0.07, 48, 6)), motion);
+  s.walls.configure(0.02, 0.0);  // a skin deep enough to keep the candidates for the whole way
+  const Vec3 body0{0.05, 0.03, 0.012};  // 12 mm above the pan bottom (body frame)
+  s.particles.add(pan_pose_at(motion, 0).to_world(body0), kR, kDensity, 0);
+  s.walls.build_candidates(s.particles, 0);
+  ASSERT_GE(s.walls.near_slot(0), 0);
+  int quiet_steps = 0, touching_steps = 0;
+  for (int k = 0; k < 4000; ++k) {
+    s.walls.prepare(k * 1e-5);
+    // Down to 1 mm into the bottom, turning with the pan.
+    const Vec3 x = s.walls.pose(0).to_world(body0 - Vec3{0, 0, 0.013 * k / 4000.0});
+    WallHit a[kMaxWallHits], b[kMaxWallHits];
+    bool quiet = false;
+    const int na = s.walls.hits(x, kR, 0, s.walls.near_slot(0), a, kMaxWallHits, &quiet);
+    const int nb = s.walls.hits(x, kR, 0, s.walls.near_slot(0), b, kMaxWallHits);
+    ASSERT_EQ(na, nb) << k;
+    for (int h = 0; h < na; ++h) {
+      EXPECT_EQ(a[h].overlap, b[h].overlap) << k;
+      EXPECT_EQ(a[h].normal, b[h].normal) << k;
+    }
+    EXPECT_TRUE(!quiet || na == 0) << k;
+    quiet_steps += quiet;
+    touching_steps += nb > 0 && b[0].overlap > 0;
+  }
+  EXPECT_GT(quiet_steps, 2000);    // skipped for most of the 10 mm approach
+  EXPECT_GT(touching_steps, 200);  // and queried again once within reach
+}
+
 // The candidate triangles are reused until a particle may have moved one wall skin relative to
 // the pan (WallSet::needs_rebuild_given); at every step of a bed falling into the spinning pan
 // they hold every triangle the particle touches.

@@ -357,6 +357,67 @@ TEST(PanContacts, MaxOutIsRespected) {
   EXPECT_EQ(box.sphere_contacts(c, 0.005, near.data(), near.size(), out, 0), 0);
 }
 
+// ---- clearance: how far a sphere may move before its candidates could give a contact ----
+
+// On a flat face the clearance is the exact gap to contact: in front, the plane distance minus
+// the radius; behind, the depth beyond the back-side reach. A contact gives 0.
+TEST_F(PlateContacts, ClearanceIsTheGapOnAFlatFace) {
+  std::vector<uint32_t> all(fine.triangle_count());
+  for (uint32_t t = 0; t < all.size(); ++t) all[t] = t;
+  WallContact out[8];
+  const double reach = r + fine.backside_margin();
+  for (double z : {r + 1e-6, r + 0.003, 0.05}) {
+    double clear = -1;
+    ASSERT_EQ(fine.sphere_contacts({0.013, 0.007, z}, r, all.data(), all.size(), out, 8, &clear),
+              0);
+    EXPECT_NEAR(clear, z - r, 1e-15) << z;
+  }
+  double clear = -1;
+  ASSERT_EQ(fine.sphere_contacts({0.013, 0.007, -(reach + 0.002)}, r, all.data(), all.size(), out,
+                                 8, &clear),
+            0);
+  EXPECT_NEAR(clear, 0.002, 1e-15);
+  ASSERT_EQ(fine.sphere_contacts({0.013, 0.007, 0.004}, r, all.data(), all.size(), out, 8, &clear),
+            1);
+  EXPECT_EQ(clear, 0.0);
+}
+
+// Against the pan's curved rim, edges and vertices: every move shorter than the clearance
+// (random directions, also straight at the nearest point of the mesh) keeps the same candidates
+// free of contact, for the range the wall stage uses (candidates within 2 r + skin).
+TEST(PanContacts, MovesWithinTheClearanceGiveNoContact) {
+  const WallMesh wall(make_pan(0.28, 0.07, 48, 6));
+  Rng rng{11};
+  int sampled = 0, moves = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const double r = 0.0005 + 0.0075 * rng.next();
+    const double a = 2 * kPi * rng.next(), rho = 0.16 * std::sqrt(rng.next());
+    const Vec3 c{rho * std::cos(a), rho * std::sin(a), -0.01 + 0.09 * rng.next()};
+    std::vector<uint32_t> near;
+    wall.triangles_near(c, 2 * r + 0.002 + wall.backside_margin(), near, true);
+    if (near.empty()) continue;
+    WallContact out[8];
+    double clear = -1;
+    if (wall.sphere_contacts(c, r, near.data(), near.size(), out, 8, &clear) > 0) {
+      EXPECT_EQ(clear, 0.0) << i;
+      continue;
+    }
+    if (!(clear > 0)) continue;
+    ++sampled;
+    const Vec3 to_mesh = wall.closest_point(c) - c;
+    for (int k = 0; k < 20; ++k) {
+      Vec3 dir = k == 0 ? to_mesh : Vec3{rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5};
+      dir = normalized(dir);
+      const Vec3 moved = c + (0.999 * clear * (k == 0 ? 1.0 : rng.next())) * dir;
+      ASSERT_EQ(wall.sphere_contacts(moved, r, near.data(), near.size(), out, 8), 0)
+          << "sample " << i << " move " << k << " clearance " << clear;
+      ++moves;
+    }
+  }
+  std::printf("[ mesh ] %d clear spheres, %d moves within their clearance\n", sampled, moves);
+  EXPECT_GT(sampled, 300);
+}
+
 TEST(WallMeshErrors, EmptyMeshThrows) {
   EXPECT_THROW(WallMesh(TriangleMesh{}), MeshError);
   WallMeshOptions bad;
