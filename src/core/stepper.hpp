@@ -83,7 +83,9 @@ class Stepper {
 
  private:
   Cohesion coh_;
-  static constexpr uint32_t kPrefetchAhead = 6;  // pairs (tuned on the 55k paper bed)
+  // How far ahead the force stages prefetch scattered records (tuned on the 55k paper bed).
+  static constexpr uint32_t kPairPrefetchAhead = 16;  // listed pairs
+  static constexpr uint32_t kPrefetchAhead = 6;       // wall-stage particles
 
   void forces(System& s, bool half_step) {
     pair_forces(s);
@@ -257,10 +259,10 @@ class Stepper {
       const uint16_t ti = pi.type;
       V4 fi, tqi;
       for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
-        // The partners are scattered: ask for the one kPrefetchAhead pairs on now, so its line
+        // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its line
         // arrives while this pair computes (the list is contiguous across particles).
-        if (k + kPrefetchAhead < n_pairs) {
-          const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPrefetchAhead]]);
+        if (k + kPairPrefetchAhead < n_pairs) {
+          const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
           __builtin_prefetch(ahead);  // both lines of the 128-byte record
           __builtin_prefetch(ahead + 64);
         }
