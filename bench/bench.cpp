@@ -174,12 +174,21 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         double wall = INFINITY, cpu = 0;
         size_t spilled = 0;         // over the rim during the timed runs (parked after them)
         std::string guard_failure;  // the first guard a timed run tripped
-        const size_t builds0 = s.pairs.builds(), wb0 = s.walls.builds();
+        size_t list_builds = 0, wall_builds = 0;  // in the fastest timed run
         for (int rep = 0; rep < g_repeat; ++rep) {
           System trial = s;  // same state for every thread count
-          if (skin != trial.pairs.skin()) trial.pairs.set_skin(skin);
+          // Two untimed steps, each after a forced list and candidate build, so the timed builds
+          // find their buffers (both of the list's swapped pairs) at steady-state capacity: a
+          // fresh copy's vectors have capacity = size, and its first builds allocate and fault
+          // in memory a long run pays once.
+          for (int warm_build = 0; warm_build < 2; ++warm_build) {
+            trial.pairs.set_skin(skin);
+            trial.walls.set_skin(trial.walls.skin());
+            st.run(trial, 1);
+          }
           trial.times = StageTimes{};
           trial.pairs.build_times = {};
+          const size_t builds0 = trial.pairs.builds(), wb0 = trial.walls.builds();
           const double cpu0 = cpu_seconds();
           const auto a = std::chrono::steady_clock::now();
           st.run(trial, steps);
@@ -191,6 +200,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           if (w < wall) {
             wall = w;
             cpu = cpu_seconds() - cpu0;
+            list_builds = trial.pairs.builds() - builds0;
+            wall_builds = trial.walls.builds() - wb0;
             copy = std::move(trial);
           }
         }
@@ -201,8 +212,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             "dt = %.3g s, skin %.3g m, threads %d: %.3g particle-steps/s, %.3f ms/step; pair list "
             "rebuilt every %.0f steps, wall list every %.0f\n",
             copy.dt, copy.pairs.skin(), nt, pss, 1e3 * wall / steps,
-            double(steps) / std::max<size_t>(1, copy.pairs.builds() - builds0),
-            double(steps) / std::max<size_t>(1, copy.walls.builds() - wb0));
+            double(steps) / std::max<size_t>(1, list_builds),
+            double(steps) / std::max<size_t>(1, wall_builds));
         std::printf(
             "  stages: predict %.1f%%  neighbours %.1f%%  pair forces %.1f%%  wall forces %.1f%%  "
             "correct %.1f%%\n",
@@ -214,12 +225,14 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
                     guard_failure.empty() ? "none tripped" : guard_failure.c_str());
         const auto& bt = copy.pairs.build_times;
         const double bt_all = bt.grids + bt.search + bt.history + bt.transpose;
-        std::printf(
-            "  list build: %.2f ms each (grids %.0f%%, search %.0f%%, history %.0f%%, "
-            "transpose+copy %.0f%%)\n",
-            1e3 * bt_all / std::max<size_t>(1, copy.pairs.builds() - builds0),
-            100 * bt.grids / bt_all, 100 * bt.search / bt_all, 100 * bt.history / bt_all,
-            100 * bt.transpose / bt_all);
+        if (list_builds == 0)
+          std::printf("  list build: none in the timed steps\n");
+        else
+          std::printf(
+              "  list build: %.2f ms each (grids %.0f%%, search %.0f%%, history %.0f%%, "
+              "transpose+copy %.0f%%)\n",
+              1e3 * bt_all / list_builds, 100 * bt.grids / bt_all, 100 * bt.search / bt_all,
+              100 * bt.history / bt_all, 100 * bt.transpose / bt_all);
         std::printf(
             "  pairs listed: %zu (%.1f per particle); CPU time %.3f ms/step (all threads; "
             "%.3g particle-steps per CPU-second)\n",
