@@ -50,7 +50,7 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
   pp_.resize(n * n);
   pw_.resize(n);
   for (size_t k = 0; k < n * n; ++k) {
-    pp_[k] = prepare(*pair_table_, pr[k], pv[k]);
+    pp_[k] = pair_table_->row(prepare(*pair_table_, pr[k], pv[k]));
     pair_reach_ = std::max(pair_reach_, pp_[k].rupture_gap);
     const std::string w =
         liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
@@ -61,7 +61,7 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
   for (size_t k = 0; k < n * n; ++k) pp_contact_[k] = pair_table_->force(pp_[k], 0.0);
   pw_contact_.resize(n);
   for (size_t a = 0; a < n; ++a) {
-    pw_[a] = prepare(*wall_table_, wr[a], wv[a]);
+    pw_[a] = wall_table_->row(prepare(*wall_table_, wr[a], wv[a]));
     pw_contact_[a] = wall_table_->force(pw_[a], 0.0);
     wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
     const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);

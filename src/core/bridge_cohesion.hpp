@@ -2,7 +2,7 @@
 // (see cohesion.hpp). Particle types are size classes: every particle of a type has the same
 // radius and liquid volume, so each (type, type) and (type, wall) pair has one bridge volume
 // and effective radius, prepared once (rupture gap and table stencil) at start-up. The per-
-// contact cost is then one 4 x 4 table stencil (BridgeTable::force(Prepared, gap)).
+// contact cost is then one 4-point stencil along the gap (BridgeTable::force(Row, gap)).
 // BridgeCohesionDirect solves the closure per contact instead (slow; the accuracy reference).
 #pragma once
 #include <memory>
@@ -59,7 +59,7 @@ class BridgeCohesion {
  private:
   int n_ = 0;
   std::shared_ptr<const liquid::BridgeTable> pair_table_, wall_table_;
-  std::vector<liquid::BridgeTable::Prepared> pp_, pw_;
+  std::vector<liquid::BridgeTable::Row> pp_, pw_;
   std::vector<double> pp_contact_, pw_contact_;  // force at gap 0 (N)
   double pair_reach_ = 0, wall_reach_ = 0;
   std::vector<std::string> warnings_;

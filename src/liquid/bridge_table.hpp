@@ -71,6 +71,35 @@ class BridgeTable {
     return b.force_scale * std::max(f, 0.0);
   }
 
+  // One bridge's force against the gap alone: the four V* rows of its stencil combined once,
+  // F*(V*, t_j) on the n_s gap nodes, so a lookup is one 4-point stencil instead of 4 x 4 (the
+  // engine's per-type-pair bridges, core/bridge_cohesion.hpp). The same force as
+  // force(Prepared, gap) up to the order of the sums (round-off, ~1e-16 relative).
+  struct Row {
+    std::vector<double> f;                                 // F* at the bridge's V*, n_s gap nodes
+    double rupture_gap = 0, t_scale = 0, force_scale = 0;  // as in Prepared
+  };
+  Row row(const Prepared& b) const {
+    Row r;
+    r.f.resize(n_s_);
+    for (int t = 0; t < n_s_; ++t)
+      r.f[t] = b.wx[0] * b.rows[t] + b.wx[1] * b.rows[n_s_ + t] + b.wx[2] * b.rows[2 * n_s_ + t] +
+               b.wx[3] * b.rows[3 * n_s_ + t];
+    r.rupture_gap = b.rupture_gap;
+    r.t_scale = b.t_scale;
+    r.force_scale = b.force_scale;
+    return r;
+  }
+  double force(const Row& r, double gap) const {
+    gap = std::max(gap, 0.0);
+    if (!(gap <= r.rupture_gap)) return 0.0;
+    int bt;
+    double wt[4];
+    stencil(gap * r.t_scale, n_s_, bt, wt);
+    const double* q = r.f.data() + bt;
+    return r.force_scale * std::max(wt[0] * q[0] + wt[1] * q[1] + wt[2] * q[2] + wt[3] * q[3], 0.0);
+  }
+
   // Dimensionless forms: F / (gamma r_eff) at V* and s = S / r_eff; s_c(V*).
   double force_star(double vstar, double s) const {
     int bx;

@@ -75,6 +75,28 @@ TEST(BridgeTable, ClampNearRupture) {
   EXPECT_EQ(tab.force_star(v, 0.999 * sc), 0.0);
 }
 
+// The per-bridge row (the four V* rows combined once) gives the prepared path's force, up to
+// the order of the sums, at and between the gap nodes, and 0 from rupture on.
+TEST(BridgeTable, RowMatchesPrepared) {
+  BridgeParams p;
+  p.theta = 0.4;
+  const BridgeTable tab(p, 1e-5, 0.1, 32, 32);
+  for (double vs : {2e-5, 1e-3, 0.05})
+    for (double r : {0.5e-3, 2e-3}) {
+      const BridgeTable::Prepared b = tab.prepare(r, vs * r * r * r);
+      const BridgeTable::Row row = tab.row(b);
+      EXPECT_EQ(row.rupture_gap, b.rupture_gap);
+      const double f0 = tab.force(b, 0.0);
+      ASSERT_GT(f0, 0);
+      for (int k = -3; k <= 340; ++k) {
+        const double gap = k / 330.0 * b.rupture_gap;
+        EXPECT_NEAR(tab.force(row, gap), tab.force(b, gap), 1e-14 * f0)
+            << vs << " " << r << " " << k;
+      }
+      EXPECT_EQ(tab.force(row, 1.001 * b.rupture_gap), 0.0);
+    }
+}
+
 // The per-bridge prepared path gives the same force as the plain lookup.
 TEST(BridgeTable, PreparedMatchesPlain) {
   BridgeParams p;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -19,6 +20,11 @@ int pelletizer(const std::string& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// One pair of runs is one chaotic trajectory each: round-off-level changes to the force code
+// move the wet-dry difference of the coarse mean maximum height by several mm (seeds 1-6 of
+// this scene, session 7: 8.7, 11.4, 13.0, 21.1, 22.4, 11.3 mm; mean 14.7, sd 5.7). Three
+// seeds pooled (sd of their mean ~3.3 mm) against a 5 mm margin keep the claim and not the
+// trajectory: about 3 sd below the mean difference.
 TEST(SlowWetDry, WetCoarseParticlesRiseHigherThanDry) {
   const fs::path dir = fs::temp_directory_path() / ("pellet_wetdry_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -28,23 +34,30 @@ TEST(SlowWetDry, WetCoarseParticlesRiseHigherThanDry) {
       << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
       << "[particles]\ndiameters = 0.008,0.004\ncounts = 20,500\nsettle_time = 0.15\n"
       << "[run]\nduration = 0.45\n[output]\nfps = 40\n";
-  ASSERT_EQ(pelletizer("run " + cfg.string() +
-                       " --quiet --liquid.water_content=0 --output.dir=" + (dir / "dry").string()),
-            0);
-  ASSERT_EQ(
-      pelletizer("run " + cfg.string() +
-                 " --quiet --liquid.water_content=0.08 --output.dir=" + (dir / "wet").string()),
-      0);
   pellet::viz::AnalysisOptions opt;
   opt.t_min = 0.2;  // after settling and spin-up
-  const auto dry = pellet::viz::max_heights_of_run((dir / "dry").string(), opt);
-  const auto wet = pellet::viz::max_heights_of_run((dir / "wet").string(), opt);
-  ASSERT_GE(dry.all.count, 20u);
-  ASSERT_GE(wet.all.count, 20u);
-  // Means over the 20 coarse particles of their highest point; 1 cm is well above the
-  // frame-sampling noise (1/40 s at < 0.3 m/s moves a particle < 8 mm).
-  EXPECT_GT(wet.all.mean, dry.all.mean + 0.01)
-      << "wet " << wet.all.mean << " m, dry " << dry.all.mean << " m";
+  double dry_sum = 0, wet_sum = 0;
+  const int seeds = 3;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    double mean[2];
+    for (int wet = 0; wet < 2; ++wet) {
+      const std::string out = (dir / ((wet ? "wet" : "dry") + std::to_string(seed))).string();
+      ASSERT_EQ(
+          pelletizer("run " + cfg.string() + " --quiet --particles.seed=" + std::to_string(seed) +
+                     " --liquid.water_content=" + (wet ? "0.08" : "0") + " --output.dir=" + out),
+          0)
+          << out;
+      const auto heights = pellet::viz::max_heights_of_run(out, opt);
+      ASSERT_GE(heights.all.count, 20u) << out;  // the 20 coarse particles
+      mean[wet] = heights.all.mean;
+    }
+    std::printf("[ wet-dry ] seed %d: coarse mean max height dry %.4f m, wet %.4f m\n", seed,
+                mean[0], mean[1]);
+    dry_sum += mean[0];
+    wet_sum += mean[1];
+  }
+  EXPECT_GT(wet_sum / seeds, dry_sum / seeds + 0.005)
+      << "wet " << wet_sum / seeds << " m, dry " << dry_sum / seeds << " m";
   fs::remove_all(dir);
 }
 
