@@ -247,6 +247,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           std::printf("  wall candidates: %zu particles (%.0f %%), %.1f triangles each\n",
                       ws.near.size(), 100.0 * double(ws.near.size()) / copy.particles.size(),
                       double(ws.cand.size()) / double(ws.near.size()));
+        std::printf("  one System after the run: %.0f bytes per particle\n",
+                    g_last_bytes.total() / double(copy.particles.size()));
       }
   const double rss = peak_rss_bytes();
   std::printf(
@@ -254,8 +256,9 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
       rss / 1048576, rss / s.particles.size());
   const SystemBytes mb = g_last_bytes;
   std::printf(
-      "one System: %.0f bytes per particle (particles %.0f, pair list + history %.0f, pair "
-      "scratch %.0f, wall candidates %.0f, wall history %.0f, integrator scratch %.0f)\n",
+      "one System (the last setting): %.0f bytes per particle (particles %.0f, pair list + "
+      "history %.0f, pair scratch %.0f, wall candidates %.0f, wall history %.0f, integrator "
+      "scratch %.0f)\n",
       mb.total() / double(s.particles.size()), mb.particles / double(s.particles.size()),
       mb.pairs / double(s.particles.size()), mb.pair_scratch / double(s.particles.size()),
       mb.walls / double(s.particles.size()), mb.wall_history / double(s.particles.size()),
