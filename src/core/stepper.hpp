@@ -409,9 +409,9 @@ class Stepper {
     // The particle from its packed copy: one or two cache lines instead of one per array.
     const PartnerData& pi = s.partner_data[i];
     const double ri = pi.radius;
-    bool quiet = false;
-    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits, &quiet);
-    if (quiet) return;  // no hits now nor at its last query, which freed its wall slots
+    // The quiet candidates (WallSet::quiet) were left out by wall_forces.
+    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits,
+                                /*use_record=*/true);
     WallSlot* slots = s.wall_history.of(static_cast<size_t>(row));
     bool used[kWallSlots] = {false, false, false, false};
     int slot_of[kMaxWallHits];

@@ -143,8 +143,7 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
 }
 
 int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max,
-                  bool* quiet) const {
-  if (quiet) *quiet = false;
+                  bool use_record) const {
   int count = 0;
   const double reach = reach_of(type);
   for (size_t k = 0; k < planes.size() && count < max; ++k) {
@@ -169,18 +168,14 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
   } buffer;
   WallContact* local = buffer.c;
   const double range = r + reach;
-  // Only the stepper, which frees its wall history on a count of 0, passes `quiet` and so
-  // uses and keeps the per-slot record of the last query.
   QuietQuery* last =
-      quiet && quiet_.size() == near_.size() * nm ? &quiet_[near_slot * nm] : nullptr;
-  bool queried = false;
+      use_record && quiet_.size() == near_.size() * nm ? &quiet_[near_slot * nm] : nullptr;
   for (size_t m = 0; m < nm && count < max; ++m) {
     const uint32_t b = cand_start_[near_slot * nm + m], e = cand_start_[near_slot * nm + m + 1];
     if (b == e) continue;
     const PanPose& pose = poses_[m];
     const Vec3 xb = pose.to_body(x);
     if (last && norm2(xb - last[m].x_body) < last[m].clear2) continue;
-    queried = true;
     double clear = 0;
     const int got = meshes[m].mesh->sphere_contacts(xb, range, cand_.data() + b, e - b, local,
                                                     std::min(kMaxWallHits, max - count), &clear);
@@ -201,7 +196,6 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
       h.behind = local[c].behind;
     }
   }
-  if (quiet) *quiet = planes.empty() && !queried;
   return count;
 }
 

@@ -113,14 +113,15 @@ class WallSet {
   const PanPose& pose(size_t m) const { return poses_[m]; }
   // Wall hits of a particle (position x, radius r) at the prepared time; returns the count.
   // `near_slot` indexes mesh_candidates() (or -1 when the particle has no mesh candidates).
-  // quiet (optional, the stepper's): a particle whose candidates gave no contact at its last
-  // query with `quiet` is not queried again until it has moved (body frame) the clearance
-  // sphere_contacts reported, which gives the same count of 0. *quiet is set when no wall was
-  // queried, so the count is 0 now and was at that last query (scenes without planes only).
+  // use_record (the stepper's, which always passes each slot's own particle): a mesh whose
+  // candidates gave no contact at the slot's last recorded query is not queried again until
+  // the particle has moved (body frame) the clearance sphere_contacts reported, which gives the
+  // same count of 0; each query made is recorded.
   int hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max,
-           bool* quiet = nullptr) const;
-  // True when the stepper's hits(x, ..., near_slot, ..., &quiet) would query no wall (and set
-  // quiet).
+           bool use_record = false) const;
+  // True when hits(x, ..., near_slot, ..., use_record = true) would query no wall: the count is
+  // 0 now and was at the last query, after which the stepper freed the slot's wall history
+  // (scenes without planes only).
   bool quiet(const Vec3& x, int64_t near_slot) const;
 
   size_t builds() const { return builds_; }
@@ -178,7 +179,7 @@ class WallSet {
   std::vector<PanPose> poses_;        // per mesh, at the prepared time
   // Per (near particle, mesh): where the stepper's last query found no contact, and the squared
   // distance it may move from there before the next (-1: query). Written by hits() with
-  // `quiet` (each near slot by one thread, always with its own particle's radius and type);
+  // use_record (each near slot by one thread, always with its own particle's radius and type);
   // reset by every candidate build.
   struct QuietQuery {
     Vec3 x_body;

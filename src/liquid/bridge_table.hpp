@@ -58,11 +58,9 @@ class BridgeTable {
   }
   // Force [N] of a prepared bridge at surface gap [m]; same value as force(r_eff, V, gap).
   double force(const Prepared& b, double gap) const {
-    gap = std::max(gap, 0.0);
-    if (!(gap <= b.rupture_gap)) return 0.0;
     int bt;
     double wt[4];
-    stencil(gap * b.t_scale, n_s_, bt, wt);
+    if (!gap_stencil(gap, b.rupture_gap, b.t_scale, bt, wt)) return 0.0;
     double f = 0;
     for (int k = 0; k < 4; ++k) {
       const double* row = b.rows + k * n_s_ + bt;
@@ -91,11 +89,9 @@ class BridgeTable {
     return r;
   }
   double force(const Row& r, double gap) const {
-    gap = std::max(gap, 0.0);
-    if (!(gap <= r.rupture_gap)) return 0.0;
     int bt;
     double wt[4];
-    stencil(gap * r.t_scale, n_s_, bt, wt);
+    if (!gap_stencil(gap, r.rupture_gap, r.t_scale, bt, wt)) return 0.0;
     const double* q = r.f.data() + bt;
     return r.force_scale * std::max(wt[0] * q[0] + wt[1] * q[1] + wt[2] * q[2] + wt[3] * q[3], 0.0);
   }
@@ -144,6 +140,13 @@ class BridgeTable {
   double x_coord(double vstar) const {
     const double fx = (std::log(vstar) - x0_) * inv_dx_;
     return std::min(std::max(fx, 0.0), double(n_v_ - 1));  // NaN-safe order: vstar <= 0 -> 0
+  }
+  // Gap stencil of a prepared bridge (gaps <= 0 use t = 0); false from rupture on (force 0).
+  bool gap_stencil(double gap, double rupture_gap, double t_scale, int& bt, double wt[4]) const {
+    gap = std::max(gap, 0.0);
+    if (!(gap <= rupture_gap)) return false;
+    stencil(gap * t_scale, n_s_, bt, wt);
+    return true;
   }
   // 4-point Lagrange weights for fractional node coordinate u in [0, n - 1]; stencil nodes
   // base..base+3, base clamped so the stencil stays inside the table (one-sided at the ends).

@@ -335,10 +335,10 @@ std::vector<BridgeRow> bridge_knob(const Scene& sc, std::vector<std::string>& no
   const double vlo = vstars.front() / 1.5, vhi = vstars.back() * 1.5;
   for (int n : {8, 16, 32, 96}) {
     const liquid::BridgeTable t(tor, vlo, vhi, n, n);
-    // The engine's path: per-bridge Prepared stencil (fixed while the bridge lives), one 4 x 4
-    // interpolation per contact and step.
-    std::vector<liquid::BridgeTable::Prepared> prep;
-    for (const auto& p : pts) prep.push_back(t.prepare(1.0, p.vstar));
+    // The engine's path: per-bridge row (the V* stencil combined once, fixed while the bridge
+    // lives), one 4-point interpolation along the gap per contact and step.
+    std::vector<liquid::BridgeTable::Row> prep;
+    for (const auto& p : pts) prep.push_back(t.row(t.prepare(1.0, p.vstar)));
     size_t idx = 0;
     auto f = [&](const BridgePoint& p) {
       const double v = t.force(prep[idx], p.s);

@@ -799,8 +799,9 @@ TEST(MeshWallCandidates, QuietParticlesGetTheSameHitsAsAQuery) {
     // Down to 1 mm into the bottom, turning with the pan.
     const Vec3 x = s.walls.pose(0).to_world(body0 - Vec3{0, 0, 0.013 * k / 4000.0});
     WallHit a[kMaxWallHits], b[kMaxWallHits];
-    bool quiet = false;
-    const int na = s.walls.hits(x, kR, 0, s.walls.near_slot(0), a, kMaxWallHits, &quiet);
+    const bool quiet = s.walls.quiet(x, s.walls.near_slot(0));
+    const int na =
+        s.walls.hits(x, kR, 0, s.walls.near_slot(0), a, kMaxWallHits, /*use_record=*/true);
     const int nb = s.walls.hits(x, kR, 0, s.walls.near_slot(0), b, kMaxWallHits);
     ASSERT_EQ(na, nb) << k;
     for (int h = 0; h < na; ++h) {
