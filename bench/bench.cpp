@@ -8,6 +8,7 @@
 // particle-steps/s, ms/step, the stage breakdown and peak memory per particle.
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +20,7 @@
 
 #include "core/bridge_cohesion.hpp"
 #include "core/stepper.hpp"
+#include "heap_tracker.hpp"
 #include "io/checkpoint.hpp"
 #include "scene/diagnostics.hpp"
 #include "scene/run.hpp"
@@ -175,7 +177,13 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         size_t spilled = 0;         // over the rim during the timed runs (parked after them)
         std::string guard_failure;  // the first guard a timed run tripped
         size_t list_builds = 0, wall_builds = 0;  // in the fastest timed run
+        // Heap of one trial System (its copy, then its steps with their builds and every
+        // transient), the most over the runs; allocations during the timed steps.
+        int64_t trial_peak = 0;
+        uint64_t step_allocations = 0;
         for (int rep = 0; rep < g_repeat; ++rep) {
+          const int64_t heap0 = bench_heap::bytes_in_use();
+          bench_heap::reset_peak();
           System trial = s;  // same state for every thread count
           // Two untimed steps, each after a forced list and candidate build, so the timed builds
           // find their buffers (both of the list's swapped pairs) at steady-state capacity: a
@@ -191,9 +199,12 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           const size_t builds0 = trial.pairs.builds(), wb0 = trial.walls.builds();
           const double cpu0 = cpu_seconds();
           const auto a = std::chrono::steady_clock::now();
+          const uint64_t allocs0 = bench_heap::allocations();
           st.run(trial, steps);
           const double w =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+          step_allocations = std::max(step_allocations, bench_heap::allocations() - allocs0);
+          trial_peak = std::max(trial_peak, bench_heap::peak_bytes() - heap0);
           // Issue 8: no particle lost through the mesh or ejected in these runs.
           spilled += park_spilled(trial, limits).size();
           if (guard_failure.empty()) guard_failure = check_guards(trial, limits);
@@ -247,8 +258,13 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           std::printf("  wall candidates: %zu particles (%.0f %%), %.1f triangles each\n",
                       ws.near.size(), 100.0 * double(ws.near.size()) / copy.particles.size(),
                       double(ws.cand.size()) / double(ws.near.size()));
-        std::printf("  one System after the run: %.0f bytes per particle\n",
-                    g_last_bytes.total() / double(copy.particles.size()));
+        std::printf(
+            "  one System after the run: %.0f bytes per particle; its heap peaked at %.0f bytes "
+            "per particle (list builds and every transient included); %llu allocations in the "
+            "timed steps\n",
+            g_last_bytes.total() / double(copy.particles.size()),
+            double(trial_peak) / double(copy.particles.size()),
+            static_cast<unsigned long long>(step_allocations));
       }
   const double rss = peak_rss_bytes();
   std::printf(

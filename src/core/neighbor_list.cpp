@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace pellet {
 namespace {
 
 constexpr int kMaxLevels = 16;
+constexpr int64_t kSearchChunk = 256;  // particles per scheduled chunk of the search
 constexpr int64_t kCellBits = 21;
 constexpr int64_t kCellMax = (int64_t(1) << kCellBits) - 1;
 
@@ -134,6 +136,13 @@ inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uin
   return (it != last && *it == j) ? int64_t(it - partner.begin()) : -1;
 }
 
+// True unless v is +0.0 (a -0.0 spring component is history too: kept bit for bit).
+inline bool has_bits(double v) {
+  uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b != 0;
+}
+
 }  // namespace
 
 int64_t NeighborList::find(uint32_t i, uint32_t j) const {
@@ -145,16 +154,50 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   return -1;
 }
 
+// The pairs that carry history (a state bit or a spring), in CSR by owner like the list: the
+// build looks them up, and a pair it does not find starts with no history, which is what a
+// pair without history holds anyway. About a fifth of the listed pairs touch, so this store
+// is a fifth of a second copy of the history arrays (29 B per listed pair).
+void NeighborList::keep_history() {
+  const size_t n_old = start.size() - 1;
+  const int64_t nn = static_cast<int64_t>(n_old);
+  auto has_history = [&](uint32_t k) {
+    const Vec3& sp = spring[k];
+    return state[k] != 0 || has_bits(sp.x) || has_bits(sp.y) || has_bits(sp.z);
+  };
+  old_start_.resize(n_old + 1);
+  old_start_[0] = 0;
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < nn; ++i) {
+    uint32_t kept = 0;
+    for (uint32_t k = start[i]; k < start[i + 1]; ++k) kept += has_history(k);
+    old_start_[i + 1] = kept;
+  }
+  for (size_t i = 0; i < n_old; ++i) old_start_[i + 1] += old_start_[i];
+  const size_t kept = old_start_[n_old];
+  resize_with_headroom(old_partner_, kept);
+  resize_with_headroom(old_spring_, kept);
+  resize_with_headroom(old_state_, kept);
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < nn; ++i) {
+    uint32_t o = old_start_[i];
+    for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      if (!has_history(k)) continue;
+      old_partner_[o] = partner[k];
+      old_spring_[o] = spring[k];
+      old_state_[o] = state[k];
+      ++o;
+    }
+  }
+}
+
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index) {
   const size_t n = p.size();
   const auto& x = p.x;
   const auto& r = p.radius;
   const double t_begin = omp_get_wtime();
   const bool had_list = !start.empty();
-  old_start_.swap(start);
-  old_partner_.swap(partner);
-  old_spring_.swap(spring);
-  old_state_.swap(state);
+  if (had_list) keep_history();
   const int64_t nn = static_cast<int64_t>(n);
 
   // Levels by radius.
@@ -228,9 +271,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // Search: particle i on level a scans levels b >= a (same size or smaller).
   const int nthreads = omp_get_max_threads();
   buf_.resize(nthreads);
-  owner_thread_.resize(n);
-  owner_offset_.resize(n);
-  count_.resize(n);
+  // Particles go to the threads in chunks of kSearchChunk; a chunk's lists lie one after the
+  // other in its thread's buffer from chunk_offset_, and start[i + 1] holds i's count until the
+  // prefix sum below.
+  const int64_t nchunks = (nn + kSearchChunk - 1) / kSearchChunk;
+  chunk_thread_.resize(size_t(nchunks));
+  chunk_offset_.resize(size_t(nchunks));
+  start.resize(n + 1);
   const bool typed = n_types_ != 0;
 #pragma omp parallel
   {
@@ -240,71 +287,77 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     std::vector<uint32_t>& out = buf_[tid];
     if (out.size() < 4096) out.resize(4096);
     size_t used = 0;
-#pragma omp for schedule(dynamic, 256)
-    for (int64_t ii = 0; ii < nn; ++ii) {
-      const uint32_t i = static_cast<uint32_t>(ii);
-      const size_t first = used;
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      const uint16_t ti = p.type[i];
-      const int li = level_[i];
-      for (int b : used_levels) {
-        if (b < li) continue;
-        const LevelGrid& g = grids[b];
-        const bool same = (b == li);
-        const double range =
-            ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
-        const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
-        const uint32_t* mem = g.members.data();
-        const uint64_t* mkey = g.member_key.data();
-        const MemberPos* mpos = g.member_pos.data();
-        const uint16_t* mtype = g.member_type.data();
-        // Same level: the forward half stencil; in i's own cell only higher indices.
-        int64_t cx = 0, cy = 0, cz = 0;
-        uint64_t own = ~uint64_t(0);
-        if (same) {
-          cx = g.coord(xi.x, g.origin.x), cy = g.coord(xi.y, g.origin.y);
-          cz = g.coord(xi.z, g.origin.z);
-          own = pack_cell(cx, cy, cz);
-        }
-        auto scan = [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
-          size_t at = used;
-          if (at + (se - sb) > out.size()) out.resize(std::max(2 * out.size(), at + (se - sb)));
-          uint32_t* dst = out.data();
-          for (uint32_t s = sb; s < se; ++s) {
-            const MemberPos q = mpos[s];
-            const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
-            const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
-            const uint32_t j = mem[s];
-            const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
-                             ((mkey[s] != own) | (j > i));
-            dst[at] = j;
-            at += hit;
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t c = 0; c < nchunks; ++c) {
+      chunk_thread_[c] = static_cast<uint32_t>(tid);
+      chunk_offset_[c] = static_cast<uint32_t>(used);
+      for (int64_t ii = c * kSearchChunk, ie = std::min(nn, ii + kSearchChunk); ii < ie; ++ii) {
+        const uint32_t i = static_cast<uint32_t>(ii);
+        const size_t first = used;
+        const Vec3 xi = x[i];
+        const double ri = r[i];
+        const uint16_t ti = p.type[i];
+        const int li = level_[i];
+        for (int b : used_levels) {
+          if (b < li) continue;
+          const LevelGrid& g = grids[b];
+          const bool same = (b == li);
+          const double range =
+              ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
+          const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
+          const uint32_t* mem = g.members.data();
+          const uint64_t* mkey = g.member_key.data();
+          const MemberPos* mpos = g.member_pos.data();
+          const uint16_t* mtype = g.member_type.data();
+          // Same level: the forward half stencil; in i's own cell only higher indices.
+          int64_t cx = 0, cy = 0, cz = 0;
+          uint64_t own = ~uint64_t(0);
+          if (same) {
+            cx = g.coord(xi.x, g.origin.x), cy = g.coord(xi.y, g.origin.y);
+            cz = g.coord(xi.z, g.origin.z);
+            own = pack_cell(cx, cy, cz);
           }
-          used = at;
-        };
-        if (same)
-          g.visit_runs_forward(xi, range, cx, cy, cz, scan);
-        else
-          g.visit_runs(xi, range, scan);
+          auto scan = [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
+            size_t at = used;
+            // Grown by 1/8, as the list's arrays (resize alone doubles the capacity).
+            const size_t need = at + (se - sb);
+            if (need > out.size()) {
+              out.reserve(need + need / 8);
+              out.resize(out.capacity());
+            }
+            uint32_t* dst = out.data();
+            for (uint32_t s = sb; s < se; ++s) {
+              const MemberPos q = mpos[s];
+              const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
+              const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
+              const uint32_t j = mem[s];
+              const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
+                               ((mkey[s] != own) | (j > i));
+              dst[at] = j;
+              at += hit;
+            }
+            used = at;
+          };
+          if (same)
+            g.visit_runs_forward(xi, range, cx, cy, cz, scan);
+          else
+            g.visit_runs(xi, range, scan);
+        }
+        // Short lists: insertion sort by partner index.
+        uint32_t* list = out.data() + first;
+        const int len = static_cast<int>(used - first);
+        for (int a = 1; a < len; ++a) {
+          const uint32_t v = list[a];
+          int c = a;
+          for (; c > 0 && list[c - 1] > v; --c) list[c] = list[c - 1];
+          list[c] = v;
+        }
+        start[i + 1] = static_cast<uint32_t>(used - first);
       }
-      // Short lists: insertion sort by partner index.
-      uint32_t* list = out.data() + first;
-      const int len = static_cast<int>(used - first);
-      for (int a = 1; a < len; ++a) {
-        const uint32_t v = list[a];
-        int c = a;
-        for (; c > 0 && list[c - 1] > v; --c) list[c] = list[c - 1];
-        list[c] = v;
-      }
-      owner_thread_[i] = static_cast<uint32_t>(tid);
-      owner_offset_[i] = static_cast<uint32_t>(first);
-      count_[i] = static_cast<uint32_t>(used - first);
     }
   }
-  start.resize(n + 1);
   start[0] = 0;
-  for (size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count_[i];
+  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   const size_t npairs = start[n];
   resize_with_headroom(partner, npairs);
   resize_with_headroom(spring, npairs);
@@ -316,15 +369,17 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 #pragma omp parallel for schedule(static)
   for (int64_t ii = 0; ii < nn; ++ii) {
     const uint32_t i = static_cast<uint32_t>(ii);
-    const uint32_t* src = buf_[owner_thread_[i]].data() + owner_offset_[i];
-    const uint32_t base = start[i];
+    const int64_t c = ii / kSearchChunk;
+    const uint32_t base = start[i], count = start[i + 1] - base;
+    const uint32_t* src =
+        buf_[chunk_thread_[c]].data() + chunk_offset_[c] + (base - start[c * kSearchChunk]);
     if (had_list && !remap && i + 1 < old_start_.size()) {
       // Same indices as at the last build: both lists of i are sorted by partner, so one merge
       // walk carries the history over; a pair whose owner changed (one of its particles
       // moved to another cell) is looked up in the other particle's old list.
       uint32_t o = old_start_[i];
       const uint32_t oe = old_start_[i + 1];
-      for (uint32_t k = 0; k < count_[i]; ++k) {
+      for (uint32_t k = 0; k < count; ++k) {
         const uint32_t j = src[k];
         const uint32_t pk = base + k;
         partner[pk] = j;
@@ -342,7 +397,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       }
       continue;
     }
-    for (uint32_t k = 0; k < count_[i]; ++k) {
+    for (uint32_t k = 0; k < count; ++k) {
       const uint32_t j = src[k];
       const uint32_t pk = base + k;
       partner[pk] = j;
@@ -411,8 +466,8 @@ size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
          bytes(tpos) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
-         bytes(old_spring_) + bytes(old_state_) + bytes(count_) + bytes(level_) +
-         bytes(owner_thread_) + bytes(owner_offset_) + bytes(tcount_) + [&] {
+         bytes(old_spring_) + bytes(old_state_) + bytes(level_) + bytes(chunk_thread_) +
+         bytes(chunk_offset_) + bytes(tcount_) + [&] {
            size_t b = 0;
            for (const auto& v : buf_) b += bytes(v);
            return b;

@@ -151,11 +151,14 @@ class NeighborList {
   int n_types_ = 0;
   size_t builds_ = 0;
   std::vector<Vec3> x_at_build_;
-  // Scratch kept between builds to avoid reallocation.
+  // Copies the pairs with history into old_* (keep_history in the .cpp) before a build.
+  void keep_history();
+  // Scratch kept between builds to avoid reallocation; old_*: the previous list's pairs that
+  // carry history (CSR by owner, partners ascending), the build's source of carried history.
   std::vector<uint32_t> old_start_, old_partner_;
   std::vector<Vec3> old_spring_;
   std::vector<uint8_t> old_state_;
-  std::vector<uint32_t> count_, owner_thread_, owner_offset_, tcount_;
+  std::vector<uint32_t> chunk_thread_, chunk_offset_, tcount_;
   std::vector<uint8_t> level_;
   std::vector<std::vector<uint32_t>> buf_;
 };

@@ -442,7 +442,7 @@ class Stepper {
       }
       WallSlot& sl = slots[slot_of[h]];
       sl.wall = hit.wall;
-      sl.normal = hit.normal;
+      sl.normal = UnitVec3f(hit.normal);
       if (!touching) {
         if constexpr (Cohesion::enabled) {
           if ((sl.state & kBridgeAlive) && -hit.overlap <= coh_.wall_rupture_gap(pi.type)) {

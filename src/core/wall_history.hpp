@@ -13,12 +13,24 @@ namespace pellet {
 
 constexpr int kWallSlots = 4;
 
+// A unit vector in single precision (6e-8 rad of rounding).
+struct UnitVec3f {
+  float x = 0, y = 0, z = 0;
+  UnitVec3f() = default;
+  explicit UnitVec3f(const Vec3& v) : x(float(v.x)), y(float(v.y)), z(float(v.z)) {}
+  Vec3 vec3() const { return {x, y, z}; }
+};
+
 struct WallSlot {
-  Vec3 normal;  // last contact normal (world)
   Vec3 spring;  // tangential spring xi (m)
+  // Last contact normal (world). Single precision: it only picks the slot a contact continues
+  // (its cosine against 0.5 and against the other slots'), it never enters a force; a slot
+  // then takes 40 bytes instead of 56 (a mesh candidate holds kWallSlots of them).
+  UnitVec3f normal;
   uint16_t wall = 0;
   uint8_t state = 0;  // PairStateBits; 0 = free slot
 };
+static_assert(sizeof(WallSlot) == 40, "WallSlot packs in 40 bytes");
 
 // Rows of kWallSlots slots. A scene with plane walls keeps one row per particle (a plane can
 // touch any particle); a scene of mesh walls only keeps one row per mesh candidate
@@ -39,7 +51,7 @@ struct WallHistory {
   double best_dot = 0.5;  // cos 60 deg
   for (int k = 0; k < kWallSlots; ++k) {
     if (used[k] || s[k].state == 0 || s[k].wall != wall) continue;
-    const double d = dot(s[k].normal, normal);
+    const double d = dot(s[k].normal.vec3(), normal);
     if (d > best_dot) {
       best_dot = d;
       best = k;

@@ -205,7 +205,7 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   const std::vector<WallSlot>& slots = s.wall_history.slots;
   w.put<uint64_t>(slots.size());
   for (const WallSlot& sl : slots) {
-    w.put(sl.normal);
+    w.put(sl.normal.vec3());  // as Vec3: the format predates the single-precision normal
     w.put(sl.spring);
     w.put<uint16_t>(sl.wall);
     w.put<uint8_t>(sl.state);
@@ -391,7 +391,7 @@ void read_payload(Reader& r, Loaded& L) {
   if (ns > r.left()) r.fail("corrupted: wall history size");
   L.slots.resize(ns);
   for (WallSlot& sl : L.slots) {
-    sl.normal = r.get<Vec3>("wall slot normal");
+    sl.normal = UnitVec3f(r.get<Vec3>("wall slot normal"));
     sl.spring = r.get<Vec3>("wall slot spring");
     sl.wall = r.get<uint16_t>("wall slot wall");
     sl.state = r.get<uint8_t>("wall slot state");

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <set>
@@ -147,6 +148,75 @@ TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
     ++checked;
   });
   EXPECT_GT(checked, 100u);
+}
+
+// The build carries over only the pairs that hold history (a state bit or any spring bit,
+// -0.0 included) and gives the others none, as they held: a list where a third of the pairs
+// touch, a few more hold only a spring, and the rest nothing, rebuilt after a move and after a
+// reordering.
+TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
+  ParticleStore p = random_packing(800, 11, 0.03);
+  NeighborList nl;
+  nl.configure(2e-4, 0);
+  nl.build(p);
+  auto ids = [&](uint32_t i, uint32_t j) {
+    return std::make_pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
+  };
+  // kind 0: touching, spring tagged; 1: no state, spring (-0, 0, 0); 2: no state, spring
+  // (0, tag, 0); 3 and more: nothing.
+  auto kind_of = [](std::pair<int64_t, int64_t> id) { return (id.first * 7 + id.second) % 9; };
+  auto tag = [&] {
+    nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+      const auto id = ids(i, j);
+      const int64_t kind = kind_of(id);
+      nl.state[k] = kind == 0 ? kTouching : 0;
+      nl.spring[k] = kind == 0   ? Vec3{double(id.first), double(id.second), 1}
+                     : kind == 1 ? Vec3{-0.0, 0, 0}
+                     : kind == 2 ? Vec3{0, double(id.second), 0}
+                                 : Vec3{};
+    });
+  };
+  std::set<std::pair<int64_t, int64_t>> before;
+  auto check = [&] {
+    size_t counted[4] = {0, 0, 0, 0};
+    nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+      const auto id = ids(i, j);
+      const int64_t kind = before.count(id) ? std::min<int64_t>(kind_of(id), 3) : 3;
+      const Vec3 sp = nl.spring[k];
+      ++counted[kind];
+      if (kind == 0) {
+        ASSERT_EQ(nl.state[k], kTouching) << "ids " << id.first << ", " << id.second;
+        EXPECT_EQ(sp.x, double(id.first));
+        EXPECT_EQ(sp.y, double(id.second));
+        return;
+      }
+      EXPECT_EQ(nl.state[k], 0) << "ids " << id.first << ", " << id.second;
+      if (kind == 1) {
+        EXPECT_TRUE(sp.x == 0 && std::signbit(sp.x)) << "the -0.0 spring was not carried";
+      } else if (kind == 2) {
+        EXPECT_EQ(sp.y, double(id.second));
+      } else {
+        EXPECT_TRUE(sp.x == 0 && sp.y == 0 && sp.z == 0 && !std::signbit(sp.x));
+      }
+    });
+    for (size_t c = 0; c < 4; ++c) EXPECT_GT(counted[c], 10u) << "kind " << c;
+  };
+  tag();
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) { before.insert(ids(i, j)); });
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-5e-5, 5e-5);
+  for (auto& x : p.x) x += Vec3{3e-5 + jitter(rng), -2e-5 + jitter(rng), 1e-5 + jitter(rng)};
+  nl.build(p);  // the merge path
+  check();
+  tag();
+  before.clear();
+  nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) { before.insert(ids(i, j)); });
+  std::vector<uint32_t> order(p.size());
+  for (size_t k = 0; k < order.size(); ++k)
+    order[k] = static_cast<uint32_t>((k * 389) % order.size());
+  p.permute(order);
+  nl.build(p, order);  // the remapped path
+  check();
 }
 
 // The transpose lists, for each particle j, the pairs in which j is the partner, in ascending

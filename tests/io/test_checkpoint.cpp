@@ -125,7 +125,7 @@ void expect_bit_identical(const System& a, const System& b) {
   for (size_t k = 0; k < a.wall_history.slots.size(); ++k) {
     const WallSlot &s = a.wall_history.slots[k], &t = b.wall_history.slots[k];
     ASSERT_EQ(0, std::memcmp(&s.spring, &t.spring, sizeof(Vec3))) << "wall spring " << k;
-    ASSERT_EQ(0, std::memcmp(&s.normal, &t.normal, sizeof(Vec3))) << "wall normal " << k;
+    ASSERT_EQ(0, std::memcmp(&s.normal, &t.normal, sizeof(s.normal))) << "wall normal " << k;
     ASSERT_EQ(s.wall, t.wall);
     ASSERT_EQ(s.state, t.state);
   }
