@@ -177,9 +177,10 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         size_t spilled = 0;         // over the rim during the timed runs (parked after them)
         std::string guard_failure;  // the first guard a timed run tripped
         size_t list_builds = 0, wall_builds = 0;  // in the fastest timed run
-        // Heap of one trial System (its copy, then its steps with their builds and every
-        // transient), the most over the runs; allocations during the timed steps.
-        int64_t trial_peak = 0;
+        // Heap of one trial System, the most over the runs: from its copy on (the first builds
+        // of a fresh copy grow its buffers, as a resumed run's do) and in the timed steps alone
+        // (buffers at the capacity a long run keeps); allocations during the timed steps.
+        int64_t trial_peak = 0, steady_peak = 0;
         uint64_t step_allocations = 0;
         for (int rep = 0; rep < g_repeat; ++rep) {
           const int64_t heap0 = bench_heap::bytes_in_use();
@@ -194,6 +195,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             trial.walls.set_skin(trial.walls.skin());
             st.run(trial, 1);
           }
+          trial_peak = std::max(trial_peak, bench_heap::peak_bytes() - heap0);
+          bench_heap::reset_peak();
           trial.times = StageTimes{};
           trial.pairs.build_times = {};
           const size_t builds0 = trial.pairs.builds(), wb0 = trial.walls.builds();
@@ -204,7 +207,8 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           const double w =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
           step_allocations = std::max(step_allocations, bench_heap::allocations() - allocs0);
-          trial_peak = std::max(trial_peak, bench_heap::peak_bytes() - heap0);
+          steady_peak = std::max(steady_peak, bench_heap::peak_bytes() - heap0);
+          trial_peak = std::max(trial_peak, steady_peak);
           // Issue 8: no particle lost through the mesh or ejected in these runs.
           spilled += park_spilled(trial, limits).size();
           if (guard_failure.empty()) guard_failure = check_guards(trial, limits);
@@ -260,9 +264,10 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
                       double(ws.cand.size()) / double(ws.near.size()));
         std::printf(
             "  one System after the run: %.0f bytes per particle; its heap peaked at %.0f bytes "
-            "per particle (list builds and every transient included); %llu allocations in the "
-            "timed steps\n",
+            "per particle in the timed steps (list builds and every transient included), %.0f "
+            "from its copy on; %llu allocations in the timed steps\n",
             g_last_bytes.total() / double(copy.particles.size()),
+            double(steady_peak) / double(copy.particles.size()),
             double(trial_peak) / double(copy.particles.size()),
             static_cast<unsigned long long>(step_allocations));
       }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace pellet {
 namespace {
@@ -29,17 +30,47 @@ inline uint64_t pack_cell(int64_t ix, int64_t iy, int64_t iz) {
 struct MemberPos {
   double x, y, z, r;
 };
+// A grid's arrays live in memory the build hands it (ListBuildScratch), carved by
+// place(): nothing of them is allocated per build.
 struct LevelGrid {
   double rmax = 0, cell = 1, inv_cell = 1;
   Vec3 origin;
   uint64_t ny = 1, nz = 1, mask = 0;
-  std::vector<uint32_t> bucket_start;  // mask + 2 entries
-  std::vector<uint32_t> members;       // particle indices in bucket order
-  std::vector<uint64_t> member_key;    // cell key of each member
-  std::vector<MemberPos> member_pos;   // x, y, z, r of each member
-  std::vector<uint16_t> member_type;
-  std::vector<uint32_t> cursor;       // scratch: bucket of each member, in idx order
-  std::vector<uint64_t> key_scratch;  // scratch: cell key of each member, in idx order
+  size_t m = 0;                      // members
+  uint32_t* bucket_start = nullptr;  // mask + 2 entries
+  uint32_t* members = nullptr;       // particle indices in bucket order
+  uint64_t* member_key = nullptr;    // cell key of each member
+  MemberPos* member_pos = nullptr;   // x, y, z, r of each member
+  uint16_t* member_type = nullptr;
+  uint32_t* bucket_of = nullptr;  // scratch of build(): the bucket of each member
+
+  static size_t buckets_for(size_t members) {
+    size_t cap = 16;
+    while (cap < 2 * members) cap <<= 1;
+    return cap;
+  }
+  static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
+  // Bytes place() takes for a grid of `members` members (64-byte aligned parts).
+  static size_t bytes_for(size_t members) {
+    return rounded(members * sizeof(MemberPos)) + rounded(members * sizeof(uint64_t)) +
+           rounded((buckets_for(members) + 1) * sizeof(uint32_t)) +
+           2 * rounded(members * sizeof(uint32_t)) + rounded(members * sizeof(uint16_t));
+  }
+  // Points the arrays into [at, at + bytes_for(members)); `at` 64-byte aligned.
+  void place(char* at, size_t members) {
+    m = members;
+    member_pos = reinterpret_cast<MemberPos*>(at);
+    at += rounded(m * sizeof(MemberPos));
+    member_key = reinterpret_cast<uint64_t*>(at);
+    at += rounded(m * sizeof(uint64_t));
+    bucket_start = reinterpret_cast<uint32_t*>(at);
+    at += rounded((buckets_for(m) + 1) * sizeof(uint32_t));
+    this->members = reinterpret_cast<uint32_t*>(at);
+    at += rounded(m * sizeof(uint32_t));
+    bucket_of = reinterpret_cast<uint32_t*>(at);
+    at += rounded(m * sizeof(uint32_t));
+    member_type = reinterpret_cast<uint16_t*>(at);
+  }
 
   int64_t coord(double v, double o) const {
     const double c = std::floor((v - o) * inv_cell);
@@ -48,40 +79,37 @@ struct LevelGrid {
   uint64_t bucket(uint64_t ix, uint64_t iy, uint64_t iz) const {
     return ((ix * ny + iy) * nz + iz) & mask;
   }
-  // idx: the level's particles, ascending; hi: upper corner of all particles (m).
-  void build(const ParticleStore& p, const std::vector<uint32_t>& idx, const Vec3& hi) {
-    const size_t m = idx.size();
-    size_t cap = 16;
-    while (cap < 2 * m) cap <<= 1;
+  // idx: the level's m particles (place()), ascending; hi: upper corner of all particles (m).
+  void build(const ParticleStore& p, const uint32_t* idx, const Vec3& hi) {
+    const size_t cap = buckets_for(m);
     mask = cap - 1;
     ny = uint64_t(coord(hi.y, origin.y)) + 2;
     nz = uint64_t(coord(hi.z, origin.z)) + 2;
-    bucket_start.assign(cap + 1, 0);
-    member_key.resize(m);
-    cursor.resize(m);  // first the bucket of each member, in idx order
-    key_scratch.resize(m);
+    std::fill_n(bucket_start, cap + 1, 0u);
+    auto cell_of = [&](const Vec3& xk, int64_t& ix, int64_t& iy, int64_t& iz) {
+      ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y), iz = coord(xk.z, origin.z);
+    };
     for (size_t k = 0; k < m; ++k) {
-      const Vec3& xk = p.x[idx[k]];
-      const int64_t ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y),
-                    iz = coord(xk.z, origin.z);
-      key_scratch[k] = pack_cell(ix, iy, iz);
-      cursor[k] = static_cast<uint32_t>(bucket(ix, iy, iz));
-      ++bucket_start[cursor[k] + 1];
+      int64_t ix, iy, iz;
+      cell_of(p.x[idx[k]], ix, iy, iz);
+      bucket_of[k] = static_cast<uint32_t>(bucket(ix, iy, iz));
+      ++bucket_start[bucket_of[k] + 1];
     }
     for (size_t b = 0; b < cap; ++b) bucket_start[b + 1] += bucket_start[b];
-    std::vector<uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
-    members.resize(m);
-    member_pos.resize(m);
-    member_type.resize(m);
+    // bucket_start[b] is bucket b's fill cursor, then shifted back by one bucket.
     for (size_t k = 0; k < m; ++k) {
-      const uint32_t at = fill[cursor[k]]++;
+      const uint32_t at = bucket_start[bucket_of[k]]++;
       const uint32_t i = idx[k];
       const Vec3& xi = p.x[i];
+      int64_t ix, iy, iz;
+      cell_of(xi, ix, iy, iz);
       members[at] = i;
-      member_key[at] = key_scratch[k];
+      member_key[at] = pack_cell(ix, iy, iz);
       member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i]};
       member_type[at] = p.type[i];
     }
+    for (size_t b = cap - 1; b > 0; --b) bucket_start[b] = bucket_start[b - 1];
+    bucket_start[0] = 0;
   }
   // Calls fn(begin, end, key0, nzr) for the member slots [begin, end) of the cells z0..z1 of
   // column (ix, iy), one run or two where it wraps around the buckets; a member of such a run
@@ -103,7 +131,7 @@ struct LevelGrid {
   // The runs of the cells overlapping the box centre +- range, one z column at a time.
   template <class Fn>
   void visit_runs(const Vec3& c, double range, Fn&& fn) const {
-    if (members.empty()) return;
+    if (m == 0) return;
     const int64_t x0 = coord(c.x - range, origin.x), x1 = coord(c.x + range, origin.x);
     const int64_t y0 = coord(c.y - range, origin.y), y1 = coord(c.y + range, origin.y);
     const int64_t z0 = coord(c.z - range, origin.z), z1 = coord(c.z + range, origin.z);
@@ -118,7 +146,7 @@ struct LevelGrid {
   template <class Fn>
   void visit_runs_forward(const Vec3& c, double range, int64_t cx, int64_t cy, int64_t cz,
                           Fn&& fn) const {
-    if (members.empty()) return;
+    if (m == 0) return;
     const int64_t x1 = coord(c.x + range, origin.x);
     const int64_t y0 = coord(c.y - range, origin.y), y1 = coord(c.y + range, origin.y);
     const int64_t z0 = coord(c.z - range, origin.z), z1 = coord(c.z + range, origin.z);
@@ -175,9 +203,9 @@ void NeighborList::keep_history() {
   }
   for (size_t i = 0; i < n_old; ++i) old_start_[i + 1] += old_start_[i];
   const size_t kept = old_start_[n_old];
-  resize_with_headroom(old_partner_, kept);
-  resize_with_headroom(old_spring_, kept);
-  resize_with_headroom(old_state_, kept);
+  resize_for_overwrite(old_partner_, kept);
+  resize_for_overwrite(old_spring_, kept);
+  resize_for_overwrite(old_state_, kept);
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
     uint32_t o = old_start_[i];
@@ -191,7 +219,8 @@ void NeighborList::keep_history() {
   }
 }
 
-void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index) {
+void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index,
+                         ListBuildScratch scratch) {
   const size_t n = p.size();
   const auto& x = p.x;
   const auto& r = p.radius;
@@ -227,8 +256,29 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     while (k + 1 < kMaxLevels && r[i] <= threshold[k]) ++k;
     level_[i] = static_cast<uint8_t>(k);
   }
-  std::vector<std::vector<uint32_t>> level_members(kMaxLevels);
-  for (size_t i = 0; i < n; ++i) level_members[level_[i]].push_back(static_cast<uint32_t>(i));
+  // The grids and the particles of each level (ascending, level after level) in one arena:
+  // the caller's scratch when it is large enough, else memory of the build's own.
+  size_t level_count[kMaxLevels] = {}, level_first[kMaxLevels + 1] = {};
+  for (size_t i = 0; i < n; ++i) ++level_count[level_[i]];
+  for (int k = 0; k < kMaxLevels; ++k) level_first[k + 1] = level_first[k] + level_count[k];
+  size_t arena_bytes = LevelGrid::rounded(n * sizeof(uint32_t)), grid_at[kMaxLevels] = {};
+  for (int k = 0; k < kMaxLevels; ++k) {
+    grid_at[k] = arena_bytes;
+    if (level_count[k]) arena_bytes += LevelGrid::bytes_for(level_count[k]);
+  }
+  std::unique_ptr<char[]> own_arena;
+  char* arena = static_cast<char*>(scratch.data);
+  if (!arena || scratch.bytes < arena_bytes + 64) {
+    own_arena.reset(new char[arena_bytes + 64]);
+    arena = own_arena.get();
+  }
+  arena += (64 - reinterpret_cast<uintptr_t>(arena) % 64) % 64;
+  uint32_t* by_level = reinterpret_cast<uint32_t*>(arena);
+  {
+    size_t fill[kMaxLevels];
+    std::copy_n(level_first, kMaxLevels, fill);
+    for (size_t i = 0; i < n; ++i) by_level[fill[level_[i]]++] = static_cast<uint32_t>(i);
+  }
   std::vector<LevelGrid> grids(kMaxLevels);
   std::vector<int> used_levels;
   std::vector<double> level_reach(kMaxLevels, 0.0);  // largest reach of a pair within a level
@@ -239,11 +289,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   std::vector<std::vector<bool>> level_has_type(kMaxLevels, std::vector<bool>(nt, false));
   std::vector<double> type_level_reach(size_t(nt) * kMaxLevels, reach_);
   for (int k = 0; k < kMaxLevels; ++k) {
-    if (level_members[k].empty()) continue;
+    if (level_count[k] == 0) continue;
     used_levels.push_back(k);
     LevelGrid& g = grids[k];
+    g.place(arena + grid_at[k], level_count[k]);
     std::vector<bool>& seen = level_has_type[k];
-    for (uint32_t i : level_members[k]) {
+    for (size_t q = level_first[k]; q < level_first[k + 1]; ++q) {
+      const uint32_t i = by_level[q];
       g.rmax = std::max(g.rmax, r[i]);
       if (n_types_) seen[p.type[i]] = true;
     }
@@ -265,7 +317,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   }
 #pragma omp parallel for schedule(dynamic, 1)
   for (size_t u = 0; u < used_levels.size(); ++u)
-    grids[used_levels[u]].build(p, level_members[used_levels[u]], hi);
+    grids[used_levels[u]].build(p, by_level + level_first[used_levels[u]], hi);
 
   const double t_grids = omp_get_wtime();
   // Search: particle i on level a scans levels b >= a (same size or smaller).
@@ -305,10 +357,10 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
           const double range =
               ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
           const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
-          const uint32_t* mem = g.members.data();
-          const uint64_t* mkey = g.member_key.data();
-          const MemberPos* mpos = g.member_pos.data();
-          const uint16_t* mtype = g.member_type.data();
+          const uint32_t* mem = g.members;
+          const uint64_t* mkey = g.member_key;
+          const MemberPos* mpos = g.member_pos;
+          const uint16_t* mtype = g.member_type;
           // Same level: the forward half stencil; in i's own cell only higher indices.
           int64_t cx = 0, cy = 0, cz = 0;
           uint64_t own = ~uint64_t(0);
@@ -356,12 +408,14 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       }
     }
   }
+  // The grids are done with: an own arena is freed before the pair arrays grow.
+  own_arena.reset();
   start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   const size_t npairs = start[n];
-  resize_with_headroom(partner, npairs);
-  resize_with_headroom(spring, npairs);
-  resize_with_headroom(state, npairs);
+  resize_for_overwrite(partner, npairs);
+  resize_for_overwrite(spring, npairs);
+  resize_for_overwrite(state, npairs);
 
   const double t_search = omp_get_wtime();
   // Copy lists into place and carry history over from the previous list.
@@ -422,7 +476,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // thread counts and scatters one block of pairs; blocks are in pair order, so the result does
   // not depend on the thread count.
   tstart.resize(n + 1);
-  resize_with_headroom(tpos, npairs);
+  resize_for_overwrite(tpos, npairs);
   tcount_.resize(size_t(nthreads) * n);
 #pragma omp parallel
   {

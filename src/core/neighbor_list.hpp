@@ -24,14 +24,26 @@ enum PairStateBits : uint8_t {
   kBridgeAlive = 2,  // a liquid bridge exists (formed at first touch, see liquid/)
 };
 
-// Resizes v to n; growing, it reserves n + 1/8 (std::vector::resize would double the capacity
-// when a list grows by a single pair: 2x the memory of the pair arrays for no use). For the
-// per-pair arrays, which a list build resizes.
+// Resizes v to n for the caller to overwrite every element (the per-pair arrays a list build
+// refills). Growing, it frees the old buffer before it allocates n + 1/8: std::vector::reserve
+// would hold both while it copies contents nobody reads (the step's peak heap), and
+// std::vector::resize would double the capacity when a list grows by a single pair.
 template <class T>
-void resize_with_headroom(std::vector<T>& v, size_t n) {
-  if (v.capacity() < n) v.reserve(n + n / 8);
+void resize_for_overwrite(std::vector<T>& v, size_t n) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n + n / 8);
+  }
   v.resize(n);
 }
+
+// Memory NeighborList::build may overwrite for its cell grids (about 60 B per particle), e.g.
+// a buffer whose contents are dead while the list is rebuilt: the stepper lends its partner
+// shares, which it zeroes after the build. Too small or none: the build allocates its own.
+struct ListBuildScratch {
+  void* data = nullptr;
+  size_t bytes = 0;
+};
 
 class NeighborList {
  public:
@@ -69,7 +81,8 @@ class NeighborList {
   // Builds the list for the current positions. History of pairs that were in the previous
   // list is carried over; `old_index` (optional) maps each current particle index to its index
   // at the previous build (after a reordering), empty = identity.
-  void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {});
+  void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {},
+             ListBuildScratch scratch = {});
 
   // True when the list may miss an interacting pair, given the two largest displacements since
   // the last build summed (m; the integrator measures them while it moves the particles). A

@@ -43,12 +43,8 @@ std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x,
 }
 
 void permute_wall_history(WallHistory& h, const std::vector<uint32_t>& order) {
-  if (h.slots.size() != order.size() * kWallSlots) return;
-  std::vector<WallSlot> out(h.slots.size());
-  for (size_t k = 0; k < order.size(); ++k)
-    for (int s = 0; s < kWallSlots; ++s)
-      out[k * kWallSlots + s] = h.slots[order[k] * kWallSlots + s];
-  h.slots.swap(out);
+  std::vector<bool> done;
+  permute_rows_in_place(h.slots, kWallSlots, order, done);
 }
 
 }  // namespace pellet

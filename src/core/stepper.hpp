@@ -171,7 +171,9 @@ class Stepper {
       if (wall_history_per_particle(s.walls)) permute_wall_history(s.wall_history, order);
       s.walls.permute(order);
     }
-    s.pairs.build(p, order);
+    // The shares are dead until zeroed below: the build's grids use their memory.
+    s.pairs.build(p, order,
+                  {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)});
     zero_partner_share(s);
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
@@ -188,7 +190,7 @@ class Stepper {
   // faults again each time.
   static void zero_partner_share(System& s) {
     const size_t n = s.pairs.num_pairs();
-    resize_with_headroom(s.partner_share, n);
+    resize_for_overwrite(s.partner_share, n);
     PartnerShare* d = s.partner_share.data();
     const int64_t count = static_cast<int64_t>(n);
 #pragma omp parallel for schedule(static)
@@ -202,25 +204,38 @@ class Stepper {
       return;
     }
     // One history row per candidate: carry each particle's row over from its previous one
-    // (the near slots before the build); particles that left the walls' reach lose it.
+    // (the near slots before the build); particles that left the walls' reach lose it. Only
+    // the rows that hold history are kept meanwhile, packed: a copy of every row was the
+    // largest transient of a step (58 B per particle in the settled dry bed, where a third of
+    // the particles are candidates and a tenth touch the pan).
     // (Scratch allocated here, not kept: a wall rebuild comes every 10^2 steps or so.)
     WallHistory& h = s.wall_history;
     const size_t n = s.particles.size();
-    std::vector<int64_t> previous_row(n);
-    for (size_t i = 0; i < n; ++i) previous_row[i] = s.walls.near_slot(i);
-    std::vector<WallSlot> previous;
-    previous.swap(h.slots);
+    const size_t old_rows = h.slots.size() / kWallSlots;
+    std::vector<int32_t> carried_row(n, -1);  // per particle: its row in `carried`, or -1
+    int32_t n_carried = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const int64_t o = s.walls.near_slot(i);
+      if (o < 0 || static_cast<size_t>(o) >= old_rows) continue;
+      const WallSlot* row = h.of(static_cast<size_t>(o));
+      if (!std::all_of(row, row + kWallSlots, is_empty_slot)) carried_row[i] = n_carried++;
+    }
+    std::vector<WallSlot> carried(size_t(n_carried) * kWallSlots);
+    for (size_t i = 0; i < n; ++i)
+      if (carried_row[i] >= 0)
+        std::copy_n(h.of(static_cast<size_t>(s.walls.near_slot(i))), kWallSlots,
+                    carried.data() + size_t(carried_row[i]) * kWallSlots);
+    std::vector<WallSlot>().swap(h.slots);
     s.walls.build_candidates(s.particles, s.time);
     const std::vector<uint32_t>& near = s.walls.mesh_candidates();
     h.resize(near.size());
     const int64_t rows = static_cast<int64_t>(near.size());
-    const size_t old_rows = previous.size() / kWallSlots;
 #pragma omp parallel for schedule(static)
     for (int64_t q = 0; q < rows; ++q) {
-      const int64_t o = previous_row[near[q]];
+      const int32_t c = carried_row[near[q]];
       WallSlot* to = h.of(static_cast<size_t>(q));
-      if (o >= 0 && static_cast<size_t>(o) < old_rows)
-        std::copy_n(previous.data() + o * kWallSlots, kWallSlots, to);
+      if (c >= 0)
+        std::copy_n(carried.data() + size_t(c) * kWallSlots, kWallSlots, to);
       else
         std::fill_n(to, kWallSlots, WallSlot{});
     }

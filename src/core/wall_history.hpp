@@ -32,6 +32,18 @@ struct WallSlot {
 };
 static_assert(sizeof(WallSlot) == 40, "WallSlot packs in 40 bytes");
 
+// True when every field of the slot is as in WallSlot{} (bit for bit: a -0.0 is history).
+inline bool is_empty_slot(const WallSlot& sl) {
+  auto zero_bits = [](const void* v, size_t bytes) {
+    const unsigned char* c = static_cast<const unsigned char*>(v);
+    for (size_t k = 0; k < bytes; ++k)
+      if (c[k]) return false;
+    return true;
+  };
+  return sl.state == 0 && sl.wall == 0 && zero_bits(&sl.spring, sizeof sl.spring) &&
+         zero_bits(&sl.normal, sizeof sl.normal);
+}
+
 // Rows of kWallSlots slots. A scene with plane walls keeps one row per particle (a plane can
 // touch any particle); a scene of mesh walls only keeps one row per mesh candidate
 // (WallSet::mesh_candidates()), so the few particles near the pan hold history and the wall

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/reorder.hpp"
 #include "geometry/wall_mesh.hpp"
 
 namespace pellet {
@@ -117,19 +118,14 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
     cand_.insert(cand_.end(), tri_buf[tid].begin(), tri_buf[tid].end());
   }
   near_slot_.assign(n, -1);
-  for (size_t k = 0; k < near_.size(); ++k) near_slot_[near_[k]] = static_cast<int64_t>(k);
+  for (size_t k = 0; k < near_.size(); ++k) near_slot_[near_[k]] = static_cast<int32_t>(k);
   quiet_.assign(near_.size() * nm, QuietQuery{});
 }
 
 void WallSet::permute(const std::vector<uint32_t>& order) {
   const size_t nm = meshes.size();
-  auto reorder = [&](auto& a, size_t per) {
-    if (a.size() != order.size() * per) return;
-    auto out = a;
-    for (size_t k = 0; k < order.size(); ++k)
-      for (size_t m = 0; m < per; ++m) out[k * per + m] = a[order[k] * per + m];
-    a.swap(out);
-  };
+  std::vector<bool> done;
+  auto reorder = [&](auto& a, size_t per) { permute_rows_in_place(a, per, order, done); };
   reorder(clearance_, nm);
   reorder(xq_body_, nm);
   // near_slot_ is kept, permuted: until the next build it names each particle's previous
@@ -212,8 +208,8 @@ bool WallSet::quiet(const Vec3& x, int64_t near_slot) const {
 
 size_t WallSet::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(x_build_) + bytes(clearance_) + bytes(xq_body_) + bytes(near_) + bytes(cand_start_) +
-         bytes(cand_) + bytes(quiet_);
+  return bytes(x_build_) + bytes(clearance_) + bytes(xq_body_) + bytes(near_) + bytes(near_slot_) +
+         bytes(cand_start_) + bytes(cand_) + bytes(quiet_);
 }
 
 }  // namespace pellet

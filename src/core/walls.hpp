@@ -142,8 +142,19 @@ class WallSet {
     std::vector<uint32_t> cand_start, cand;
   };
   Snapshot snapshot() const {
-    return {skin_,      reach_,   type_reach_, builds_,    t_build_,    rho_max_, x_build_,
-            clearance_, xq_body_, near_,       near_slot_, cand_start_, cand_};
+    return {skin_,
+            reach_,
+            type_reach_,
+            builds_,
+            t_build_,
+            rho_max_,
+            x_build_,
+            clearance_,
+            xq_body_,
+            near_,
+            std::vector<int64_t>(near_slot_.begin(), near_slot_.end()),
+            cand_start_,
+            cand_};
   }
   void restore(Snapshot s) {
     skin_ = s.skin;
@@ -156,7 +167,7 @@ class WallSet {
     clearance_ = std::move(s.clearance);
     xq_body_ = std::move(s.xq_body);
     near_ = std::move(s.near);
-    near_slot_ = std::move(s.near_slot);
+    near_slot_.assign(s.near_slot.begin(), s.near_slot.end());
     cand_start_ = std::move(s.cand_start);
     cand_ = std::move(s.cand);
     quiet_.assign(near_.size() * meshes.size(), QuietQuery{});
@@ -173,7 +184,7 @@ class WallSet {
       clearance_;               // per particle & mesh: centre-mesh distance at its last query (m)
   std::vector<Vec3> xq_body_;   // per particle & mesh: body position at that query
   std::vector<uint32_t> near_;  // particles with candidates
-  std::vector<int64_t> near_slot_;    // per particle: index into near_, or -1
+  std::vector<int32_t> near_slot_;    // per particle: index into near_, or -1
   std::vector<uint32_t> cand_start_;  // CSR into cand_, one range per (near particle, mesh)
   std::vector<uint32_t> cand_;        // triangle indices
   std::vector<PanPose> poses_;        // per mesh, at the prepared time

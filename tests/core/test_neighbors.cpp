@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 
+#include "core/reorder.hpp"
 #include "helpers.hpp"
 
 namespace pellet {
@@ -219,6 +220,26 @@ TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
   check();
 }
 
+// A lent scratch buffer full of garbage gives the list that the build's own memory gives; one
+// too small is not used.
+TEST(NeighborList, LentScratchGivesTheSameList) {
+  const ParticleStore p = random_packing(2000, 9, 0.04);
+  NeighborList own, lent, small;
+  for (NeighborList* nl : {&own, &lent, &small}) nl->configure(2.5e-4, 1e-4);
+  own.build(p);
+  std::vector<unsigned char> garbage(1 << 22, 0xAB), tiny(256, 0xCD);
+  lent.build(p, {}, {garbage.data(), garbage.size()});
+  small.build(p, {}, {tiny.data(), tiny.size()});
+  EXPECT_GT(own.num_pairs(), 1000u);
+  for (const NeighborList* nl : {&lent, &small}) {
+    EXPECT_EQ(nl->start, own.start);
+    EXPECT_EQ(nl->partner, own.partner);
+    EXPECT_EQ(nl->tpos, own.tpos);
+  }
+  EXPECT_NE(garbage[100], 0xAB) << "the lent buffer was not used";
+  EXPECT_EQ(tiny[100], 0xCD) << "a buffer too small was used";
+}
+
 // The transpose lists, for each particle j, the pairs in which j is the partner, in ascending
 // pair order (the fixed summation order of the force gather), and tpos inverts it.
 TEST(NeighborList, TransposeListsEveryPairOnceInAscendingOrder) {
@@ -346,3 +367,28 @@ TEST(NeighborListRebuild, LoneMoverRebuildsOncePerSkin) {
 
 }  // namespace
 }  // namespace pellet
+
+// The in-place cycle walk gives what a copy would (new row k = old row order[k]), for single
+// elements and rows of three, on a random permutation with fixed points and long cycles.
+TEST(Reorder, InPlacePermutationMatchesACopy) {
+  std::mt19937 rng(17);
+  for (size_t n : {size_t(1), size_t(2), size_t(997)}) {
+    std::vector<uint32_t> order(n);
+    for (size_t k = 0; k < n; ++k) order[k] = static_cast<uint32_t>(k);
+    std::shuffle(order.begin(), order.begin() + n / 2, rng);  // the upper half stays put
+    if (n > 2) std::swap(order[n - 1], order[n - 2]);
+    for (size_t per : {size_t(1), size_t(3)}) {
+      std::vector<double> a(n * per);
+      for (size_t q = 0; q < a.size(); ++q) a[q] = 0.5 * double(q) - 7;
+      std::vector<double> expected(a.size());
+      for (size_t k = 0; k < n; ++k)
+        for (size_t m = 0; m < per; ++m) expected[k * per + m] = a[order[k] * per + m];
+      std::vector<bool> done;
+      pellet::permute_rows_in_place(a, per, order, done);
+      EXPECT_EQ(a, expected) << "n " << n << ", rows of " << per;
+    }
+  }
+  std::vector<int> other_size{1, 2, 3};  // left alone
+  pellet::permute_vectors(std::vector<uint32_t>{1, 0}, other_size);
+  EXPECT_EQ(other_size, (std::vector<int>{1, 2, 3}));
+}
