@@ -239,15 +239,15 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
                     g_repeat, spilled,
                     guard_failure.empty() ? "none tripped" : guard_failure.c_str());
         const auto& bt = copy.pairs.build_times;
-        const double bt_all = bt.grids + bt.search + bt.history + bt.transpose;
+        const double bt_all = bt.keep + bt.grids + bt.search + bt.history + bt.transpose;
         if (list_builds == 0)
           std::printf("  list build: none in the timed steps\n");
         else
           std::printf(
-              "  list build: %.2f ms each (grids %.0f%%, search %.0f%%, history %.0f%%, "
-              "transpose+copy %.0f%%)\n",
-              1e3 * bt_all / list_builds, 100 * bt.grids / bt_all, 100 * bt.search / bt_all,
-              100 * bt.history / bt_all, 100 * bt.transpose / bt_all);
+              "  list build: %.2f ms each (keep history %.0f%%, grids %.0f%%, search %.0f%%, "
+              "carry history %.0f%%, transpose+copy %.0f%%)\n",
+              1e3 * bt_all / list_builds, 100 * bt.keep / bt_all, 100 * bt.grids / bt_all,
+              100 * bt.search / bt_all, 100 * bt.history / bt_all, 100 * bt.transpose / bt_all);
         std::printf(
             "  pairs listed: %zu (%.1f per particle); CPU time %.3f ms/step (all threads; "
             "%.3g particle-steps per CPU-second)\n",

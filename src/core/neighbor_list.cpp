@@ -43,6 +43,7 @@ struct LevelGrid {
   MemberPos* member_pos = nullptr;   // x, y, z, r of each member
   uint16_t* member_type = nullptr;
   uint32_t* bucket_of = nullptr;  // scratch of build(): the bucket of each member
+  uint64_t* key_of = nullptr;     // scratch of build(): the cell key of each member
 
   static size_t buckets_for(size_t members) {
     size_t cap = 16;
@@ -52,7 +53,7 @@ struct LevelGrid {
   static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
   // Bytes place() takes for a grid of `members` members (64-byte aligned parts).
   static size_t bytes_for(size_t members) {
-    return rounded(members * sizeof(MemberPos)) + rounded(members * sizeof(uint64_t)) +
+    return rounded(members * sizeof(MemberPos)) + 2 * rounded(members * sizeof(uint64_t)) +
            rounded((buckets_for(members) + 1) * sizeof(uint32_t)) +
            2 * rounded(members * sizeof(uint32_t)) + rounded(members * sizeof(uint16_t));
   }
@@ -62,6 +63,8 @@ struct LevelGrid {
     member_pos = reinterpret_cast<MemberPos*>(at);
     at += rounded(m * sizeof(MemberPos));
     member_key = reinterpret_cast<uint64_t*>(at);
+    at += rounded(m * sizeof(uint64_t));
+    key_of = reinterpret_cast<uint64_t*>(at);
     at += rounded(m * sizeof(uint64_t));
     bucket_start = reinterpret_cast<uint32_t*>(at);
     at += rounded((buckets_for(m) + 1) * sizeof(uint32_t));
@@ -86,12 +89,11 @@ struct LevelGrid {
     ny = uint64_t(coord(hi.y, origin.y)) + 2;
     nz = uint64_t(coord(hi.z, origin.z)) + 2;
     std::fill_n(bucket_start, cap + 1, 0u);
-    auto cell_of = [&](const Vec3& xk, int64_t& ix, int64_t& iy, int64_t& iz) {
-      ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y), iz = coord(xk.z, origin.z);
-    };
     for (size_t k = 0; k < m; ++k) {
-      int64_t ix, iy, iz;
-      cell_of(p.x[idx[k]], ix, iy, iz);
+      const Vec3& xk = p.x[idx[k]];
+      const int64_t ix = coord(xk.x, origin.x), iy = coord(xk.y, origin.y),
+                    iz = coord(xk.z, origin.z);
+      key_of[k] = pack_cell(ix, iy, iz);
       bucket_of[k] = static_cast<uint32_t>(bucket(ix, iy, iz));
       ++bucket_start[bucket_of[k] + 1];
     }
@@ -101,10 +103,8 @@ struct LevelGrid {
       const uint32_t at = bucket_start[bucket_of[k]]++;
       const uint32_t i = idx[k];
       const Vec3& xi = p.x[i];
-      int64_t ix, iy, iz;
-      cell_of(xi, ix, iy, iz);
       members[at] = i;
-      member_key[at] = pack_cell(ix, iy, iz);
+      member_key[at] = key_of[k];
       member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i]};
       member_type[at] = p.type[i];
     }
@@ -164,13 +164,6 @@ inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uin
   return (it != last && *it == j) ? int64_t(it - partner.begin()) : -1;
 }
 
-// True unless v is +0.0 (a -0.0 spring component is history too: kept bit for bit).
-inline bool has_bits(double v) {
-  uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b != 0;
-}
-
 }  // namespace
 
 int64_t NeighborList::find(uint32_t i, uint32_t j) const {
@@ -182,23 +175,20 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   return -1;
 }
 
-// The pairs that carry history (a state bit or a spring), in CSR by owner like the list: the
-// build looks them up, and a pair it does not find starts with no history, which is what a
-// pair without history holds anyway. About a fifth of the listed pairs touch, so this store
-// is a fifth of a second copy of the history arrays (29 B per listed pair).
+// The pairs that carry history (a state bit; a pair without one holds a zero spring, see
+// `spring`), in CSR by owner like the list: the build looks them up, and a pair it does not
+// find starts with no history, which is what a pair without history holds anyway. About a
+// fifth of the listed pairs touch, so this store is a fifth of a second copy of the history
+// arrays (29 B per listed pair), and finding them reads only the state bytes.
 void NeighborList::keep_history() {
   const size_t n_old = start.size() - 1;
   const int64_t nn = static_cast<int64_t>(n_old);
-  auto has_history = [&](uint32_t k) {
-    const Vec3& sp = spring[k];
-    return state[k] != 0 || has_bits(sp.x) || has_bits(sp.y) || has_bits(sp.z);
-  };
   old_start_.resize(n_old + 1);
   old_start_[0] = 0;
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
     uint32_t kept = 0;
-    for (uint32_t k = start[i]; k < start[i + 1]; ++k) kept += has_history(k);
+    for (uint32_t k = start[i]; k < start[i + 1]; ++k) kept += state[k] != 0;
     old_start_[i + 1] = kept;
   }
   for (size_t i = 0; i < n_old; ++i) old_start_[i + 1] += old_start_[i];
@@ -210,7 +200,7 @@ void NeighborList::keep_history() {
   for (int64_t i = 0; i < nn; ++i) {
     uint32_t o = old_start_[i];
     for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      if (!has_history(k)) continue;
+      if (state[k] == 0) continue;
       old_partner_[o] = partner[k];
       old_spring_[o] = spring[k];
       old_state_[o] = state[k];
@@ -227,6 +217,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const double t_begin = omp_get_wtime();
   const bool had_list = !start.empty();
   if (had_list) keep_history();
+  const double t_kept = omp_get_wtime();
   const int64_t nn = static_cast<int64_t>(n);
 
   // Levels by radius.
@@ -510,7 +501,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   for (int64_t i = 0; i < nn; ++i) x_at_build_[i] = x[i];
   ++builds_;
   const double t_end = omp_get_wtime();
-  build_times.grids += t_grids - t_begin;
+  build_times.keep += t_kept - t_begin;
+  build_times.grids += t_grids - t_kept;
   build_times.search += t_search - t_grids;
   build_times.history += t_history - t_search;
   build_times.transpose += t_end - t_history;

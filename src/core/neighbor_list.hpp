@@ -98,14 +98,17 @@ class NeighborList {
   size_t builds() const { return builds_; }
   // Wall-clock seconds spent in the phases of build(), accumulated (for the benchmark).
   struct BuildTimes {
-    double grids = 0, search = 0, history = 0, transpose = 0;
+    double keep = 0, grids = 0, search = 0, history = 0, transpose = 0;
   };
   BuildTimes build_times;
 
   // CSR list: pairs of particle i are [start[i], start[i+1]), partner[k] is j.
   std::vector<uint32_t> start, partner;
   // Per-pair history, parallel to `partner`.
-  std::vector<Vec3> spring;    // tangential spring xi (m), world frame
+  // Tangential spring xi (m), world frame; zero (+0.0) while state is 0: the force stage
+  // clears both together and a checkpoint must hold to it (io/checkpoint.cpp checks), so a
+  // rebuild carries over only pairs with a state bit.
+  std::vector<Vec3> spring;
   std::vector<uint8_t> state;  // PairStateBits
   // Transpose: the pairs in which particle j is the partner occupy the slots
   // [tstart[j], tstart[j+1]) of the transposed order, pair indices ascending; pair k sits at

@@ -52,6 +52,7 @@ std::vector<PartnerShare> to_transposed_order(const std::vector<Vec3>& force,
   return out;
 }
 constexpr uint32_t kEndianMarker = 0x01020304;
+const Vec3 kZeroSpring{};  // what a pair without contact state holds (core/neighbor_list.hpp)
 constexpr size_t kHeaderBytes = 48;
 constexpr uint64_t kFnvOffset = 0xcbf29ce484222325ULL, kFnvPrime = 0x100000001b3ULL;
 
@@ -516,6 +517,9 @@ void check_consistency(const Reader& r, const Loaded& L) {
   if (L.start.empty() != L.tstart.empty() || L.tpair.size() != npairs ||
       L.spring.size() != npairs || L.state.size() != npairs)
     bad("neighbor list arrays differ in length");
+  for (size_t k = 0; k < npairs; ++k)
+    if (L.state[k] == 0 && std::memcmp(&L.spring[k], &kZeroSpring, sizeof(Vec3)) != 0)
+      bad("neighbor history: pair " + std::to_string(k) + " holds a spring but no contact state");
   if (L.primed && (L.start.size() != n + 1 || L.pair_force_j.size() != npairs ||
                    L.pair_torque_j.size() != npairs || L.kick_v.size() != L.kick_w.size()))
     bad("primed, but the force scratch does not match the neighbor list");

@@ -151,10 +151,9 @@ TEST(NeighborList, HistorySurvivesRebuildAndReordering) {
   EXPECT_GT(checked, 100u);
 }
 
-// The build carries over only the pairs that hold history (a state bit or any spring bit,
-// -0.0 included) and gives the others none, as they held: a list where a third of the pairs
-// touch, a few more hold only a spring, and the rest nothing, rebuilt after a move and after a
-// reordering.
+// The build carries over the pairs with a state bit, exactly (a -0.0 spring component
+// included), and gives the others none, as they held: a list where some pairs touch, some
+// hold a bridge only and the rest nothing, rebuilt after a move and after a reordering.
 TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
   ParticleStore p = random_packing(800, 11, 0.03);
   NeighborList nl;
@@ -163,17 +162,19 @@ TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
   auto ids = [&](uint32_t i, uint32_t j) {
     return std::make_pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
   };
-  // kind 0: touching, spring tagged; 1: no state, spring (-0, 0, 0); 2: no state, spring
-  // (0, tag, 0); 3 and more: nothing.
+  // kind 0: touching, spring tagged; 1: bridge only, no spring; 2: touching and bridged,
+  // spring (-0, tag, 0); 3 and more: nothing.
   auto kind_of = [](std::pair<int64_t, int64_t> id) { return (id.first * 7 + id.second) % 9; };
   auto tag = [&] {
     nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
       const auto id = ids(i, j);
       const int64_t kind = kind_of(id);
-      nl.state[k] = kind == 0 ? kTouching : 0;
+      nl.state[k] = kind == 0   ? kTouching
+                    : kind == 1 ? kBridgeAlive
+                    : kind == 2 ? uint8_t(kTouching | kBridgeAlive)
+                                : 0;
       nl.spring[k] = kind == 0   ? Vec3{double(id.first), double(id.second), 1}
-                     : kind == 1 ? Vec3{-0.0, 0, 0}
-                     : kind == 2 ? Vec3{0, double(id.second), 0}
+                     : kind == 2 ? Vec3{-0.0, double(id.second), 0}
                                  : Vec3{};
     });
   };
@@ -191,12 +192,15 @@ TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
         EXPECT_EQ(sp.y, double(id.second));
         return;
       }
-      EXPECT_EQ(nl.state[k], 0) << "ids " << id.first << ", " << id.second;
       if (kind == 1) {
-        EXPECT_TRUE(sp.x == 0 && std::signbit(sp.x)) << "the -0.0 spring was not carried";
+        ASSERT_EQ(nl.state[k], kBridgeAlive) << "ids " << id.first << ", " << id.second;
+        EXPECT_TRUE(sp.x == 0 && sp.y == 0 && sp.z == 0);
       } else if (kind == 2) {
+        ASSERT_EQ(nl.state[k], kTouching | kBridgeAlive);
+        EXPECT_TRUE(sp.x == 0 && std::signbit(sp.x)) << "the -0.0 spring was not carried";
         EXPECT_EQ(sp.y, double(id.second));
       } else {
+        EXPECT_EQ(nl.state[k], 0) << "ids " << id.first << ", " << id.second;
         EXPECT_TRUE(sp.x == 0 && sp.y == 0 && sp.z == 0 && !std::signbit(sp.x));
       }
     });

@@ -289,6 +289,22 @@ TEST_F(CheckpointErrors, CorruptedPayload) {
   }
 }
 
+// A rebuild carries over only pairs with contact state (core/neighbor_list.hpp), so a file
+// with a spring on a pair without one is refused, naming the pair.
+TEST_F(CheckpointErrors, SpringWithoutContactState) {
+  System s = plane_box(60);
+  Stepper<NoCohesion>().run(s, 800);  // the bed packs: pairs in contact and out of it
+  size_t k = 0;
+  while (k < s.pairs.num_pairs() && s.pairs.state[k] != 0) ++k;
+  ASSERT_LT(k, s.pairs.num_pairs()) << "no pair out of contact to corrupt";
+  s.pairs.spring[k] = {1e-6, 0, 0};
+  const fs::path file = scratch_dir() / "spring_without_state.ckpt";
+  io::save_checkpoint(file.string(), s, io::CheckpointMeta{"scene", 1, 0.1, 0.2});
+  System fresh = plane_box(60);
+  const std::string msg = load_error_of(file, fresh);
+  EXPECT_MESSAGE(msg, "pair " + std::to_string(k) + " holds a spring but no contact state");
+}
+
 TEST_F(CheckpointErrors, SceneMismatch) {
   System fewer = plane_box(60);
   fewer.walls.planes.pop_back();
