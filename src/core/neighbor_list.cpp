@@ -157,57 +157,105 @@ struct LevelGrid {
 };
 
 // Index of `j` in the sorted range partner[b, e), or -1.
-inline int64_t find_sorted(const std::vector<uint32_t>& partner, uint32_t b, uint32_t e,
-                           uint32_t j) {
-  auto first = partner.begin() + b, last = partner.begin() + e;
-  auto it = std::lower_bound(first, last, j);
-  return (it != last && *it == j) ? int64_t(it - partner.begin()) : -1;
+inline int64_t find_sorted(const uint32_t* partner, uint32_t b, uint32_t e, uint32_t j) {
+  const uint32_t* it = std::lower_bound(partner + b, partner + e, j);
+  return (it != partner + e && *it == j) ? int64_t(it - partner) : -1;
 }
+
+// Bump allocator over the memory a build is lent (ListBuildScratch): a part that does not fit
+// gets memory of its own, freed with the arena. Parts are 64-byte aligned.
+class Arena {
+ public:
+  explicit Arena(ListBuildScratch lent) {
+    char* b = static_cast<char*>(lent.data);
+    const size_t skip = b ? (64 - reinterpret_cast<uintptr_t>(b) % 64) % 64 : 0;
+    if (b && lent.bytes > skip) {
+      at_ = b + skip;
+      left_ = lent.bytes - skip;
+    }
+  }
+  static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
+  size_t left() const { return left_; }  // lent bytes not yet taken
+  template <class T>
+  T* take(size_t count) {
+    const size_t bytes = rounded(std::max<size_t>(count, 1) * sizeof(T));
+    if (bytes <= left_) {
+      T* p = reinterpret_cast<T*>(at_);
+      at_ += bytes;
+      left_ -= bytes;
+      return p;
+    }
+    own_.emplace_back(new char[bytes + 64]);
+    char* q = own_.back().get();
+    return reinterpret_cast<T*>(q + (64 - reinterpret_cast<uintptr_t>(q) % 64) % 64);
+  }
+
+ private:
+  char* at_ = nullptr;
+  size_t left_ = 0;
+  std::vector<std::unique_ptr<char[]>> own_;
+};
 
 }  // namespace
 
 int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   if (i + 1 < start.size()) {
-    const int64_t k = find_sorted(partner, start[i], start[i + 1], j);
+    const int64_t k = find_sorted(partner.data(), start[i], start[i + 1], j);
     if (k >= 0) return k;
   }
-  if (j + 1 < start.size()) return find_sorted(partner, start[j], start[j + 1], i);
+  if (j + 1 < start.size()) return find_sorted(partner.data(), start[j], start[j + 1], i);
   return -1;
 }
 
-// The pairs that carry history (a state bit; a pair without one holds a zero spring, see
-// `spring`), in CSR by owner like the list: the build looks them up, and a pair it does not
-// find starts with no history, which is what a pair without history holds anyway. About a
-// fifth of the listed pairs touch, so this store is a fifth of a second copy of the history
-// arrays (29 B per listed pair), and finding them reads only the state bytes.
-void NeighborList::keep_history() {
-  const size_t n_old = start.size() - 1;
-  const int64_t nn = static_cast<int64_t>(n_old);
-  old_start_.resize(n_old + 1);
-  old_start_[0] = 0;
+namespace {
+// The previous list's pairs that carry history (a state bit; a pair without one holds a zero
+// spring, see NeighborList::spring), in CSR by owner like the list, partners ascending: the
+// build looks them up, and a pair it does not find starts with no history, which is what a
+// pair without history holds anyway. About a fifth of the listed pairs touch, so this is a
+// fifth of a copy of the history arrays (29 B per listed pair), and finding them reads only
+// the state bytes.
+struct KeptHistory {
+  size_t n = 0;  // particles of the previous list (0: none)
+  const uint32_t *start = nullptr, *partner = nullptr;
+  const Vec3* spring = nullptr;
+  const uint8_t* state = nullptr;
+};
+
+KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<uint32_t>& partner,
+                         const std::vector<Vec3>& spring, const std::vector<uint8_t>& state,
+                         Arena& arena) {
+  KeptHistory h;
+  if (start.empty()) return h;
+  h.n = start.size() - 1;
+  const int64_t nn = static_cast<int64_t>(h.n);
+  uint32_t* kept_start = arena.take<uint32_t>(h.n + 1);
+  kept_start[0] = 0;
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
     uint32_t kept = 0;
     for (uint32_t k = start[i]; k < start[i + 1]; ++k) kept += state[k] != 0;
-    old_start_[i + 1] = kept;
+    kept_start[i + 1] = kept;
   }
-  for (size_t i = 0; i < n_old; ++i) old_start_[i + 1] += old_start_[i];
-  const size_t kept = old_start_[n_old];
-  resize_for_overwrite(old_partner_, kept);
-  resize_for_overwrite(old_spring_, kept);
-  resize_for_overwrite(old_state_, kept);
+  for (size_t i = 0; i < h.n; ++i) kept_start[i + 1] += kept_start[i];
+  const size_t kept = kept_start[h.n];
+  uint32_t* kept_partner = arena.take<uint32_t>(kept);
+  Vec3* kept_spring = arena.take<Vec3>(kept);
+  uint8_t* kept_state = arena.take<uint8_t>(kept);
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
-    uint32_t o = old_start_[i];
+    uint32_t o = kept_start[i];
     for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
       if (state[k] == 0) continue;
-      old_partner_[o] = partner[k];
-      old_spring_[o] = spring[k];
-      old_state_[o] = state[k];
+      kept_partner[o] = partner[k];
+      kept_spring[o] = spring[k];
+      kept_state[o] = state[k];
       ++o;
     }
   }
+  h.start = kept_start, h.partner = kept_partner, h.spring = kept_spring, h.state = kept_state;
+  return h;
 }
+}  // namespace
 
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index,
                          ListBuildScratch scratch) {
@@ -216,7 +264,10 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const auto& r = p.radius;
   const double t_begin = omp_get_wtime();
   const bool had_list = !start.empty();
-  if (had_list) keep_history();
+  // All of the build's scratch: the kept history, the grids, the search output, the transpose
+  // counts (about 130 B per particle in the 55k bed); in the lent memory where it fits.
+  Arena arena(scratch);
+  const KeptHistory old = keep_history(start, partner, spring, state, arena);
   const double t_kept = omp_get_wtime();
   const int64_t nn = static_cast<int64_t>(n);
 
@@ -247,24 +298,11 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     while (k + 1 < kMaxLevels && r[i] <= threshold[k]) ++k;
     level_[i] = static_cast<uint8_t>(k);
   }
-  // The grids and the particles of each level (ascending, level after level) in one arena:
-  // the caller's scratch when it is large enough, else memory of the build's own.
+  // The particles of each level, ascending, level after level.
   size_t level_count[kMaxLevels] = {}, level_first[kMaxLevels + 1] = {};
   for (size_t i = 0; i < n; ++i) ++level_count[level_[i]];
   for (int k = 0; k < kMaxLevels; ++k) level_first[k + 1] = level_first[k] + level_count[k];
-  size_t arena_bytes = LevelGrid::rounded(n * sizeof(uint32_t)), grid_at[kMaxLevels] = {};
-  for (int k = 0; k < kMaxLevels; ++k) {
-    grid_at[k] = arena_bytes;
-    if (level_count[k]) arena_bytes += LevelGrid::bytes_for(level_count[k]);
-  }
-  std::unique_ptr<char[]> own_arena;
-  char* arena = static_cast<char*>(scratch.data);
-  if (!arena || scratch.bytes < arena_bytes + 64) {
-    own_arena.reset(new char[arena_bytes + 64]);
-    arena = own_arena.get();
-  }
-  arena += (64 - reinterpret_cast<uintptr_t>(arena) % 64) % 64;
-  uint32_t* by_level = reinterpret_cast<uint32_t*>(arena);
+  uint32_t* by_level = arena.take<uint32_t>(n);
   {
     size_t fill[kMaxLevels];
     std::copy_n(level_first, kMaxLevels, fill);
@@ -283,7 +321,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     if (level_count[k] == 0) continue;
     used_levels.push_back(k);
     LevelGrid& g = grids[k];
-    g.place(arena + grid_at[k], level_count[k]);
+    g.place(arena.take<char>(LevelGrid::bytes_for(level_count[k])), level_count[k]);
     std::vector<bool>& seen = level_has_type[k];
     for (size_t q = level_first[k]; q < level_first[k + 1]; ++q) {
       const uint32_t i = by_level[q];
@@ -313,7 +351,13 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const double t_grids = omp_get_wtime();
   // Search: particle i on level a scans levels b >= a (same size or smaller).
   const int nthreads = omp_get_max_threads();
-  buf_.resize(nthreads);
+  uint32_t* tcount = arena.take<uint32_t>(size_t(nthreads) * n);  // for the transpose
+  // Each thread's search output: its share of the lent memory left, or (past it) a vector.
+  const size_t region = arena.left() / sizeof(uint32_t) / size_t(nthreads);
+  std::vector<uint32_t*> out_of_thread(static_cast<size_t>(nthreads));
+  std::vector<std::vector<uint32_t>> spill(static_cast<size_t>(nthreads));
+  for (int t = 0; t < nthreads; ++t)
+    out_of_thread[t] = region >= 4096 ? arena.take<uint32_t>(region) : nullptr;
   // Particles go to the threads in chunks of kSearchChunk; a chunk's lists lie one after the
   // other in its thread's buffer from chunk_offset_, and start[i + 1] holds i's count until the
   // prefix sum below.
@@ -325,11 +369,25 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num();
-    // out is kept at its full size (resizing per cell run zero-fills and was 11 % of a step at
-    // dt = 1e-5); `used` counts what is filled.
-    std::vector<uint32_t>& out = buf_[tid];
-    if (out.size() < 4096) out.resize(4096);
-    size_t used = 0;
+    // `out` holds `capacity` entries, `used` of them filled; past the lent region the output
+    // moves to a vector grown by 1/8 (kept at its full size: resizing per cell run zero-fills
+    // and was 11 % of a step at dt = 1e-5).
+    uint32_t* out = out_of_thread[tid];
+    size_t capacity = out ? region : 0, used = 0;
+    std::vector<uint32_t>& own = spill[tid];
+    auto make_room = [&](size_t need) {
+      if (need <= capacity) return;
+      const size_t grown = std::max<size_t>(4096, need + need / 8);
+      if (out != own.data()) {  // leaving the lent region
+        own.reserve(grown);
+        own.assign(out, out + used);
+      } else {
+        own.reserve(grown);
+      }
+      own.resize(own.capacity());
+      out = own.data();
+      capacity = own.size();
+    };
 #pragma omp for schedule(dynamic, 1)
     for (int64_t c = 0; c < nchunks; ++c) {
       chunk_thread_[c] = static_cast<uint32_t>(tid);
@@ -362,13 +420,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
           }
           auto scan = [&](uint32_t sb, uint32_t se, uint64_t key0, uint64_t nzr) {
             size_t at = used;
-            // Grown by 1/8, as the list's arrays (resize alone doubles the capacity).
-            const size_t need = at + (se - sb);
-            if (need > out.size()) {
-              out.reserve(need + need / 8);
-              out.resize(out.capacity());
-            }
-            uint32_t* dst = out.data();
+            make_room(at + (se - sb));
+            uint32_t* dst = out;
             for (uint32_t s = sb; s < se; ++s) {
               const MemberPos q = mpos[s];
               const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
@@ -387,7 +440,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             g.visit_runs(xi, range, scan);
         }
         // Short lists: insertion sort by partner index.
-        uint32_t* list = out.data() + first;
+        uint32_t* list = out + first;
         const int len = static_cast<int>(used - first);
         for (int a = 1; a < len; ++a) {
           const uint32_t v = list[a];
@@ -398,9 +451,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         start[i + 1] = static_cast<uint32_t>(used - first);
       }
     }
+    out_of_thread[tid] = out;
   }
-  // The grids are done with: an own arena is freed before the pair arrays grow.
-  own_arena.reset();
   start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   const size_t npairs = start[n];
@@ -417,24 +469,23 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     const int64_t c = ii / kSearchChunk;
     const uint32_t base = start[i], count = start[i + 1] - base;
     const uint32_t* src =
-        buf_[chunk_thread_[c]].data() + chunk_offset_[c] + (base - start[c * kSearchChunk]);
-    if (had_list && !remap && i + 1 < old_start_.size()) {
+        out_of_thread[chunk_thread_[c]] + chunk_offset_[c] + (base - start[c * kSearchChunk]);
+    if (had_list && !remap && i < old.n) {
       // Same indices as at the last build: both lists of i are sorted by partner, so one merge
       // walk carries the history over; a pair whose owner changed (one of its particles
       // moved to another cell) is looked up in the other particle's old list.
-      uint32_t o = old_start_[i];
-      const uint32_t oe = old_start_[i + 1];
+      uint32_t o = old.start[i];
+      const uint32_t oe = old.start[i + 1];
       for (uint32_t k = 0; k < count; ++k) {
         const uint32_t j = src[k];
         const uint32_t pk = base + k;
         partner[pk] = j;
-        while (o < oe && old_partner_[o] < j) ++o;
-        int64_t ok = (o < oe && old_partner_[o] == j) ? int64_t(o) : -1;
-        if (ok < 0 && j + 1 < old_start_.size())
-          ok = find_sorted(old_partner_, old_start_[j], old_start_[j + 1], i);
+        while (o < oe && old.partner[o] < j) ++o;
+        int64_t ok = (o < oe && old.partner[o] == j) ? int64_t(o) : -1;
+        if (ok < 0 && j < old.n) ok = find_sorted(old.partner, old.start[j], old.start[j + 1], i);
         if (ok >= 0) {
-          spring[pk] = old_spring_[ok];
-          state[pk] = old_state_[ok];
+          spring[pk] = old.spring[ok];
+          state[pk] = old.state[ok];
         } else {
           spring[pk] = Vec3{};
           state[pk] = 0;
@@ -451,13 +502,11 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       if (!had_list) continue;
       const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
       int64_t ok = -1;
-      if (oi + 1 < old_start_.size())
-        ok = find_sorted(old_partner_, old_start_[oi], old_start_[oi + 1], oj);
-      if (ok < 0 && oj + 1 < old_start_.size())
-        ok = find_sorted(old_partner_, old_start_[oj], old_start_[oj + 1], oi);
+      if (oi < old.n) ok = find_sorted(old.partner, old.start[oi], old.start[oi + 1], oj);
+      if (ok < 0 && oj < old.n) ok = find_sorted(old.partner, old.start[oj], old.start[oj + 1], oi);
       if (ok >= 0) {
-        spring[pk] = old_spring_[ok];
-        state[pk] = old_state_[ok];
+        spring[pk] = old.spring[ok];
+        state[pk] = old.state[ok];
       }
     }
   }
@@ -468,12 +517,11 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // not depend on the thread count.
   tstart.resize(n + 1);
   resize_for_overwrite(tpos, npairs);
-  tcount_.resize(size_t(nthreads) * n);
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
     const size_t k0 = npairs * tid / nth, k1 = npairs * (tid + 1) / nth;
-    uint32_t* cnt = tcount_.data() + size_t(tid) * n;
+    uint32_t* cnt = tcount + size_t(tid) * n;
     std::fill(cnt, cnt + n, 0u);
     for (size_t k = k0; k < k1; ++k) ++cnt[partner[k]];
 #pragma omp barrier
@@ -483,7 +531,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       for (size_t j = 0; j < n; ++j) {
         tstart[j] = acc;
         for (int t = 0; t < nth; ++t) {
-          uint32_t& c = tcount_[size_t(t) * n + j];
+          uint32_t& c = tcount[size_t(t) * n + j];
           const uint32_t here = c;
           c = acc;  // becomes thread t's cursor for j
           acc += here;
@@ -511,13 +559,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
-         bytes(tpos) + bytes(x_at_build_) + bytes(old_start_) + bytes(old_partner_) +
-         bytes(old_spring_) + bytes(old_state_) + bytes(level_) + bytes(chunk_thread_) +
-         bytes(chunk_offset_) + bytes(tcount_) + [&] {
-           size_t b = 0;
-           for (const auto& v : buf_) b += bytes(v);
-           return b;
-         }();
+         bytes(tpos) + bytes(x_at_build_) + bytes(level_) + bytes(chunk_thread_) +
+         bytes(chunk_offset_);
 }
 
 }  // namespace pellet

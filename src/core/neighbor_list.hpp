@@ -37,9 +37,11 @@ void resize_for_overwrite(std::vector<T>& v, size_t n) {
   v.resize(n);
 }
 
-// Memory NeighborList::build may overwrite for its cell grids (about 60 B per particle), e.g.
+// Memory NeighborList::build may overwrite for its scratch (the kept history, the cell grids,
+// the search output, the transpose counts: about 130 B per particle in the 55k paper bed), e.g.
 // a buffer whose contents are dead while the list is rebuilt: the stepper lends its partner
-// shares, which it zeroes after the build. Too small or none: the build allocates its own.
+// shares (48 B per listed pair), which it zeroes after the build. What does not fit, the build
+// allocates for itself and frees when done.
 struct ListBuildScratch {
   void* data = nullptr;
   size_t bytes = 0;
@@ -167,16 +169,9 @@ class NeighborList {
   int n_types_ = 0;
   size_t builds_ = 0;
   std::vector<Vec3> x_at_build_;
-  // Copies the pairs with history into old_* (keep_history in the .cpp) before a build.
-  void keep_history();
-  // Scratch kept between builds to avoid reallocation; old_*: the previous list's pairs that
-  // carry history (CSR by owner, partners ascending), the build's source of carried history.
-  std::vector<uint32_t> old_start_, old_partner_;
-  std::vector<Vec3> old_spring_;
-  std::vector<uint8_t> old_state_;
-  std::vector<uint32_t> chunk_thread_, chunk_offset_, tcount_;
+  // Kept between builds: the search chunks' threads and offsets, each particle's level.
+  std::vector<uint32_t> chunk_thread_, chunk_offset_;
   std::vector<uint8_t> level_;
-  std::vector<std::vector<uint32_t>> buf_;
 };
 
 }  // namespace pellet

@@ -31,6 +31,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "core/cohesion.hpp"
 #include "core/contact_laws.hpp"
@@ -194,7 +195,8 @@ class Stepper {
     PartnerShare* d = s.partner_share.data();
     const int64_t count = static_cast<int64_t>(n);
 #pragma omp parallel for schedule(static)
-    for (int64_t k = 0; k < count; ++k) d[k] = PartnerShare{};
+    // Placement new: the list build used this memory for its grids (ListBuildScratch).
+    for (int64_t k = 0; k < count; ++k) ::new (static_cast<void*>(d + k)) PartnerShare{};
   }
 
   static void rebuild_walls(System& s) {

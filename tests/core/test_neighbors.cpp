@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <set>
 
@@ -224,24 +225,38 @@ TEST(NeighborList, OnlyThePairsWithHistoryAreCarriedAndExactly) {
   check();
 }
 
-// A lent scratch buffer full of garbage gives the list that the build's own memory gives; one
-// too small is not used.
-TEST(NeighborList, LentScratchGivesTheSameList) {
-  const ParticleStore p = random_packing(2000, 9, 0.04);
-  NeighborList own, lent, small;
-  for (NeighborList* nl : {&own, &lent, &small}) nl->configure(2.5e-4, 1e-4);
+// A lent scratch buffer full of garbage gives the list that the build's own memory gives,
+// whatever its size: too small for any part, large enough for some parts but not for all the
+// search output (which then moves to memory of the build's own mid-search), or ample. With a
+// carried history too (the second build of each list keeps and carries it through the lent
+// memory).
+TEST(NeighborList, LentScratchOfAnySizeGivesTheSameList) {
+  ParticleStore p = random_packing(8000, 9, 0.045);
+  NeighborList own;
+  own.configure(4e-4, 1e-4);
   own.build(p);
-  std::vector<unsigned char> garbage(1 << 22, 0xAB), tiny(256, 0xCD);
-  lent.build(p, {}, {garbage.data(), garbage.size()});
-  small.build(p, {}, {tiny.data(), tiny.size()});
-  EXPECT_GT(own.num_pairs(), 1000u);
-  for (const NeighborList* nl : {&lent, &small}) {
-    EXPECT_EQ(nl->start, own.start);
-    EXPECT_EQ(nl->partner, own.partner);
-    EXPECT_EQ(nl->tpos, own.tpos);
+  own.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
+    own.state[k] = (i + j) % 3 == 0 ? kTouching : 0;
+    own.spring[k] = own.state[k] ? Vec3{double(p.id[i]), double(p.id[j]), 1} : Vec3{};
+  });
+  const NeighborList first = own;
+  for (auto& x : p.x) x += Vec3{2e-5, -1e-5, 3e-5};
+  own.build(p);
+  ASSERT_GT(own.num_pairs(), 20000u);
+  size_t used_lent = 0;
+  for (size_t bytes = 256; bytes < (size_t(1) << 24); bytes = bytes * 4 / 3) {
+    NeighborList lent = first;
+    std::vector<unsigned char> garbage(bytes, 0xAB);
+    lent.build(p, {}, {garbage.data(), garbage.size()});
+    ASSERT_EQ(lent.start, own.start) << bytes << " bytes lent";
+    ASSERT_EQ(lent.partner, own.partner) << bytes << " bytes lent";
+    ASSERT_EQ(lent.tpos, own.tpos) << bytes << " bytes lent";
+    ASSERT_EQ(lent.state, own.state) << bytes << " bytes lent";
+    for (size_t k = 0; k < own.num_pairs(); ++k)
+      ASSERT_EQ(std::memcmp(&lent.spring[k], &own.spring[k], sizeof(Vec3)), 0) << k;
+    used_lent += garbage[bytes / 2] != 0xAB;
   }
-  EXPECT_NE(garbage[100], 0xAB) << "the lent buffer was not used";
-  EXPECT_EQ(tiny[100], 0xCD) << "a buffer too small was used";
+  EXPECT_GT(used_lent, 5u) << "the lent memory was hardly used";
 }
 
 // The transpose lists, for each particle j, the pairs in which j is the partner, in ascending
