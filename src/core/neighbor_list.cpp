@@ -353,7 +353,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   const int nthreads = omp_get_max_threads();
   uint32_t* tcount = arena.take<uint32_t>(size_t(nthreads) * n);  // for the transpose
   // Each thread's search output: its share of the lent memory left, or (past it) a vector.
-  const size_t region = arena.left() / sizeof(uint32_t) / size_t(nthreads);
+  const size_t region =
+      arena.left() / size_t(nthreads) / 64 * 64 / sizeof(uint32_t);  // whole lines
   std::vector<uint32_t*> out_of_thread(static_cast<size_t>(nthreads));
   std::vector<std::vector<uint32_t>> spill(static_cast<size_t>(nthreads));
   for (int t = 0; t < nthreads; ++t)
