@@ -245,9 +245,11 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         else
           std::printf(
               "  list build: %.2f ms each (keep history %.0f%%, grids %.0f%%, search %.0f%%, "
-              "carry history %.0f%%, transpose+copy %.0f%%)\n",
+              "carry history %.0f%%, transpose+copy %.0f%%); scratch beyond the lent shares "
+              "%.0f B per particle\n",
               1e3 * bt_all / list_builds, 100 * bt.keep / bt_all, 100 * bt.grids / bt_all,
-              100 * bt.search / bt_all, 100 * bt.history / bt_all, 100 * bt.transpose / bt_all);
+              100 * bt.search / bt_all, 100 * bt.history / bt_all, 100 * bt.transpose / bt_all,
+              double(copy.pairs.own_scratch_bytes()) / double(copy.particles.size()));
         std::printf(
             "  pairs listed: %zu (%.1f per particle); CPU time %.3f ms/step (all threads; "
             "%.3g particle-steps per CPU-second)\n",

@@ -175,7 +175,8 @@ class Arena {
     }
   }
   static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
-  size_t left() const { return left_; }  // lent bytes not yet taken
+  size_t left() const { return left_; }            // lent bytes not yet taken
+  size_t own_bytes() const { return own_bytes_; }  // taken from memory of its own
   template <class T>
   T* take(size_t count) {
     const size_t bytes = rounded(std::max<size_t>(count, 1) * sizeof(T));
@@ -185,6 +186,7 @@ class Arena {
       left_ -= bytes;
       return p;
     }
+    own_bytes_ += bytes;
     own_.emplace_back(new char[bytes + 64]);
     char* q = own_.back().get();
     return reinterpret_cast<T*>(q + (64 - reinterpret_cast<uintptr_t>(q) % 64) % 64);
@@ -192,7 +194,7 @@ class Arena {
 
  private:
   char* at_ = nullptr;
-  size_t left_ = 0;
+  size_t left_ = 0, own_bytes_ = 0;
   std::vector<std::unique_ptr<char[]>> own_;
 };
 
@@ -357,6 +359,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       arena.left() / size_t(nthreads) / 64 * 64 / sizeof(uint32_t);  // whole lines
   std::vector<uint32_t*> out_of_thread(static_cast<size_t>(nthreads));
   std::vector<std::vector<uint32_t>> spill(static_cast<size_t>(nthreads));
+  std::vector<size_t> spilled(static_cast<size_t>(nthreads), 0);  // bytes of spill
   for (int t = 0; t < nthreads; ++t)
     out_of_thread[t] = region >= 4096 ? arena.take<uint32_t>(region) : nullptr;
   // Particles go to the threads in chunks of kSearchChunk; a chunk's lists lie one after the
@@ -386,6 +389,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         own.reserve(grown);
       }
       own.resize(own.capacity());
+      spilled[tid] = own.size() * sizeof(uint32_t);
       out = own.data();
       capacity = own.size();
     };
@@ -454,6 +458,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     }
     out_of_thread[tid] = out;
   }
+  own_scratch_bytes_ = arena.own_bytes();
+  for (size_t b : spilled) own_scratch_bytes_ += b;
   start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   const size_t npairs = start[n];

@@ -98,6 +98,9 @@ class NeighborList {
   size_t num_particles() const { return start.empty() ? 0 : start.size() - 1; }
   size_t num_pairs() const { return partner.size(); }
   size_t builds() const { return builds_; }
+  // Bytes of scratch the last build allocated for itself: 0 when the lent memory
+  // (ListBuildScratch) held it all.
+  size_t own_scratch_bytes() const { return own_scratch_bytes_; }
   // Wall-clock seconds spent in the phases of build(), accumulated (for the benchmark).
   struct BuildTimes {
     double keep = 0, grids = 0, search = 0, history = 0, transpose = 0;
@@ -167,7 +170,7 @@ class NeighborList {
   double skin_ = 0, reach_ = 0;
   std::vector<double> type_reach_;
   int n_types_ = 0;
-  size_t builds_ = 0;
+  size_t builds_ = 0, own_scratch_bytes_ = 0;
   std::vector<Vec3> x_at_build_;
   // Kept between builds: the search chunks' threads and offsets, each particle's level.
   std::vector<uint32_t> chunk_thread_, chunk_offset_;

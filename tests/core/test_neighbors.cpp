@@ -255,7 +255,14 @@ TEST(NeighborList, LentScratchOfAnySizeGivesTheSameList) {
     for (size_t k = 0; k < own.num_pairs(); ++k)
       ASSERT_EQ(std::memcmp(&lent.spring[k], &own.spring[k], sizeof(Vec3)), 0) << k;
     used_lent += garbage[bytes / 2] != 0xAB;
+    if (bytes < 1024) {
+      EXPECT_GT(lent.own_scratch_bytes(), 0u);
+    }
+    if (bytes > (size_t(1) << 23)) {
+      EXPECT_EQ(lent.own_scratch_bytes(), 0u) << bytes << " bytes lent";
+    }
   }
+  EXPECT_GT(own.own_scratch_bytes(), 0u) << "nothing lent: all its own";
   EXPECT_GT(used_lent, 5u) << "the lent memory was hardly used";
 }
 
