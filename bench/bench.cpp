@@ -176,6 +176,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
         double wall = INFINITY, cpu = 0;
         size_t spilled = 0;         // over the rim during the timed runs (parked after them)
         std::string guard_failure;  // the first guard a timed run tripped
+        std::vector<std::string> spill_notes;     // the first run's spilled particles, speeds
         size_t list_builds = 0, wall_builds = 0;  // in the fastest timed run
         // Heap of one trial System, the most over the runs: from its copy on (the first builds
         // of a fresh copy grow its buffers, as a resumed run's do) and in the timed steps alone
@@ -210,7 +211,17 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           steady_peak = std::max(steady_peak, bench_heap::peak_bytes() - heap0);
           trial_peak = std::max(trial_peak, steady_peak);
           // Issue 8: no particle lost through the mesh or ejected in these runs.
-          spilled += park_spilled(trial, limits).size();
+          // Over the rim: how fast each was moving, to tell a spill from a fling.
+          std::vector<double> speed_before(trial.particles.size());
+          for (size_t i = 0; i < trial.particles.size(); ++i)
+            speed_before[i] = norm(trial.particles.v[i]);
+          const std::vector<std::string> over = park_spilled(trial, limits);
+          spilled += over.size();
+          if (rep == 0)
+            for (size_t i = 0; i < trial.particles.size(); ++i)
+              if (is_parked(trial.particles, i) && speed_before[i] > 0)
+                spill_notes.push_back("id " + std::to_string(trial.particles.id[i]) + " at " +
+                                      std::to_string(speed_before[i]).substr(0, 5) + " m/s");
           if (guard_failure.empty()) guard_failure = check_guards(trial, limits);
           if (w < wall) {
             wall = w;
@@ -235,9 +246,14 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             100 * t.predict / t.total(), 100 * t.neighbors / t.total(),
             100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
             100 * t.correct / t.total());
-        std::printf("  after the %d timed runs: %zu particles spilled over the rim; guards: %s\n",
-                    g_repeat, spilled,
-                    guard_failure.empty() ? "none tripped" : guard_failure.c_str());
+        std::string spill_list;
+        for (const std::string& note : spill_notes)
+          spill_list += (spill_list.empty() ? "" : ", ") + note;
+        std::printf(
+            "  after the %d timed runs: %zu particles spilled over the rim%s%s%s; guards: %s\n",
+            g_repeat, spilled, spill_list.empty() ? "" : " (first run: ", spill_list.c_str(),
+            spill_list.empty() ? "" : ")",
+            guard_failure.empty() ? "none tripped" : guard_failure.c_str());
         const auto& bt = copy.pairs.build_times;
         const double bt_all = bt.keep + bt.grids + bt.search + bt.history + bt.transpose;
         if (list_builds == 0)
