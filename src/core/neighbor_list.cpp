@@ -30,8 +30,11 @@ inline uint64_t pack_cell(int64_t ix, int64_t iy, int64_t iz) {
 struct MemberPos {
   double x, y, z, r;
 };
-// A grid's arrays live in memory the build hands it (ListBuildScratch), carved by
-// place(): nothing of them is allocated per build.
+// Bytes rounded up to whole 64-byte cache lines: the build's scratch parts start on a line.
+constexpr size_t line_rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
+
+// A grid's arrays are carved by place() from the build's arena (the lent memory where it fits,
+// ListBuildScratch), not allocated each.
 struct LevelGrid {
   double rmax = 0, cell = 1, inv_cell = 1;
   Vec3 origin;
@@ -50,7 +53,7 @@ struct LevelGrid {
     while (cap < 2 * members) cap <<= 1;
     return cap;
   }
-  static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
+  static size_t rounded(size_t bytes) { return line_rounded(bytes); }
   // Bytes place() takes for a grid of `members` members (64-byte aligned parts).
   static size_t bytes_for(size_t members) {
     return rounded(members * sizeof(MemberPos)) + 2 * rounded(members * sizeof(uint64_t)) +
@@ -174,12 +177,11 @@ class Arena {
       left_ = lent.bytes - skip;
     }
   }
-  static size_t rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
   size_t left() const { return left_; }            // lent bytes not yet taken
   size_t own_bytes() const { return own_bytes_; }  // taken from memory of its own
   template <class T>
   T* take(size_t count) {
-    const size_t bytes = rounded(std::max<size_t>(count, 1) * sizeof(T));
+    const size_t bytes = line_rounded(std::max<size_t>(count, 1) * sizeof(T));
     if (bytes <= left_) {
       T* p = reinterpret_cast<T*>(at_);
       at_ += bytes;
