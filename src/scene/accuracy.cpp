@@ -38,8 +38,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kCoarseMinRadius = 3.5e-3;   // m, as viz::AnalysisOptions: the 8 and 16 mm classes
 constexpr double kMaxHeightSampleDt = 1e-3;   // s of simulated time between max-height samples
 constexpr double kFloorPerturbation = 1e-12;  // m: initial-position perturbation of the chaos floor
-constexpr double kSpeedCell = 0.02;           // m: cells of the cell-speed field (model.md sec. 6)
-constexpr double kSpeedHalfExtent = 0.16;     // m: as viz::AnalysisOptions (or the pan's radius)
+// Perturbed runs of the chaos floor, each with its own random offsets; the floor is the largest
+// difference of one from the unperturbed run (one pair of chaotic runs can land close by luck).
+constexpr int kFloorRuns = 3;
+constexpr double kSpeedCell = 0.02;        // m: cells of the cell-speed field (model.md sec. 6)
+constexpr double kSpeedHalfExtent = 0.16;  // m: as viz::AnalysisOptions (or the pan's radius)
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -136,9 +139,11 @@ void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guar
 }
 
 // Runs the scene with dt = t_c / spc, rounded so that the settling ends on a step.
-// perturb > 0: every initial position moved by a seeded random offset of that size (m) in each
-// coordinate, and particle reordering off (a different summation order): the chaos floor.
-SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0) {
+// perturb > 0: every initial position moved by a random offset of that size (m) in each
+// coordinate, drawn with `seed`, and particle reordering off (a different summation order): the
+// chaos floor.
+SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0,
+                                 uint64_t seed = 12345) {
   SceneResult r;
   r.steps_per_contact = spc;
   BuiltScene b = build_scene(sc, true);
@@ -156,7 +161,7 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   r.particles = s.particles.size();
   if (perturb > 0) {
     s.reorder_every = 0;
-    std::mt19937_64 rng(12345);
+    std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-perturb, perturb);
     for (Vec3& x : s.particles.x) x += Vec3{u(rng), u(rng), u(rng)};
   }
@@ -531,12 +536,9 @@ int run_accuracy(const AccuracyOptions& opt) {
           num(std::fabs(base.pan.rpm) * 2 * law::kPi / 60 * ref.pan_radius, "%.2f") + " m/s");
   }
 
-  // ---- chaos floor: the same run at the default dt with a round-off-level perturbation ----
+  // ---- chaos floor: the same run at the default dt with round-off-level perturbations ----
   Row floor_row;
   if (opt.chaos_floor) {
-    say("chaos floor: dt = t_c / " + num(spc_default, "%g") +
-        ", positions perturbed by 1e-12 m ...");
-    const SceneResult a = run_scene_in_process(base, spc_default, kFloorPerturbation);
     const SceneResult* b = nullptr;
     for (const auto& r : res)
       if (r.steps_per_contact == spc_default) b = &r;
@@ -546,19 +548,39 @@ int run_accuracy(const AccuracyOptions& opt) {
       b = &b_own;
     }
     floor_row.knob = "chaos floor";
-    floor_row.setting =
-        "dt = t_c/" + num(spc_default, "%g") + ", positions +-1e-12 m, no reordering";
+    floor_row.setting = "largest of " + std::to_string(kFloorRuns) + " runs at dt = t_c/" +
+                        num(spc_default, "%g") + ", positions +-1e-12 m, no reordering";
     floor_row.spc = spc_default;
-    floor_row.wall_s = a.wall_s;
-    floor_row.escaped = a.escaped;
-    if (a.ok && b->ok) {
-      floor_row.com_err = norm(a.com - b->com);
-      floor_row.height_err = std::fabs(a.max_height - b->max_height);
-      floor_row.energy_err = std::fabs(a.energy - b->energy);
-      floor_row.cell_err = cell_speed_rel_l2(a.cells, b->cells);
-    } else {
-      floor_row.status = "unstable";
+    floor_row.com_err = floor_row.height_err = floor_row.energy_err = floor_row.cell_err = 0;
+    double wall_sum = 0;
+    for (int k = 0; k < kFloorRuns; ++k) {
+      say("chaos floor " + std::to_string(k + 1) + "/" + std::to_string(kFloorRuns) +
+          ": dt = t_c / " + num(spc_default, "%g") + ", positions perturbed by 1e-12 m ...");
+      const SceneResult a =
+          run_scene_in_process(base, spc_default, kFloorPerturbation, 12345 + uint64_t(k));
+      Row run;
+      run.knob = "chaos floor run";
+      run.setting = "seed " + std::to_string(12345 + k);
+      run.spc = spc_default;
+      run.wall_s = a.wall_s;
+      run.escaped = a.escaped;
+      wall_sum += a.wall_s;
+      floor_row.escaped = std::max(floor_row.escaped, a.escaped);
+      if (a.ok && b->ok) {
+        run.com_err = norm(a.com - b->com);
+        run.height_err = std::fabs(a.max_height - b->max_height);
+        run.energy_err = std::fabs(a.energy - b->energy);
+        run.cell_err = cell_speed_rel_l2(a.cells, b->cells);
+        floor_row.com_err = std::max(floor_row.com_err, run.com_err);
+        floor_row.height_err = std::max(floor_row.height_err, run.height_err);
+        floor_row.energy_err = std::max(floor_row.energy_err, run.energy_err);
+        floor_row.cell_err = std::max(floor_row.cell_err, run.cell_err);
+      } else {
+        run.status = floor_row.status = "unstable";
+      }
+      rows.push_back(run);
     }
+    floor_row.wall_s = wall_sum / kFloorRuns;  // the cost of one run
     rows.push_back(floor_row);
   }
 
@@ -731,7 +753,10 @@ int run_accuracy(const AccuracyOptions& opt) {
           {"coarse mesh vs fine", {mesh_rows[0].wall_s}, {mesh_rows[0].*field}, "points"});
     if (opt.chaos_floor)
       p.series.push_back(
-          {"chaos floor (1e-12 m perturbation)", {floor_row.wall_s}, {floor_row.*field}, "points"});
+          {"chaos floor (largest of " + std::to_string(kFloorRuns) + " runs, 1e-12 m perturbation)",
+           {floor_row.wall_s},
+           {floor_row.*field},
+           "points"});
     plot(p, dir / name, notes);
   };
   scene_plot("error_com.png", "bed centre-of-mass error (m)", &Row::com_err);
@@ -803,11 +828,12 @@ int run_accuracy(const AccuracyOptions& opt) {
      << "). Particles that left the pan's bounding region are counted "
         "('escaped') and left out of the centre of mass, the max height and the cell speeds (not "
         "of the energy); the run goes on. The *chaos floor* "
-        "is the difference between two runs at dt = t_c/"
-     << num(spc_default, "%g")
-     << " that differ only by a 1e-12 m perturbation of the initial positions and the summation "
-        "order (particle reordering off): a granular flow is chaotic, so differences "
-        "below it are not a property of dt.\n\n";
+        "is the largest difference between the run at dt = t_c/"
+     << num(spc_default, "%g") << " and " << kFloorRuns
+     << " runs that differ from it only by a 1e-12 m perturbation of the initial positions "
+        "(each its own random draw; rows 'chaos floor run') and the summation order (particle "
+        "reordering off): a granular flow is chaotic, so differences below it are not a "
+        "property of dt, and one pair of runs can land close by luck.\n\n";
   md << "| knob | setting | wall (s) | cost (ns/call) | CoM err (m) | max-height err (m) | energy "
         "err (J) | cell-speed err | rel. "
         "error | rel. error vs exact YL | escaped | status "

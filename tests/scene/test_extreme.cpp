@@ -960,5 +960,54 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   fs::remove_all(dir);
 }
 
+// The chaos floor is the largest of its perturbed runs' differences from the unperturbed run,
+// each run with its own draw (so their differences are not all alike), in every observable.
+TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("pellet_accuracy_floor_" + std::to_string(::getpid()));
+  ASSERT_EQ(
+      pelletizer(std::string("accuracy ") + PELLET_SOURCE_DIR + "/cases/quick.cfg --quiet --out " +
+                 dir.string() + " --steps 10,20 --no-mesh --no-bridges " +
+                 "--particles.counts=2,10,30,60 --particles.settle_time=0.03 --run.duration=0.02"),
+      0);
+  std::ifstream in(dir / "accuracy.csv");
+  ASSERT_TRUE(in.good());
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = split_csv(line);
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return size_t(it - header.begin());
+  };
+  const size_t knob = col("knob"), status = col("status");
+  const std::vector<size_t> fields = {col("com_error_m"), col("max_height_error_m"),
+                                      col("energy_error_J"), col("cell_speed_rel_error")};
+  std::vector<std::vector<double>> runs;
+  std::vector<double> floor;
+  while (std::getline(in, line)) {
+    const auto f = split_csv(line);
+    ASSERT_EQ(f.size(), header.size()) << line;
+    if (f[knob] != "chaos floor run" && f[knob] != "chaos floor") continue;
+    ASSERT_EQ(f[status], "ok") << line;
+    std::vector<double> v;
+    for (size_t c : fields) v.push_back(std::stod(f[c]));
+    if (f[knob] == "chaos floor")
+      floor = v;
+    else
+      runs.push_back(v);
+  }
+  ASSERT_EQ(runs.size(), 3u);
+  ASSERT_EQ(floor.size(), fields.size());
+  for (size_t c = 0; c < fields.size(); ++c) {
+    double largest = 0;
+    for (const auto& r : runs) largest = std::max(largest, r[c]);
+    EXPECT_EQ(floor[c], largest) << header[fields[c]];
+  }
+  EXPECT_GT(runs[0][0], 0) << "a perturbed run ended where the unperturbed one did";
+  EXPECT_NE(runs[0][0], runs[1][0]) << "two draws gave the same centre-of-mass difference";
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pellet
