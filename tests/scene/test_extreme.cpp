@@ -903,33 +903,55 @@ std::vector<std::string> split_csv(const std::string& line) {
   return f;
 }
 
+// `pelletizer accuracy` on the quick scene shrunk to 102 particles and 0.05 s, with `options`,
+// into `dir`; its accuracy.csv, rows of the header's length only (a failure is reported).
+struct AccuracyCsv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  size_t col(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return std::min(size_t(it - header.begin()), header.size() - 1);
+  }
+};
+AccuracyCsv tiny_accuracy_report(const fs::path& dir, const std::string& options) {
+  EXPECT_EQ(pelletizer(std::string("accuracy ") + PELLET_SOURCE_DIR +
+                       "/cases/quick.cfg --quiet --out " + dir.string() + " " + options +
+                       " --particles.counts=2,10,30,60 --particles.settle_time=0.03 "
+                       "--run.duration=0.02"),
+            0);
+  AccuracyCsv csv;
+  std::ifstream in(dir / "accuracy.csv");
+  std::string line;
+  if (!std::getline(in, line)) {
+    ADD_FAILURE() << "no " << (dir / "accuracy.csv").string();
+    return csv;
+  }
+  csv.header = split_csv(line);
+  while (std::getline(in, line)) {
+    auto f = split_csv(line);
+    if (f.size() == csv.header.size())
+      csv.rows.push_back(std::move(f));
+    else
+      ADD_FAILURE() << "row of " << f.size() << " fields: " << line;
+  }
+  return csv;
+}
+
 TEST(Extreme, AccuracyReportOnTinyLadder) {
   const fs::path dir =
       fs::temp_directory_path() / ("pellet_accuracy_" + std::to_string(::getpid()));
-  ASSERT_EQ(
-      pelletizer(std::string("accuracy ") + PELLET_SOURCE_DIR + "/cases/quick.cfg --quiet --out " +
-                 dir.string() + " --steps 5,10,20 --no-mesh --no-floor --no-bridges " +
-                 "--particles.counts=2,10,30,60 --particles.settle_time=0.03 --run.duration=0.02"),
-      0);
-  std::ifstream in(dir / "accuracy.csv");
-  ASSERT_TRUE(in.good());
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = split_csv(line);
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << name;
-    return size_t(it - header.begin());
-  };
-  const size_t knob = col("knob"), spc = col("steps_per_contact"), wall = col("wall_s"),
-               com = col("com_error_m");
-  const size_t rel = col("rel_error"), cell = col("cell_speed_rel_error"), status = col("status");
-  col("max_height_error_m");
-  col("energy_error_J");
+  const AccuracyCsv csv =
+      tiny_accuracy_report(dir, "--steps 5,10,20 --no-mesh --no-floor --no-bridges");
+  ASSERT_FALSE(csv.header.empty());
+  const size_t knob = csv.col("knob"), spc = csv.col("steps_per_contact"), wall = csv.col("wall_s"),
+               com = csv.col("com_error_m");
+  const size_t rel = csv.col("rel_error"), cell = csv.col("cell_speed_rel_error"),
+               status = csv.col("status");
+  csv.col("max_height_error_m");
+  csv.col("energy_error_J");
   std::vector<double> com_err, rest_err, cell_err;
-  while (std::getline(in, line)) {
-    const auto f = split_csv(line);
-    ASSERT_EQ(f.size(), header.size()) << line;
+  for (const auto& f : csv.rows) {
     if (f[knob] == "time step" && f[spc] != "20") com_err.push_back(std::stod(f[com]));
     // Cell speeds: a relative error for each coarser rung, 0 for the reference against itself.
     if (f[knob] == "time step" && f[status] == "ok") cell_err.push_back(std::stod(f[cell]));
@@ -965,31 +987,16 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
 TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
   const fs::path dir =
       fs::temp_directory_path() / ("pellet_accuracy_floor_" + std::to_string(::getpid()));
-  ASSERT_EQ(
-      pelletizer(std::string("accuracy ") + PELLET_SOURCE_DIR + "/cases/quick.cfg --quiet --out " +
-                 dir.string() + " --steps 10,20 --no-mesh --no-bridges " +
-                 "--particles.counts=2,10,30,60 --particles.settle_time=0.03 --run.duration=0.02"),
-      0);
-  std::ifstream in(dir / "accuracy.csv");
-  ASSERT_TRUE(in.good());
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = split_csv(line);
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << name;
-    return size_t(it - header.begin());
-  };
-  const size_t knob = col("knob"), status = col("status");
-  const std::vector<size_t> fields = {col("com_error_m"), col("max_height_error_m"),
-                                      col("energy_error_J"), col("cell_speed_rel_error")};
+  const AccuracyCsv csv = tiny_accuracy_report(dir, "--steps 10,20 --no-mesh --no-bridges");
+  ASSERT_FALSE(csv.header.empty());
+  const size_t knob = csv.col("knob"), status = csv.col("status");
+  const std::vector<size_t> fields = {csv.col("com_error_m"), csv.col("max_height_error_m"),
+                                      csv.col("energy_error_J"), csv.col("cell_speed_rel_error")};
   std::vector<std::vector<double>> runs;
   std::vector<double> floor;
-  while (std::getline(in, line)) {
-    const auto f = split_csv(line);
-    ASSERT_EQ(f.size(), header.size()) << line;
+  for (const auto& f : csv.rows) {
     if (f[knob] != "chaos floor run" && f[knob] != "chaos floor") continue;
-    ASSERT_EQ(f[status], "ok") << line;
+    ASSERT_EQ(f[status], "ok") << f[knob];
     std::vector<double> v;
     for (size_t c : fields) v.push_back(std::stod(f[c]));
     if (f[knob] == "chaos floor")
@@ -1002,7 +1009,7 @@ TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
   for (size_t c = 0; c < fields.size(); ++c) {
     double largest = 0;
     for (const auto& r : runs) largest = std::max(largest, r[c]);
-    EXPECT_EQ(floor[c], largest) << header[fields[c]];
+    EXPECT_EQ(floor[c], largest) << csv.header[fields[c]];
   }
   EXPECT_GT(runs[0][0], 0) << "a perturbed run ended where the unperturbed one did";
   EXPECT_NE(runs[0][0], runs[1][0]) << "two draws gave the same centre-of-mass difference";
