@@ -19,6 +19,42 @@ inline uint64_t pack_cell(int64_t ix, int64_t iy, int64_t iz) {
   return (uint64_t(ix) << (2 * kCellBits)) | (uint64_t(iy) << kCellBits) | uint64_t(iz);
 }
 
+// Bump allocator over the memory a build is lent (ListBuildScratch): a part that does not fit
+// gets memory of its own, freed with the arena. Parts are 64-byte aligned.
+class Arena {
+ public:
+  explicit Arena(ListBuildScratch lent) {
+    char* b = static_cast<char*>(lent.data);
+    const size_t skip = b ? (64 - reinterpret_cast<uintptr_t>(b) % 64) % 64 : 0;
+    if (b && lent.bytes > skip) {
+      at_ = b + skip;
+      left_ = lent.bytes - skip;
+    }
+  }
+  size_t left() const { return left_; }            // lent bytes not yet taken
+  size_t own_bytes() const { return own_bytes_; }  // taken from memory of its own
+  template <class T>
+  T* take(size_t count) {
+    // Whole 64-byte lines, so every part starts on a line.
+    const size_t bytes = (std::max<size_t>(count, 1) * sizeof(T) + 63) / 64 * 64;
+    if (bytes <= left_) {
+      T* p = reinterpret_cast<T*>(at_);
+      at_ += bytes;
+      left_ -= bytes;
+      return p;
+    }
+    own_bytes_ += bytes;
+    own_.emplace_back(new char[bytes + 64]);
+    char* q = own_.back().get();
+    return reinterpret_cast<T*>(q + (64 - reinterpret_cast<uintptr_t>(q) % 64) % 64);
+  }
+
+ private:
+  char* at_ = nullptr;
+  size_t left_ = 0, own_bytes_ = 0;
+  std::vector<std::unique_ptr<char[]>> own_;
+};
+
 // One level's cell grid, hashed: cell (ix, iy, iz) goes to bucket ((ix ny + iy) nz + iz) mod 2^k
 // (ny, nz: the grid's extent, 2^k >= 2 members), a dense index folded onto few buckets, so a
 // column of cells along z occupies consecutive buckets and neighbouring columns nearby ones:
@@ -30,10 +66,7 @@ inline uint64_t pack_cell(int64_t ix, int64_t iy, int64_t iz) {
 struct MemberPos {
   double x, y, z, r;
 };
-// Bytes rounded up to whole 64-byte cache lines: the build's scratch parts start on a line.
-constexpr size_t line_rounded(size_t bytes) { return (bytes + 63) / 64 * 64; }
-
-// A grid's arrays are carved by place() from the build's arena (the lent memory where it fits,
+// A grid's arrays are taken by place() from the build's arena (the lent memory where it fits,
 // ListBuildScratch), not allocated each.
 struct LevelGrid {
   double rmax = 0, cell = 1, inv_cell = 1;
@@ -53,29 +86,16 @@ struct LevelGrid {
     while (cap < 2 * members) cap <<= 1;
     return cap;
   }
-  static size_t rounded(size_t bytes) { return line_rounded(bytes); }
-  // Bytes place() takes for a grid of `members` members (64-byte aligned parts).
-  static size_t bytes_for(size_t members) {
-    return rounded(members * sizeof(MemberPos)) + 2 * rounded(members * sizeof(uint64_t)) +
-           rounded((buckets_for(members) + 1) * sizeof(uint32_t)) +
-           2 * rounded(members * sizeof(uint32_t)) + rounded(members * sizeof(uint16_t));
-  }
-  // Points the arrays into [at, at + bytes_for(members)); `at` 64-byte aligned.
-  void place(char* at, size_t members) {
+  // Takes the arrays of a grid of `members` members from the arena.
+  void place(Arena& arena, size_t members) {
     m = members;
-    member_pos = reinterpret_cast<MemberPos*>(at);
-    at += rounded(m * sizeof(MemberPos));
-    member_key = reinterpret_cast<uint64_t*>(at);
-    at += rounded(m * sizeof(uint64_t));
-    key_of = reinterpret_cast<uint64_t*>(at);
-    at += rounded(m * sizeof(uint64_t));
-    bucket_start = reinterpret_cast<uint32_t*>(at);
-    at += rounded((buckets_for(m) + 1) * sizeof(uint32_t));
-    this->members = reinterpret_cast<uint32_t*>(at);
-    at += rounded(m * sizeof(uint32_t));
-    bucket_of = reinterpret_cast<uint32_t*>(at);
-    at += rounded(m * sizeof(uint32_t));
-    member_type = reinterpret_cast<uint16_t*>(at);
+    member_pos = arena.take<MemberPos>(m);
+    member_key = arena.take<uint64_t>(m);
+    key_of = arena.take<uint64_t>(m);
+    bucket_start = arena.take<uint32_t>(buckets_for(m) + 1);
+    this->members = arena.take<uint32_t>(m);
+    bucket_of = arena.take<uint32_t>(m);
+    member_type = arena.take<uint16_t>(m);
   }
 
   int64_t coord(double v, double o) const {
@@ -164,41 +184,6 @@ inline int64_t find_sorted(const uint32_t* partner, uint32_t b, uint32_t e, uint
   const uint32_t* it = std::lower_bound(partner + b, partner + e, j);
   return (it != partner + e && *it == j) ? int64_t(it - partner) : -1;
 }
-
-// Bump allocator over the memory a build is lent (ListBuildScratch): a part that does not fit
-// gets memory of its own, freed with the arena. Parts are 64-byte aligned.
-class Arena {
- public:
-  explicit Arena(ListBuildScratch lent) {
-    char* b = static_cast<char*>(lent.data);
-    const size_t skip = b ? (64 - reinterpret_cast<uintptr_t>(b) % 64) % 64 : 0;
-    if (b && lent.bytes > skip) {
-      at_ = b + skip;
-      left_ = lent.bytes - skip;
-    }
-  }
-  size_t left() const { return left_; }            // lent bytes not yet taken
-  size_t own_bytes() const { return own_bytes_; }  // taken from memory of its own
-  template <class T>
-  T* take(size_t count) {
-    const size_t bytes = line_rounded(std::max<size_t>(count, 1) * sizeof(T));
-    if (bytes <= left_) {
-      T* p = reinterpret_cast<T*>(at_);
-      at_ += bytes;
-      left_ -= bytes;
-      return p;
-    }
-    own_bytes_ += bytes;
-    own_.emplace_back(new char[bytes + 64]);
-    char* q = own_.back().get();
-    return reinterpret_cast<T*>(q + (64 - reinterpret_cast<uintptr_t>(q) % 64) % 64);
-  }
-
- private:
-  char* at_ = nullptr;
-  size_t left_ = 0, own_bytes_ = 0;
-  std::vector<std::unique_ptr<char[]>> own_;
-};
 
 }  // namespace
 
@@ -325,7 +310,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     if (level_count[k] == 0) continue;
     used_levels.push_back(k);
     LevelGrid& g = grids[k];
-    g.place(arena.take<char>(LevelGrid::bytes_for(level_count[k])), level_count[k]);
+    g.place(arena, level_count[k]);
     std::vector<bool>& seen = level_has_type[k];
     for (size_t q = level_first[k]; q < level_first[k + 1]; ++q) {
       const uint32_t i = by_level[q];
@@ -361,7 +346,6 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       arena.left() / size_t(nthreads) / 64 * 64 / sizeof(uint32_t);  // whole lines
   std::vector<uint32_t*> out_of_thread(static_cast<size_t>(nthreads));
   std::vector<std::vector<uint32_t>> spill(static_cast<size_t>(nthreads));
-  std::vector<size_t> spilled(static_cast<size_t>(nthreads), 0);  // bytes of spill
   for (int t = 0; t < nthreads; ++t)
     out_of_thread[t] = region >= 4096 ? arena.take<uint32_t>(region) : nullptr;
   // Particles go to the threads in chunks of kSearchChunk; a chunk's lists lie one after the
@@ -380,20 +364,15 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     // and was 11 % of a step at dt = 1e-5).
     uint32_t* out = out_of_thread[tid];
     size_t capacity = out ? region : 0, used = 0;
-    std::vector<uint32_t>& own = spill[tid];
+    std::vector<uint32_t>& spill_out = spill[tid];
     auto make_room = [&](size_t need) {
       if (need <= capacity) return;
-      const size_t grown = std::max<size_t>(4096, need + need / 8);
-      if (out != own.data()) {  // leaving the lent region
-        own.reserve(grown);
-        own.assign(out, out + used);
-      } else {
-        own.reserve(grown);
-      }
-      own.resize(own.capacity());
-      spilled[tid] = own.size() * sizeof(uint32_t);
-      out = own.data();
-      capacity = own.size();
+      const bool leaving_lent = out != spill_out.data();
+      spill_out.reserve(std::max<size_t>(4096, need + need / 8));
+      if (leaving_lent) spill_out.assign(out, out + used);
+      spill_out.resize(spill_out.capacity());
+      out = spill_out.data();
+      capacity = spill_out.size();
     };
 #pragma omp for schedule(dynamic, 1)
     for (int64_t c = 0; c < nchunks; ++c) {
@@ -461,7 +440,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     out_of_thread[tid] = out;
   }
   own_scratch_bytes_ = arena.own_bytes();
-  for (size_t b : spilled) own_scratch_bytes_ += b;
+  for (const auto& v : spill) own_scratch_bytes_ += v.capacity() * sizeof(uint32_t);
   start[0] = 0;
   for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   const size_t npairs = start[n];

@@ -172,7 +172,7 @@ class Stepper {
       if (wall_history_per_particle(s.walls)) permute_wall_history(s.wall_history, order);
       s.walls.permute(order);
     }
-    // The shares are dead until zeroed below: the build's grids use their memory.
+    // The shares are dead until zeroed below: the build's scratch uses their memory.
     s.pairs.build(p, order,
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)});
     zero_partner_share(s);
@@ -195,7 +195,7 @@ class Stepper {
     PartnerShare* d = s.partner_share.data();
     const int64_t count = static_cast<int64_t>(n);
 #pragma omp parallel for schedule(static)
-    // Placement new: the list build used this memory for its grids (ListBuildScratch).
+    // Placement new: the list build used this memory for its scratch (ListBuildScratch).
     for (int64_t k = 0; k < count; ++k) ::new (static_cast<void*>(d + k)) PartnerShare{};
   }
 
