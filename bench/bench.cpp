@@ -1,8 +1,11 @@
 // pellet_bench: particle-steps per second of a pan scene, after settling.
 //   pellet_bench SCENE.cfg [--section.key=value ...] [--steps N] [--threads 1,2] [--measure-dt DT]
-//                [--measure-skin S1,S2] [--repeat R] [--state FILE]
+//                [--measure-skin S1,S2] [--repeat R] [--state FILE | --bed FILE]
 // --state FILE: load the settled, spun-up bed from FILE (a checkpoint) when it exists and was
 // made from the same scene; otherwise prepare it and save it there.
+// --bed FILE: place the particles of another scene's checkpoint (the same particles: ids, types,
+// radii) in this one, without their contact history, e.g. the dry bed in the wet scene: the
+// cost of the bridge law on the same contacts.
 // Builds the scene, settles the charge (particles.settle_time, pan at rest), spins the pan for
 // run.duration (a warm-up), then times --steps steps for each thread count and prints
 // particle-steps/s, ms/step, the stage breakdown and peak memory per particle.
@@ -76,9 +79,36 @@ static SystemBytes g_last_bytes;  // of the last timed System, after its run
 static std::vector<double>
     g_measure_dt;  // --measure-dt: time steps of the timed part (empty = the scene's)
 static std::vector<double> g_measure_skin;  // --measure-skin: pair-list skins (m) to time
-static std::string g_state;
-static int g_repeat = 1;  // --repeat: timed runs per setting, the fastest is reported  // --state:
-                          // checkpoint of the settled, spun-up bed (reused if present)
+static std::string g_state;  // --state: checkpoint of the settled, spun-up bed (reused if present)
+static std::string g_bed;    // --bed: another scene's bed to place in this one
+static int g_repeat = 1;     // --repeat: timed runs per setting, the fastest is reported
+
+// --bed: the positions, velocities and spins of the checkpoint at `path` in this scene's System
+// (its particles' liquid kept); the lists and wall history start empty, so the first steps find
+// the contacts afresh (a wet scene's bridges form at them).
+static void place_bed(System& s, const std::string& path) {
+  double t = 0;
+  ParticleStore bed = io::load_checkpoint_particles(path, &t);
+  const ParticleStore& p = s.particles;
+  auto fail = [&](const std::string& why) {
+    throw std::runtime_error("--bed " + path + ": " + why);
+  };
+  if (bed.size() != p.size())
+    fail(std::to_string(bed.size()) + " particles, the scene has " + std::to_string(p.size()));
+  std::vector<int64_t> at(p.size(), -1);  // scene index of each id
+  for (size_t i = 0; i < p.size(); ++i)
+    if (size_t(p.id[i]) < at.size()) at[size_t(p.id[i])] = int64_t(i);
+  for (size_t k = 0; k < bed.size(); ++k) {
+    const int64_t j = size_t(bed.id[k]) < at.size() ? at[size_t(bed.id[k])] : -1;
+    if (j < 0) fail("particle id " + std::to_string(bed.id[k]) + " is not in the scene");
+    if (bed.type[k] != p.type[j] || bed.radius[k] != p.radius[j])
+      fail("particle id " + std::to_string(bed.id[k]) + " has another type or radius here");
+    bed.liquid[k] = p.liquid[j];
+  }
+  s.particles = std::move(bed);
+  s.time = t;
+  s.primed = false;
+}
 
 template <class C>
 static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t steps,
@@ -90,7 +120,12 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   const GuardLimits limits = guard_limits(sc, b);
   const auto t0 = std::chrono::steady_clock::now();
   set_pan_motion(b, true);
-  if (!g_state.empty() && std::ifstream(g_state).good()) {
+  if (!g_bed.empty()) {
+    place_bed(s, g_bed);
+    std::printf(
+        "scene: %zu particles, the bed of %s placed in it (t = %.3g s; no contact history)\n",
+        s.particles.size(), g_bed.c_str(), s.time);
+  } else if (!g_state.empty() && std::ifstream(g_state).good()) {
     io::CheckpointMeta meta;
     io::load_checkpoint(g_state, s, meta);
     if (meta.scene_text != sc.effective_text)
@@ -315,6 +350,8 @@ int main(int argc, char** argv) {
       steps = std::stoull(argv[++k]);
     else if (a == "--state" && k + 1 < argc)
       g_state = argv[++k];
+    else if (a == "--bed" && k + 1 < argc)
+      g_bed = argv[++k];
     else if (a == "--repeat" && k + 1 < argc)
       g_repeat = std::max(1, std::stoi(argv[++k]));
     else if (a == "--measure-skin" && k + 1 < argc) {
@@ -336,6 +373,9 @@ int main(int argc, char** argv) {
       file = a;
   }
   try {
+    if (!g_bed.empty() && !g_state.empty())
+      throw std::runtime_error("--bed and --state exclude each other (--bed " + g_bed +
+                               ", --state " + g_state + ")");
     const Scene sc = load_scene(file, overrides);
     BuiltScene b = build_scene(sc, true);
     if (sc.liquid.wet()) {

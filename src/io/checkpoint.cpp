@@ -652,7 +652,9 @@ void save_checkpoint(const std::string& path, const System& s, const CheckpointM
   });
 }
 
-void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
+namespace {
+// Reads, verifies and upgrades the file at `path`; checks its fit to `scene` unless null.
+Loaded read_checked(const std::string& path, const System* scene) {
   File f(std::fopen(path.c_str(), "rb"));
   if (!f)
     throw std::runtime_error("checkpoint '" + path + "': cannot open: " + std::strerror(errno));
@@ -664,8 +666,20 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   Loaded L;
   read_payload(r, L);
   if (version == 1) upgrade_from_v1(L);
-  check_scene(r, L, s);
+  if (scene) check_scene(r, L, *scene);
   check_consistency(r, L);
+  return L;
+}
+}  // namespace
+
+ParticleStore load_checkpoint_particles(const std::string& path, double* time) {
+  Loaded L = read_checked(path, nullptr);
+  if (time) *time = L.time;
+  return std::move(L.particles);
+}
+
+void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
+  Loaded L = read_checked(path, &s);
 
   // Commit: nothing below throws.
   s.time = L.time;

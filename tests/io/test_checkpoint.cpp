@@ -339,6 +339,36 @@ TEST_F(CheckpointErrors, SceneMismatch) {
   EXPECT_MESSAGE(load_error(*good_, meshes), "wall count mismatch");
 }
 
+// The particles alone load into no scene: every array as saved, with the clock; the file's own
+// checks still apply (the bench places one scene's bed in another this way).
+TEST_F(CheckpointErrors, ParticlesAloneIgnoreTheSceneButNotTheFile) {
+  System s = plane_box(60);
+  Stepper<NoCohesion>().run(s, 50);
+  const fs::path file = scratch_dir() / "particles.ckpt";
+  write_bytes(file, *good_);
+  double t = -1;
+  const ParticleStore p = io::load_checkpoint_particles(file.string(), &t);
+  EXPECT_EQ(t, s.time);
+  ASSERT_EQ(p.size(), s.particles.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(p.x[i], s.particles.x[i]) << i;
+    EXPECT_EQ(p.v[i], s.particles.v[i]) << i;
+    EXPECT_EQ(p.w[i], s.particles.w[i]) << i;
+    EXPECT_EQ(p.radius[i], s.particles.radius[i]) << i;
+    EXPECT_EQ(p.id[i], s.particles.id[i]) << i;
+  }
+  std::string b = *good_;
+  b[good_->size() / 3] ^= 0x10;
+  write_bytes(file, b);
+  try {
+    io::load_checkpoint_particles(file.string(), nullptr);
+    ADD_FAILURE() << "a corrupted file loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_MESSAGE(std::string(e.what()), "checksum");
+    EXPECT_MESSAGE(std::string(e.what()), file.string());
+  }
+}
+
 TEST_F(CheckpointErrors, MeshMotionMismatch) {
   System s = mesh_box(3.0);
   const fs::path file = scratch_dir() / "motion.ckpt";
