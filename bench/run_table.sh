@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Runs the benchmark cases of issue 8's LIGGGHTS table (dry, paper pan, 50 deg, 39 rpm):
 #   paper mix (55,202 spheres) at dt = 1e-6 and 1e-5, and 55,000 spheres of 2 mm at dt = 1e-6,
-# on 1 and 2 threads, plus the paper mix at N = 5,000 .. 55,202 for the cost-per-particle-step
-# plot. Settled beds are prepared once and kept in $STATE (default bench-state/): the first run
-# takes long (it settles each bed 0.3 s and spins it 0.1 s at dt = 1e-5), later runs only time.
+# on 1 and 2 threads; the wet paper scene and the wet law on the dry bed at both dt; plus the
+# paper mix at N = 5,000 .. 55,202 for the cost-per-particle-step plot. Settled beds are
+# prepared once and kept in $STATE (default bench-state/): the first run takes long (it settles
+# each bed 0.3 s and spins it 0.1 s at dt = 1e-5), later runs only time.
 # With LARGE=1 the plot also gets 500,000 spheres of the mix in the paper pan scaled 2.09x (its
 # volume 9.1x); settling that bed (0.25 s + 0.05 s) takes about 35 minutes on 2 cores.
 #   bench/run_table.sh [BUILD_DIR]       (default build) -> $OUT/table.txt, $OUT/cost_vs_n.{csv,png}
@@ -19,11 +20,11 @@ mkdir -p "$state" "$out"
 [[ -x "$bench" ]] || { echo "error: $bench not built (cmake --build $build --target pellet_bench)" >&2; exit 2; }
 common=(--run.dt=1e-5 --particles.settle_time=0.3 --run.duration=0.1 --repeat "$repeat")
 
-run() {  # name, extra args...
+run() {  # name, extra args... (scene: $CFG, default the dry paper scene)
   local name=$1
   shift
   echo "== $name" | tee -a "$out/table.txt"
-  OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-ACTIVE} "$bench" cases/paper_dry.cfg "${common[@]}" \
+  OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-ACTIVE} "$bench" "${CFG:-cases/paper_dry.cfg}" "${common[@]}" \
     --state "$state/$name.bin" "$@" | tee -a "$out/table.txt"
 }
 
@@ -31,6 +32,13 @@ run() {  # name, extra args...
 run paper_mix --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5
 run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$steps" \
   --threads 1,2 --measure-dt 1e-6
+# Wet (w = 0.08) with its own bed, and the wet law on the dry paper bed (--bed: the same
+# contacts, no history), which tells the bridge law's cost from the wet bed's extra contacts.
+CFG=cases/paper_wet.cfg run paper_wet --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5
+echo "== wet_on_dry_bed" | tee -a "$out/table.txt"
+OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-ACTIVE} "$bench" cases/paper_wet.cfg "${common[@]}" \
+  --bed "$state/paper_mix.bin" --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5 |
+  tee -a "$out/table.txt"
 
 # Cost per particle-step against N: the paper mix scaled down (same fractions).
 echo "n,dt,threads,particle_steps_per_s,ns_per_particle_step" > "$out/cost_vs_n.csv"
