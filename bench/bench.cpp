@@ -246,17 +246,17 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
           steady_peak = std::max(steady_peak, bench_heap::peak_bytes() - heap0);
           trial_peak = std::max(trial_peak, steady_peak);
           // Issue 8: no particle lost through the mesh or ejected in these runs.
-          // Over the rim: how fast each was moving, to tell a spill from a fling.
-          std::vector<double> speed_before(trial.particles.size());
-          for (size_t i = 0; i < trial.particles.size(); ++i)
-            speed_before[i] = norm(trial.particles.v[i]);
-          const std::vector<std::string> over = park_spilled(trial, limits);
-          spilled += over.size();
+          // Over the rim in the first run: how fast each was moving, to tell a spill from a
+          // fling (a particle parked before moves at 0).
+          std::vector<double> speed_before;
           if (rep == 0)
             for (size_t i = 0; i < trial.particles.size(); ++i)
-              if (is_parked(trial.particles, i) && speed_before[i] > 0)
-                spill_notes.push_back("id " + std::to_string(trial.particles.id[i]) + " at " +
-                                      std::to_string(speed_before[i]).substr(0, 5) + " m/s");
+              speed_before.push_back(norm(trial.particles.v[i]));
+          spilled += park_spilled(trial, limits).size();
+          for (size_t i = 0; i < speed_before.size(); ++i)
+            if (is_parked(trial.particles, i) && speed_before[i] > 0)
+              spill_notes.push_back("id " + std::to_string(trial.particles.id[i]) + " at " +
+                                    std::to_string(speed_before[i]).substr(0, 5) + " m/s");
           if (guard_failure.empty()) guard_failure = check_guards(trial, limits);
           if (w < wall) {
             wall = w;

@@ -41,6 +41,7 @@ constexpr double kFloorPerturbation = 1e-12;  // m: initial-position perturbatio
 // Perturbed runs of the chaos floor, each with its own random offsets; the floor is the largest
 // difference of one from the unperturbed run (one pair of chaotic runs can land close by luck).
 constexpr int kFloorRuns = 3;
+constexpr uint64_t kFloorSeed = 12345;     // run k draws with kFloorSeed + k
 constexpr double kSpeedCell = 0.02;        // m: cells of the cell-speed field (model.md sec. 6)
 constexpr double kSpeedHalfExtent = 0.16;  // m: as viz::AnalysisOptions (or the pan's radius)
 
@@ -143,7 +144,7 @@ void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guar
 // coordinate, drawn with `seed`, and particle reordering off (a different summation order): the
 // chaos floor.
 SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0,
-                                 uint64_t seed = 12345) {
+                                 uint64_t seed = kFloorSeed) {
   SceneResult r;
   r.steps_per_contact = spc;
   BuiltScene b = build_scene(sc, true);
@@ -557,10 +558,10 @@ int run_accuracy(const AccuracyOptions& opt) {
       say("chaos floor " + std::to_string(k + 1) + "/" + std::to_string(kFloorRuns) +
           ": dt = t_c / " + num(spc_default, "%g") + ", positions perturbed by 1e-12 m ...");
       const SceneResult a =
-          run_scene_in_process(base, spc_default, kFloorPerturbation, 12345 + uint64_t(k));
+          run_scene_in_process(base, spc_default, kFloorPerturbation, kFloorSeed + uint64_t(k));
       Row run;
       run.knob = "chaos floor run";
-      run.setting = "seed " + std::to_string(12345 + k);
+      run.setting = "seed " + std::to_string(kFloorSeed + uint64_t(k));
       run.spc = spc_default;
       run.wall_s = a.wall_s;
       run.escaped = a.escaped;
