@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geometry/vec3.hpp"
 
@@ -117,10 +118,15 @@ template <class V>
   V ft = -m.kt * xi - eta_t * vt;
   const double ft_max = m.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);
-  if (ft2 > ft_max * ft_max) {
-    ft = ft2 > 0 ? ft * (ft_max / std::sqrt(ft2)) : V{};
-    xi = m.kt > 0 ? (-1.0 / m.kt) * (ft + eta_t * vt) : V{};
-  }
+  // Coulomb slip, both outcomes computed and one selected: 40 % of the contacts of the rotating
+  // paper bed slip, in no order a branch predictor learns. Slip implies ft2 > 0, so the floor
+  // under ft2 changes only the unselected value.
+  const bool slip = ft2 > ft_max * ft_max;
+  const double slip_scale =
+      ft_max / std::sqrt(std::max(ft2, std::numeric_limits<double>::denorm_min()));
+  ft = select(slip, ft * slip_scale, ft);
+  const double neg_inv_kt = m.kt > 0 ? -1.0 / m.kt : 0.0;
+  xi = select(slip, select(m.kt > 0, neg_inv_kt * (ft + eta_t * vt), V{}), xi);
   c.fn = fn;
   c.ft = ft;
   c.force = fn * n + ft;

@@ -42,4 +42,12 @@ inline V4 cross(const V4& a, const V4& b) {
             __builtin_shuffle(a.v, zxy) * __builtin_shuffle(b.v, yzx));
 }
 
+// c ? a : b, lane by lane through a bit mask: no branch, and the selected value bit for bit.
+inline V4 select(bool c, const V4& a, const V4& b) {
+  const long long all = -static_cast<long long>(c);
+  const V4::Mask m{all, all, all, all};
+  return V4(reinterpret_cast<V4::Raw>((reinterpret_cast<V4::Mask>(a.v) & m) |
+                                      (reinterpret_cast<V4::Mask>(b.v) & ~m)));
+}
+
 }  // namespace pellet

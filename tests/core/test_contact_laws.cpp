@@ -91,7 +91,14 @@ TEST(V4, ArithmeticIsBitIdenticalToVec3) {
     ASSERT_TRUE(same_bits(dot(A, B), dot(a, b)));
     ASSERT_TRUE(same_bits(norm2(A), norm2(a)));
     ASSERT_TRUE(same_bits(cross(A, B).vec3(), cross(a, b)));
+    ASSERT_TRUE(same_bits(select(k % 2 == 0, A, B).vec3(), k % 2 == 0 ? a : b));
   }
+  // select passes the chosen value through untouched, signed zeros and NaNs included.
+  const Vec3 odd{-0.0, std::nan(""), -INFINITY}, even{0.0, 1e-310, 2.0};
+  ASSERT_TRUE(same_bits(select(true, V4::of(odd), V4::of(even)).vec3(), odd));
+  ASSERT_TRUE(same_bits(select(false, V4::of(odd), V4::of(even)).vec3(), even));
+  ASSERT_TRUE(same_bits(select(true, odd, even), odd));
+  ASSERT_TRUE(same_bits(select(false, odd, even), even));
 }
 
 // The law over random contacts (first steps, sticking and sliding, small and large turns of the
