@@ -176,6 +176,7 @@ class Stepper {
     s.pairs.build(p, order,
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)});
     zero_partner_share(s);
+    balance_pairs(s, omp_get_max_threads());
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -265,92 +266,133 @@ class Stepper {
     const PartnerData* pd = s.partner_data.data();
     const uint32_t* partner = nl.partner.data();
     const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
-#pragma omp parallel for schedule(static)
-    for (int64_t ii = 0; ii < n; ++ii) {
-      const uint32_t i = static_cast<uint32_t>(ii);
-      const PartnerData& pi = pd[i];
-      // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
-      const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
-      const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
-      const double ri = pi.radius, mi = pi.mass;
-      const uint16_t ti = pi.type;
-      V4 fi, tqi;
-      for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
-        // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its line
-        // arrives while this pair computes (the list is contiguous across particles).
-        if (k + kPairPrefetchAhead < n_pairs) {
-          const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
-          __builtin_prefetch(ahead);  // both lines of the 128-byte record
-          __builtin_prefetch(ahead + 64);
-        }
-        const uint32_t j = partner[k];
-        const PartnerData& pj = pd[j];
-        const V4 d = xi - V4::of(pj.x);
-        const double dist2 = norm2(d);
-        const double rj = pj.radius, rs = ri + rj;
-        uint8_t st = nl.state[k];
-        if (dist2 >= rs * rs) {
-          if constexpr (Cohesion::enabled) {
-            if (st & kBridgeAlive) {
-              const double dist = std::sqrt(dist2);
-              const double gap = dist - rs;
-              if (gap > coh_.pair_rupture_gap(ti, pj.type)) {
-                nl.state[k] = 0;
+    const int planned = omp_get_max_threads();
+    if (s.pair_split.size() != size_t(planned) + 1 || s.pair_split.back() != uint32_t(n))
+      balance_pairs(s, planned);
+    const uint32_t* split = s.pair_split.data();
+#pragma omp parallel
+    {
+      const int64_t tid = omp_get_thread_num(), nt = omp_get_num_threads();
+      const bool as_planned = nt == planned;
+      const int64_t i0 = as_planned ? split[tid] : n * tid / nt;
+      const int64_t i1 = as_planned ? split[tid + 1] : n * (tid + 1) / nt;
+      for (int64_t ii = i0; ii < i1; ++ii) {
+        const uint32_t i = static_cast<uint32_t>(ii);
+        const PartnerData& pi = pd[i];
+        // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
+        const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
+        const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
+        const double ri = pi.radius, mi = pi.mass;
+        const uint16_t ti = pi.type;
+        V4 fi, tqi;
+        for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
+          // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its
+          // line arrives while this pair computes (the list is contiguous across particles).
+          if (k + kPairPrefetchAhead < n_pairs) {
+            const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
+            __builtin_prefetch(ahead);  // both lines of the 128-byte record
+            __builtin_prefetch(ahead + 64);
+          }
+          const uint32_t j = partner[k];
+          const PartnerData& pj = pd[j];
+          const V4 d = xi - V4::of(pj.x);
+          const double dist2 = norm2(d);
+          const double rj = pj.radius, rs = ri + rj;
+          uint8_t st = nl.state[k];
+          if (dist2 >= rs * rs) {
+            if constexpr (Cohesion::enabled) {
+              if (st & kBridgeAlive) {
+                const double dist = std::sqrt(dist2);
+                const double gap = dist - rs;
+                if (gap > coh_.pair_rupture_gap(ti, pj.type)) {
+                  nl.state[k] = 0;
+                  nl.spring[k] = {};
+                  share[tpos[k]] = {};
+                  continue;
+                }
+                const V4 nrm = (1.0 / dist) * d;
+                const V4 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
+                fi += f;
+                share[tpos[k]] = {(-f).vec3(), {}};
+                nl.state[k] = kBridgeAlive;
                 nl.spring[k] = {};
-                share[tpos[k]] = {};
                 continue;
               }
-              const V4 nrm = (1.0 / dist) * d;
-              const V4 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
-              fi += f;
-              share[tpos[k]] = {(-f).vec3(), {}};
-              nl.state[k] = kBridgeAlive;
-              nl.spring[k] = {};
-              continue;
             }
+            if (st) {
+              nl.state[k] = 0;
+              nl.spring[k] = {};
+              share[tpos[k]] = {};
+            }
+            continue;
           }
-          if (st) {
-            nl.state[k] = 0;
-            nl.spring[k] = {};
-            share[tpos[k]] = {};
+          // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
+          // not wait for the square root, and nothing before the law waits for the normal.
+          const double dist = std::sqrt(dist2);
+          const double inv_dist2 = 1.0 / dist2;
+          const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
+          const double delta = rs - dist;
+          // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
+          // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
+          const double inv_rs = 1.0 / rs, bi = ri * inv_rs, bj = rj * inv_rs;
+          // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
+          const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
+          const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
+                                              whj + V4::of(pj.kick_w), bj, d);
+          const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
+          const double mj = pj.mass;
+          const double mstar = mi * mj / (mi + mj);
+          V4 spring = V4::of(nl.spring[k]);
+          const law::ContactForceT<V4> c =
+              law::spring_dashpot(table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt,
+                                  spring, !(st & kTouching));
+          nl.spring[k] = spring.vec3();
+          V4 f = c.force;
+          st = kTouching;
+          if constexpr (Cohesion::enabled) {
+            f -= coh_.pair_force(ti, pj.type, -delta) * nrm;
+            st |= kBridgeAlive;
           }
-          continue;
+          const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
+          fi += f;
+          tqi -= bi * dxf;
+          share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
+          nl.state[k] = st;
         }
-        // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
-        // not wait for the square root, and nothing before the law waits for the normal.
-        const double dist = std::sqrt(dist2);
-        const double inv_dist2 = 1.0 / dist2;
-        const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
-        const double delta = rs - dist;
-        // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
-        // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
-        const double inv_rs = 1.0 / rs, bi = ri * inv_rs, bj = rj * inv_rs;
-        // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
-        const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
-        const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
-                                            whj + V4::of(pj.kick_w), bj, d);
-        const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
-        const double mj = pj.mass;
-        const double mstar = mi * mj / (mi + mj);
-        V4 spring = V4::of(nl.spring[k]);
-        const law::ContactForceT<V4> c = law::spring_dashpot(
-            table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt, spring, !(st & kTouching));
-        nl.spring[k] = spring.vec3();
-        V4 f = c.force;
-        st = kTouching;
-        if constexpr (Cohesion::enabled) {
-          f -= coh_.pair_force(ti, pj.type, -delta) * nrm;
-          st |= kBridgeAlive;
-        }
-        const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
-        fi += f;
-        tqi -= bi * dxf;
-        share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
-        nl.state[k] = st;
+        p.f[i] = fi.vec3();
+        p.t[i] = tqi.vec3();
       }
-      p.f[i] = fi.vec3();
-      p.t[i] = tqi.vec3();
     }
+  }
+
+  // Each thread's block of particles for the pair stage (System::pair_split), contiguous and
+  // of equal estimated work: a touching pair's law costs about five times the distance test
+  // of a listed pair (bench/README.md, session 6), and a particle a little of its own. The
+  // wet bed's particles do not carry equal work: its first half holds 55 % of the touching
+  // pairs. Which thread computes a particle does not change its sums.
+  static void balance_pairs(System& s, int threads) {
+    const NeighborList& nl = s.pairs;
+    const size_t n = s.particles.size();
+    std::vector<uint32_t>& split = s.pair_split;
+    split.assign(size_t(threads) + 1, uint32_t(n));
+    split[0] = 0;
+    if (nl.num_particles() != n || threads < 2) {
+      for (int t = 1; t < threads; ++t) split[t] = uint32_t(n * t / threads);
+      return;
+    }
+    double total = 0;
+    for (size_t i = 0; i < n; ++i) total += pair_work(nl, i);
+    double acc = 0;
+    int t = 1;
+    for (size_t i = 0; i < n && t < threads; ++i) {
+      acc += pair_work(nl, i);
+      while (t < threads && acc >= total * t / threads) split[t++] = uint32_t(i + 1);
+    }
+  }
+  static double pair_work(const NeighborList& nl, size_t i) {
+    double w = 2;
+    for (uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) w += nl.state[k] ? 6 : 1;
+    return w;
   }
 
   void wall_forces(System& s, bool half_step) const {

@@ -85,6 +85,9 @@ struct System {
   // Scratch of the wall stage: the mesh candidates (indices into mesh_candidates()) that need
   // their walls queried this step, each thread's in its own block.
   std::vector<uint32_t> wall_active;
+  // Scratch of the pair stage: the first particle of each thread's block, and n (threads + 1
+  // entries; Stepper::balance_pairs, at each list build).
+  std::vector<uint32_t> pair_split;
   StageTimes times;
   bool primed = false;  // forces at the current time have been computed
 };

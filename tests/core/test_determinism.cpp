@@ -35,6 +35,16 @@ System settling_box(unsigned seed) {
   return s;
 }
 
+void expect_same_state(const System& a, const System& b) {
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.id[i], b.particles.id[i]);
+    ASSERT_EQ(0, std::memcmp(&a.particles.x[i], &b.particles.x[i], sizeof(Vec3))) << i;
+    ASSERT_EQ(0, std::memcmp(&a.particles.v[i], &b.particles.v[i], sizeof(Vec3))) << i;
+    ASSERT_EQ(0, std::memcmp(&a.particles.w[i], &b.particles.w[i], sizeof(Vec3))) << i;
+  }
+}
+
 TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   const int saved = omp_get_max_threads();
   System a = settling_box(3), b = settling_box(3);
@@ -45,13 +55,28 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   omp_set_num_threads(saved);
   ASSERT_GT(a.pairs.builds(), 3u) << "the run must rebuild (and reorder) the list";
   ASSERT_LT(a.pairs.builds(), 1000u) << "and reuse it between builds";
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (size_t i = 0; i < a.particles.size(); ++i) {
-    ASSERT_EQ(a.particles.id[i], b.particles.id[i]);
-    ASSERT_EQ(0, std::memcmp(&a.particles.x[i], &b.particles.x[i], sizeof(Vec3))) << i;
-    ASSERT_EQ(0, std::memcmp(&a.particles.v[i], &b.particles.v[i], sizeof(Vec3))) << i;
-    ASSERT_EQ(0, std::memcmp(&a.particles.w[i], &b.particles.w[i], sizeof(Vec3))) << i;
+  expect_same_state(a, b);
+}
+
+// The pair stage gives each thread a block of equal estimated work (Stepper::balance_pairs):
+// with 3 threads, and with the thread count changed between steps, every particle is still
+// computed once, so the result is the one thread's.
+TEST(Determinism, ThreeThreadsAndAChangedThreadCountGiveBitIdenticalResults) {
+  const int saved = omp_get_max_threads();
+  System a = settling_box(5), b = settling_box(5), c = settling_box(5);
+  omp_set_num_threads(1);
+  Stepper<NoCohesion>().run(a, 1500);
+  omp_set_num_threads(3);
+  Stepper<NoCohesion>().run(b, 1500);
+  Stepper<NoCohesion> st;
+  for (int k = 0; k < 15; ++k) {
+    omp_set_num_threads(1 + k % 3);
+    st.run(c, 100);
   }
+  omp_set_num_threads(saved);
+  ASSERT_GT(a.pairs.builds(), 2u);
+  expect_same_state(a, b);
+  expect_same_state(a, c);
 }
 
 }  // namespace
