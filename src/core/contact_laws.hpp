@@ -34,8 +34,10 @@ struct PairMaterial {
   double ct = 0;                 // tangential damping factor; eta_t = ct sqrt(m* kt)
   double mu = 0.5;               // Coulomb friction coefficient
   bool clamp_attractive = true;  // clamp k delta - eta v_n at >= 0 (no dashpot suction)
-  // Derived once (make_material): eta = c sqrt(k) sqrt(m*), so a contact takes one sqrt.
+  // Derived once (make_material): eta = c sqrt(k) sqrt(m*), so a contact takes one sqrt; and
+  // -1 / kt (m/N, 0 when kt = 0) for the slip rule's spring, so a contact takes no division.
   double cn_sqrt_kn = 0, ct_sqrt_kt = 0;
+  double neg_inv_kt = -1.0 / (2000.0 / 7.0);
 };
 
 inline PairMaterial make_material(double kn, double kt, double restitution, double mu,
@@ -49,6 +51,7 @@ inline PairMaterial make_material(double kn, double kt, double restitution, doub
   m.clamp_attractive = clamp_attractive;
   m.cn_sqrt_kn = m.cn * std::sqrt(kn);
   m.ct_sqrt_kt = m.ct * std::sqrt(kt);
+  m.neg_inv_kt = kt > 0 ? -1.0 / kt : 0.0;
   return m;
 }
 
@@ -125,8 +128,7 @@ template <class V>
   const double slip_scale =
       ft_max / std::sqrt(std::max(ft2, std::numeric_limits<double>::denorm_min()));
   ft = select(slip, ft * slip_scale, ft);
-  const double neg_inv_kt = m.kt > 0 ? -1.0 / m.kt : 0.0;
-  xi = select(slip, select(m.kt > 0, neg_inv_kt * (ft + eta_t * vt), V{}), xi);
+  xi = select(slip, select(m.kt > 0, m.neg_inv_kt * (ft + eta_t * vt), V{}), xi);
   c.fn = fn;
   c.ft = ft;
   c.force = fn * n + ft;
