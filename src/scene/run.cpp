@@ -13,6 +13,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "core/bridge_cohesion.hpp"
 #include "core/stepper.hpp"
@@ -152,8 +153,19 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
-  double last_ckpt = 0, last_progress = -1;
+  double last_ckpt = 0, last_progress = -1, last_log_line = 0;
+  // Frames a run writes in all: k = 0, 1, ... while frame_step(k) <= end_step (first and last
+  // only when output.fps = 0).
+  uint64_t total_frames = 2;
+  if (std::isfinite(frame_every))
+    for (total_frames = 0; frame_step(total_frames) <= end_step;) ++total_frames;
   const uint64_t step0 = s.step;
+  // Steps per second since this run (or resume) began, and the wall time left at that rate.
+  auto rate_and_eta = [&] {
+    const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
+    return std::pair<double, double>{
+        rate, std::max<int64_t>(end_step - int64_t(s.step), 0) / std::max(rate, 1e-9)};
+  };
   const bool tty = isatty(2);
   auto save = [&] {
     meta.scene_text = sc.effective_text;
@@ -171,9 +183,14 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
         const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
         write_frame(sc, b, *out, *log, wet, elapsed(), rate);
         ++next_frame;
-        if (!tty && sc.output.progress && !opt.quiet)
-          std::fprintf(stderr, "frame %llu  t = %.4f s  %.3g particle-steps/s\n",
-                       (unsigned long long)next_frame - 1, s.time, rate * s.particles.size());
+        if (!tty && sc.output.progress && !opt.quiet) {  // a log file: one line per frame
+          last_log_line = elapsed();
+          std::fprintf(stderr,
+                       "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA %s\n",
+                       (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1,
+                       s.time, b.end_time, rate * s.particles.size(),
+                       step0 == uint64_t(step) ? "?" : human_time(rate_and_eta().second).c_str());
+        }
       }
     }
     if (step >= end_step) break;
@@ -215,10 +232,17 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
       save();
       last_ckpt = now;
     }
+    if (!tty && sc.output.progress && !opt.quiet && now - last_log_line > 60) {
+      // Frames far apart (a low output.fps, a large scene): a line at least every minute.
+      last_log_line = now;
+      const auto [rate, eta] = rate_and_eta();
+      std::fprintf(stderr, "  t = %.4f / %.4f s  %s  %.3g particle-steps/s  ETA %s\n", s.time,
+                   b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning",
+                   rate * s.particles.size(), human_time(eta).c_str());
+    }
     if (tty && sc.output.progress && !opt.quiet && now - last_progress > 0.5) {
       last_progress = now;
-      const double rate = (s.step - step0) / std::max(now, 1e-9);
-      const double eta = (end_step - int64_t(s.step)) / std::max(rate, 1e-9);
+      const auto [rate, eta] = rate_and_eta();
       std::fprintf(stderr,
                    "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ",
                    s.time, b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning",

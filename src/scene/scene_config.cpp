@@ -234,7 +234,9 @@ const std::vector<Key>& keys() {
                     [](Scene& s) -> double& { return s.output.checkpoint_every; }));
     k.push_back(boolean("output.bridges", "write the liquid-bridge series (wet scenes)",
                         [](Scene& s) -> bool& { return s.output.bridges; }));
-    k.push_back(boolean("output.progress", "print progress",
+    k.push_back(boolean("output.progress",
+                        "print progress and ETA (a terminal: one updating line; a log: a line per "
+                        "frame, at least one a minute)",
                         [](Scene& s) -> bool& { return s.output.progress; }));
     return k;
   }();

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <sstream>
 
 #include "io/checkpoint.hpp"
 #include "io/pvd_series.hpp"
@@ -193,6 +195,36 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
 }
 
 // The shipped cases parse, build and run (shortened here; the full runs are the examples).
+// Run into a log file (stderr not a terminal): one line per frame, numbered against the
+// frames the run writes in all, with the end time and the ETA; the last frame has none left.
+TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
+  const fs::path out = kDir / "progress";
+  int rc = -1;
+  const std::string text = pelletizer_output(
+      "run " + tiny_scene(0.1) + " --liquid.water_content=0 --output.dir=" + out.string(), &rc);
+  ASSERT_EQ(rc, 0) << text;
+  const std::regex line(R"(frame (\d+)/(\d+)  t = ([0-9.]+) / ([0-9.]+) s  .* ETA (\S+))");
+  int frames = 0, total = -1;
+  std::string last_eta;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    std::smatch m;
+    if (!std::regex_match(l, m, line)) continue;
+    EXPECT_EQ(std::stoi(m[1]), frames) << l;
+    if (total < 0) total = std::stoi(m[2]);
+    EXPECT_EQ(std::stoi(m[2]), total) << l;
+    EXPECT_EQ(m[4], "0.1500") << l;  // settle_time 0.05 s + duration 0.1 s
+    EXPECT_LE(std::stod(m[3]), 0.15) << l;
+    last_eta = m[5];
+    ++frames;
+  }
+  // fps = 40: frames at 0, 0.025, ..., 0.15 s
+  EXPECT_EQ(frames, 7) << text;
+  EXPECT_EQ(total, 6) << text;
+  EXPECT_EQ(last_eta, "0s") << text;
+  EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), size_t(frames));
+}
+
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
     const fs::path out = kDir / name;
