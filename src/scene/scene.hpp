@@ -3,6 +3,7 @@
 // scene_config.hpp; turned into a System by scene_build.hpp.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,8 @@ struct Scene {
   RunSpec run;
   OutputSpec output;
   std::string effective_text;  // the effective scene as config text (file + overrides + defaults)
+  // Where each key given a value got it: the file's path or "command line" (errors name it).
+  std::map<std::string, std::string> origin;
 };
 
 }  // namespace pellet

@@ -260,12 +260,16 @@ void apply(Scene& s, const std::string& name, const std::string& value, const st
   } catch (const SceneError& e) {
     throw SceneError(where + ": key '" + name + "': " + e.what());
   }
+  s.origin[name] = where;
 }
 
+// The error names the key and where its value came from (the file, the command line), or the
+// scene file when the key kept its default.
 void require(bool ok, const std::string& key, const std::string& why, const Scene& s) {
-  if (!ok)
-    throw SceneError(s.source.empty() ? key + ": " + why
-                                      : s.source + ": key '" + key + "': " + why);
+  if (ok) return;
+  const auto o = s.origin.find(key);
+  const std::string& where = o != s.origin.end() ? o->second : s.source;
+  throw SceneError(where.empty() ? key + ": " + why : where + ": key '" + key + "': " + why);
 }
 
 void validate(Scene& s) {

@@ -66,6 +66,12 @@ TEST(SceneConfig, ErrorsNameTheKeyAndTheSource) {
       write_cfg("n.cfg", "[particles]\ndiameters = 0.002,-0.001\ncounts = 1,1\n");
   EXPECT_NE(error_of(neg).find("particles.diameters"), std::string::npos) << error_of(neg);
   EXPECT_NE(error_of(neg).find("n.cfg"), std::string::npos);
+  // The same bad value from the command line is blamed on the command line, not the file.
+  const std::string neg_cli =
+      error_of(write_cfg("ok.cfg", "[particles]\ndiameters = 0.002,0.001\ncounts = 1,1\n"),
+               {"--particles.diameters=0.002,-0.001"});
+  EXPECT_NE(neg_cli.find("command line: key 'particles.diameters'"), std::string::npos) << neg_cli;
+  EXPECT_EQ(neg_cli.find("ok.cfg"), std::string::npos) << neg_cli;
   const std::string e = write_cfg("e.cfg", "[contact]\nrestitution = 1.5\n");
   EXPECT_NE(error_of(e).find("contact.restitution"), std::string::npos) << error_of(e);
   const std::string mu = write_cfg("m.cfg", "[contact]\nfriction = -0.1\n");
