@@ -10,7 +10,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "io/checkpoint.hpp"
@@ -203,19 +202,21 @@ TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
   const std::string text = pelletizer_output(
       "run " + tiny_scene(0.1) + " --liquid.water_content=0 --output.dir=" + out.string(), &rc);
   ASSERT_EQ(rc, 0) << text;
-  const std::regex line(R"(frame (\d+)/(\d+)  t = ([0-9.]+) / ([0-9.]+) s  .* ETA (\S+))");
   int frames = 0, total = -1;
   std::string last_eta;
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);) {
-    std::smatch m;
-    if (!std::regex_match(l, m, line)) continue;
-    EXPECT_EQ(std::stoi(m[1]), frames) << l;
-    if (total < 0) total = std::stoi(m[2]);
-    EXPECT_EQ(std::stoi(m[2]), total) << l;
-    EXPECT_EQ(m[4], "0.1500") << l;  // settle_time 0.05 s + duration 0.1 s
-    EXPECT_LE(std::stod(m[3]), 0.15) << l;
-    last_eta = m[5];
+    int k = -1, of = -1;
+    double t = -1, t_end = -1;
+    if (std::sscanf(l.c_str(), "frame %d/%d  t = %lf / %lf s", &k, &of, &t, &t_end) != 4) continue;
+    EXPECT_EQ(k, frames) << l;
+    if (total < 0) total = of;
+    EXPECT_EQ(of, total) << l;
+    EXPECT_DOUBLE_EQ(t_end, 0.15) << l;  // settle_time 0.05 s + duration 0.1 s
+    EXPECT_LE(t, 0.15) << l;
+    const size_t eta = l.rfind(" ETA ");
+    ASSERT_NE(eta, std::string::npos) << l;
+    last_eta = l.substr(eta + 5);
     ++frames;
   }
   // fps = 40: frames at 0, 0.025, ..., 0.15 s
