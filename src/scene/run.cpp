@@ -49,6 +49,35 @@ struct FrameArrays {
   std::vector<int32_t> size_class, coordination, bridges;
 };
 
+// The particles a frame shows: all but those parked after going over the rim (massless, 100 m
+// below the pan, diagnostics.cpp), which are out of the run. Left in, they would stretch a
+// viewer's bounds to 100 m (the pan a dot, ParaView's reset camera or pelletizer-viz) and bias
+// the analysis's means. `of(v)` gives v's entries of the shown particles, in order.
+struct ShownParticles {
+  std::vector<uint32_t> index;  // shown -> particle, empty when every particle is shown
+  std::vector<int32_t> slot;    // particle -> shown, or -1 (only when some are left out)
+  size_t parked = 0;
+
+  explicit ShownParticles(const ParticleStore& p) {
+    for (size_t i = 0; i < p.size(); ++i) parked += is_parked(p, i);
+    if (parked == 0) return;
+    slot.assign(p.size(), -1);
+    for (size_t i = 0; i < p.size(); ++i)
+      if (!is_parked(p, i)) {
+        slot[i] = int32_t(index.size());
+        index.push_back(uint32_t(i));
+      }
+  }
+  template <class T>
+  const T* of(const std::vector<T>& v, std::vector<T>& buffer) const {
+    if (parked == 0) return v.data();
+    buffer.resize(index.size());
+    for (size_t k = 0; k < index.size(); ++k) buffer[k] = v[index[k]];
+    return buffer.data();
+  }
+  size_t count(size_t n) const { return parked == 0 ? n : index.size(); }
+};
+
 // Writes one frame of every series and a log row.
 void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvLog& log, bool wet,
                  double wall_elapsed, double steps_per_s) {
@@ -63,25 +92,38 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   field.add("pan_tilt", s.walls.meshes[0].motion.tilt);
   field.add("pan_phase", s.walls.meshes[0].motion.phase0 + s.walls.meshes[0].motion.omega * s.time);
   field.add("pan_origin", s.walls.meshes[0].motion.origin);
+  const ShownParticles shown(p);
+  if (shown.parked) field.add("parked", double(shown.parked));  // left out of the frame
+  std::vector<Vec3> x, v, w, force;
+  std::vector<int64_t> id;
+  std::vector<double> radius;
+  std::vector<int32_t> size_class, coordination, bridges;
   io::ParticleFrame f;
-  f.n = p.size();
-  f.positions = p.x.data();
+  f.n = shown.count(p.size());
+  f.positions = shown.of(p.x, x);
   f.field = field;
-  f.add("id", p.id.data()).add("radius", p.radius.data()).add("size_class", fa.size_class.data());
-  f.add("velocity", p.v.data()).add("angular_velocity", p.w.data()).add("force", p.f.data());
-  f.add("coordination", fa.coordination.data()).add("bridges", fa.bridges.data());
+  f.add("id", shown.of(p.id, id))
+      .add("radius", shown.of(p.radius, radius))
+      .add("size_class", shown.of(fa.size_class, size_class));
+  f.add("velocity", shown.of(p.v, v))
+      .add("angular_velocity", shown.of(p.w, w))
+      .add("force", shown.of(p.f, force));
+  f.add("coordination", shown.of(fa.coordination, coordination))
+      .add("bridges", shown.of(fa.bridges, bridges));
   out.write_particles(f);
   out.write_pan(pose.body_to_world, pose.origin, field);
   if (wet && out.bridges()) {
     std::vector<io::SegmentIndices> seg;
     std::vector<double> gap;
+    // A particle parked since the last step may still list the bridges it had: left out.
+    auto to_shown = [&](uint32_t i) { return shown.slot.empty() ? int64_t(i) : shown.slot[i]; };
     s.pairs.for_each_pair([&](uint32_t i, uint32_t j, uint32_t k) {
-      if (s.pairs.state[k] & kBridgeAlive) {
-        seg.push_back({i, j});
+      if ((s.pairs.state[k] & kBridgeAlive) && to_shown(i) >= 0 && to_shown(j) >= 0) {
+        seg.push_back({uint32_t(to_shown(i)), uint32_t(to_shown(j))});
         gap.push_back(norm(p.x[i] - p.x[j]) - p.radius[i] - p.radius[j]);
       }
     });
-    out.write_bridges(io::Span<Vec3>{p.x.data(), p.x.size()}, seg, {{"gap", gap.data()}}, field);
+    out.write_bridges(io::Span<Vec3>{f.positions, f.n}, seg, {{"gap", gap.data()}}, field);
   }
   log.row({s.time, st.kinetic, st.rotational, st.potential, st.elastic, double(st.contacts),
            double(st.bridges), double(st.wall_contacts), wall_elapsed, steps_per_s});

@@ -226,6 +226,41 @@ TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
   EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), size_t(frames));
 }
 
+// A pan spun at 300 rpm flings particles over its rim; each is parked 100 m below the pan and
+// must leave the frames (particles and bridges), which count it in their field data instead.
+TEST(RunEndToEnd, ParticlesOverTheRimLeaveTheFrames) {
+  const fs::path out = kDir / "spill";
+  int rc = -1;
+  const std::string text = pelletizer_output(
+      "run " + tiny_scene(0.3) + " --pan.rpm=300 --output.dir=" + out.string(), &rc);
+  ASSERT_EQ(rc, 0) << text;
+  const io::VtuContents f = last_frame(out);
+  const io::VtuArray* time = f.field_array("TIME");
+  ASSERT_NE(time, nullptr);
+  ASSERT_FALSE(time->reals.empty());
+  // The notes "... spilled over the rim at t = T s" of the spills up to the last frame.
+  size_t spilled = 0;
+  const std::string note = "spilled over the rim at t = ";
+  for (size_t at = text.find(note); at != std::string::npos; at = text.find(note, at + 1))
+    if (std::stod(text.substr(at + note.size())) <= time->reals[0]) ++spilled;
+  ASSERT_GT(spilled, 0u) << "the scene no longer spills; the test needs another one\n" << text;
+  EXPECT_EQ(f.points.size(), 310 - spilled);  // tiny_scene: 10 + 300 particles
+  const io::VtuArray* parked = f.field_array("parked");
+  ASSERT_NE(parked, nullptr);
+  ASSERT_FALSE(parked->reals.empty());
+  EXPECT_EQ(parked->reals[0], double(spilled));
+  for (const Vec3& x : f.points) EXPECT_LT(norm(x), 1.0) << "a parked particle left in the frame";
+  const io::VtuArray* id = f.point_array("id");
+  ASSERT_NE(id, nullptr);
+  EXPECT_EQ(id->integers.size(), f.points.size());
+  // The bridges' points are the frame's particles, and every segment joins two of them.
+  const auto series = io::PvdSeries::read(out / "bridges.pvd");
+  ASSERT_FALSE(series.empty());
+  const io::VtuContents b = io::read_vtu(out / series.back().file);
+  EXPECT_EQ(b.points.size(), f.points.size());
+  for (int64_t c : b.connectivity) EXPECT_LT(c, int64_t(b.points.size()));
+}
+
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
     const fs::path out = kDir / name;

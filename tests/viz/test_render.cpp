@@ -162,6 +162,29 @@ TEST_F(Render, ObliqueViewAndNoPan) {
   EXPECT_EQ(read_png(dir + "/nopan.png").height, 320);
 }
 
+// A particle far from the pan (older runs parked the spilled ones 100 m below it) must not
+// stretch the depth range: the view's near and far planes come from the pan. With them taken
+// from every actor the whole image came out white.
+TEST_F(Render, AParticleFarFromThePanLeavesTheViewIntact) {
+  for (CameraKind kind : {CameraKind::Axis, CameraKind::Oblique}) {
+    Scene s;
+    add_tilt(s.f, 99, 4, 1e-3, {0, 0, -100});
+    const std::string dir = scratch_dir("render_far");
+    RenderOptions opt;
+    opt.width = opt.height = 200;
+    opt.camera = kind;
+    render_frame(s.f, &s.pan, nullptr, opt, dir + "/far.png");
+    const RgbImage img = read_png(dir + "/far.png");
+    const CameraSetup cam = camera_for(s.f, &s.pan, kind, 200, 200);
+    const Mat3 rx = tilt_rotation(kBeta);
+    for (const Vec3& t : s.green) {
+      const auto px = project_to_pixel(cam, 200, 200, kOrigin + rx * t);
+      EXPECT_GE(fraction_around(img, px[0], px[1], is_green), 0.99)
+          << (kind == CameraKind::Axis ? "axis" : "oblique");
+    }
+  }
+}
+
 TEST_F(Render, Errors) {
   Scene s;
   s.f.radius.clear();
