@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <unordered_map>
 
 #include "geometry/mesh_generators.hpp"
+#include "geometry/stl.hpp"
 #include "geometry/wall_mesh.hpp"
 #include "liquid/bridge.hpp"
 #include "scene/scene_config.hpp"
@@ -114,9 +116,28 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   } else {
     MeshReport report;
     mesh = read_stl(sc.pan.mesh_resolved, sc.pan.mesh_scale, &report);
-    for (const auto& w : report.warnings) b.warnings.push_back(w);
+    // A pan is open at the top: open edges that all form one planar loop at the mesh's top are
+    // its mouth, not a hole, and get a note instead of read_stl's warning.
+    std::string mouth;
+    if (report.open_edges) {
+      const std::vector<EdgeLoop> loops = open_edge_loops(mesh);
+      const Aabb bb = bounding_box(mesh);
+      const double size = norm(bb.hi - bb.lo);
+      if (loops.size() == 1 && loops[0].vertex_count == report.open_edges && loops[0].planar &&
+          loops[0].centre.z >= bb.hi.z - 1e-6 * size) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "pan: its %zu open edges form one planar loop at the top (radius %.4g m at "
+                      "z = %.4g m): the mouth",
+                      report.open_edges, loops[0].radius, loops[0].centre.z);
+        mouth = text;
+      }
+    }
+    for (const auto& w : report.warnings)
+      if (mouth.empty() || w.find(" open edge(s) ") == std::string::npos) b.warnings.push_back(w);
     b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " +
                       std::to_string(mesh.triangles.size()) + " triangles");
+    if (!mouth.empty()) b.notes.push_back(mouth);
   }
   const Aabb box = bounding_box(mesh);
   b.mesh = std::make_shared<const WallMesh>(std::move(mesh));

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "geometry/mesh_generators.hpp"
+#include "geometry/stl.hpp"
 #include "io/checkpoint.hpp"
 #include "io/pvd_series.hpp"
 #include "io/vtu_reader.hpp"
@@ -259,6 +261,28 @@ TEST(RunEndToEnd, ParticlesOverTheRimLeaveTheFrames) {
   const io::VtuContents b = io::read_vtu(out / series.back().file);
   EXPECT_EQ(b.points.size(), f.points.size());
   for (int64_t c : b.connectivity) EXPECT_LT(c, int64_t(b.points.size()));
+}
+
+// A pan is open at the top. Its rim's open edges are the mouth and get a note; a hole in the
+// bottom is a real boundary and keeps read_stl's warning.
+TEST(SceneBuild, APansMouthIsANoteAHoleAWarning) {
+  fs::create_directories(kDir);
+  TriangleMesh pan = make_pan(0.28, 0.07, 64, 4);
+  const std::string whole = (kDir / "whole.stl").string(), holed = (kDir / "holed.stl").string();
+  write_stl_binary(pan, whole);
+  pan.triangles.erase(pan.triangles.begin());  // a triangle of the bottom
+  write_stl_binary(pan, holed);
+  auto mentions = [](const std::vector<std::string>& lines, const std::string& what) {
+    for (const auto& l : lines)
+      if (l.find(what) != std::string::npos) return true;
+    return false;
+  };
+  const BuiltScene a = build_scene(load_scene("", {"--pan.mesh=" + whole}), false);
+  EXPECT_FALSE(mentions(a.warnings, "open edge")) << a.warnings.front();
+  EXPECT_TRUE(mentions(a.notes, "64 open edges form one planar loop at the top"));
+  const BuiltScene b = build_scene(load_scene("", {"--pan.mesh=" + holed}), false);
+  EXPECT_TRUE(mentions(b.warnings, "open edge(s)"));
+  EXPECT_FALSE(mentions(b.notes, "the mouth"));
 }
 
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
