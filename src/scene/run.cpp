@@ -197,10 +197,15 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   };
   double last_ckpt = 0, last_progress = -1, last_log_line = 0;
   // Frames a run writes in all: k = 0, 1, ... while frame_step(k) <= end_step (first and last
-  // only when output.fps = 0).
+  // only when output.fps = 0), and one more at the end when that falls between two frames (by
+  // more than a step's rounding), so that the series always ends with the run's last state.
   uint64_t total_frames = 2;
-  if (std::isfinite(frame_every))
+  bool end_frame = false;
+  if (std::isfinite(frame_every)) {
     for (total_frames = 0; frame_step(total_frames) <= end_step;) ++total_frames;
+    end_frame = end_step - frame_step(total_frames - 1) > 1;
+    total_frames += end_frame;
+  }
   const uint64_t step0 = s.step;
   // Steps per second since this run (or resume) began, and the wall time left at that rate.
   auto rate_and_eta = [&] {
@@ -235,7 +240,18 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
         }
       }
     }
-    if (step >= end_step) break;
+    if (step >= end_step) {
+      if (end_frame && next_frame + 1 == total_frames) {  // the end, between two frames
+        write_frame(sc, b, *out, *log, wet, elapsed(), rate_and_eta().first);
+        ++next_frame;
+        if (!tty && sc.output.progress && !opt.quiet)
+          std::fprintf(stderr,
+                       "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA 0s\n",
+                       (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1,
+                       s.time, b.end_time, rate_and_eta().first * s.particles.size());
+      }
+      break;
+    }
     if (g_stop) {
       save();
       std::fprintf(

@@ -228,7 +228,8 @@ const std::vector<Key>& keys() {
     // [output]
     k.push_back(text("output.dir", "output directory (VTU/PVD series, log, checkpoints)",
                      [](Scene& s) -> std::string& { return s.output.dir; }));
-    k.push_back(dbl("output.fps", "1/s", "frames per simulated second (0 = first and last only)",
+    k.push_back(dbl("output.fps", "1/s",
+                    "frames per simulated second, plus one at the end (0 = first and last only)",
                     [](Scene& s) -> double& { return s.output.fps; }));
     k.push_back(dbl("output.checkpoint_every", "s", "wall-clock seconds between checkpoints",
                     [](Scene& s) -> double& { return s.output.checkpoint_every; }));

@@ -228,6 +228,26 @@ TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
   EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), size_t(frames));
 }
 
+// The run's end falls between two frames (0.16 s at 40 frames/s): the series still ends with
+// the last state, one step's rounding from the end time, and the log's last line says so.
+TEST(RunEndToEnd, SeriesEndsWithTheLastState) {
+  const fs::path out = kDir / "end_frame";
+  int rc = -1;
+  const std::string text = pelletizer_output(
+      "run " + tiny_scene(0.11) + " --liquid.water_content=0 --output.dir=" + out.string(), &rc);
+  ASSERT_EQ(rc, 0) << text;
+  const auto series = io::PvdSeries::read(out / "particles.pvd");
+  ASSERT_EQ(series.size(), 8u);  // 0, 0.025, ..., 0.15 and the end
+  EXPECT_NEAR(series[6].time, 0.15, 1e-4);
+  EXPECT_NEAR(series.back().time, 0.16, 1e-4);
+  EXPECT_NE(text.find("frame 7/7  t = 0.1600 / 0.1600 s"), std::string::npos) << text;
+  // Resuming the finished run writes no frame again.
+  ASSERT_EQ(pelletizer("run " + tiny_scene(0.11) +
+                       " --liquid.water_content=0 --quiet --resume --output.dir=" + out.string()),
+            0);
+  EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), 8u);
+}
+
 // A pan spun at 300 rpm flings particles over its rim; each is parked 100 m below the pan and
 // must leave the frames (particles and bridges), which count it in their field data instead.
 TEST(RunEndToEnd, ParticlesOverTheRimLeaveTheFrames) {
