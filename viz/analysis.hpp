@@ -21,7 +21,9 @@
 //   down-slope coordinate: > 0 when coarse particles gather on the lower side.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "viz/frame.hpp"
@@ -44,8 +46,10 @@ struct AnalysisOptions {
   double cell = 0.02;                 // m: square cells of the velocity map
   double half_extent = 0.16;          // m: velocity map covers [-half_extent, half_extent]^2
   double bed_cell = 0.02;             // m: cells for the local bed height (normalised depth)
-  double t_min = 0;                   // s: frames before this are skipped (start-up transient)
-  int min_samples = 1;                // cells with fewer samples are empty (NaN)
+  // s: frames before this are skipped (start-up transient). NaN (the default): analyze_run
+  // skips the settling, taking particles.settle_time from the run's scene.cfg (0 without one).
+  double t_min = std::numeric_limits<double>::quiet_NaN();
+  int min_samples = 1;  // cells with fewer samples are empty (NaN)
 };
 
 // ---- Trajectories and maximum height of the coarse particles ----
@@ -134,6 +138,8 @@ struct RunAnalysis {
   std::vector<SegregationSample> segregation;
   SegregationSummary segregation_summary;
   std::size_t frames_used = 0;
+  double t_min = 0;        // s: the first time analysed
+  std::string t_min_from;  // where t_min came from: "--t-min", "scene.cfg settle_time", "default"
 };
 
 class RunAnalyzer {

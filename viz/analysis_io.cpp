@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -53,8 +54,46 @@ void write_stats_row(std::ostream& o, const std::string& group, const HeightStat
 
 }  // namespace
 
-RunAnalysis analyze_run(const std::string& run_dir, const AnalysisOptions& opt, int stride) {
+namespace {
+// particles.settle_time of the run's effective scene (RUN_DIR/scene.cfg, written by
+// `pelletizer run`), or NaN when there is no such file or key.
+double settle_time_of(const std::string& run_dir) {
+  const fs::path dir =
+      fs::is_directory(run_dir) ? fs::path(run_dir) : fs::path(run_dir).parent_path();
+  std::ifstream in(dir / "scene.cfg");
+  std::string line, section;
+  while (std::getline(in, line)) {
+    const size_t a = line.find_first_not_of(" \t");
+    if (a == std::string::npos) continue;
+    if (line[a] == '[') {
+      section = line.substr(a + 1, line.find(']') - a - 1);
+      continue;
+    }
+    const size_t eq = line.find('=');
+    if (section != "particles" || eq == std::string::npos) continue;
+    std::string key = line.substr(a, eq - a);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if (key != "settle_time") continue;
+    try {
+      return std::stod(line.substr(eq + 1));
+    } catch (const std::exception&) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+}  // namespace
+
+RunAnalysis analyze_run(const std::string& run_dir, const AnalysisOptions& options, int stride) {
   const RunSeries run = open_run(run_dir);
+  // The paper's measurements are of the spinning pan: by default the settling is left out.
+  AnalysisOptions opt = options;
+  std::string t_min_from = "--t-min";
+  if (std::isnan(opt.t_min)) {
+    opt.t_min = settle_time_of(run_dir);
+    t_min_from = "scene.cfg settle_time";
+    if (std::isnan(opt.t_min)) opt.t_min = 0, t_min_from = "default (no scene.cfg)";
+  }
   RunAnalyzer a(opt);
   stride = std::max(1, stride);
   for (size_t k = 0; k < run.particles.size(); k += static_cast<size_t>(stride)) {
@@ -62,9 +101,11 @@ RunAnalysis analyze_run(const std::string& run_dir, const AnalysisOptions& opt, 
     a.add(read_particle_frame(run.particles[k].file, run.particles[k].time));
   }
   RunAnalysis r = a.result();
+  r.t_min = opt.t_min;
+  r.t_min_from = t_min_from;
   if (r.frames_used == 0)
     throw std::runtime_error("run " + run_dir + ": no frame at or after t_min = " + num(opt.t_min) +
-                             " s");
+                             " s (" + t_min_from + ")");
   return r;
 }
 
@@ -241,7 +282,8 @@ void write_analysis(const RunAnalysis& a, const std::string& out_dir, const std:
   const auto& st = a.heights.all;
   const auto& sg = a.segregation_summary;
   o << "# " << label << "\n\n"
-    << "frames analysed: " << a.frames_used << "\n\n"
+    << "frames analysed: " << a.frames_used << ", from t = " << num(a.t_min) << " s ("
+    << a.t_min_from << "; --t-min to change)\n\n"
     << "| measure | value |\n| --- | --- |\n"
     << "| coarse particles tracked | " << st.count << " |\n"
     << "| max height, mean over coarse particles (m) | " << num(st.mean) << " |\n"
@@ -278,6 +320,8 @@ void write_report(const std::string& run_a, const std::string& run_b, const std:
   std::vector<Row> rows = {
       {"source", run_a, run_b},
       {"frames analysed", std::to_string(a.frames_used), std::to_string(b.frames_used)},
+      {"from t (s)", num(a.t_min) + " (" + a.t_min_from + ")",
+       num(b.t_min) + " (" + b.t_min_from + ")"},
       {"coarse particles tracked", std::to_string(a.heights.all.count),
        std::to_string(b.heights.all.count)},
       {"max height: mean (m)", num(a.heights.all.mean), num(b.heights.all.mean)},

@@ -37,7 +37,8 @@ const char* kUsage =
     "  pelletizer-viz report  RUN_A RUN_B --out DIR [--label-a NAME] [--label-b NAME] [options]\n"
     "options: --cell M (2 cm velocity cells: 0.02)  --coarse-radius M (0.0035)\n"
     "         --extent M (half width of the velocity map: 0.16)  --bed-cell M (0.02)\n"
-    "         --t-min S (skip frames before)  --stride K (every K-th frame)  --min-samples N\n";
+    "         --t-min S (skip frames before; default: the run's particles.settle_time)\n"
+    "         --stride K (every K-th frame)  --min-samples N\n";
 
 double to_double(const std::string& opt, const std::string& v) {
   try {

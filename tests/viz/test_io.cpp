@@ -187,6 +187,32 @@ TEST(SeriesIO, BadInputNamesFileAndArray) {
                {"particles_000000.vtu", "missing field data 'pan_tilt'"});
 }
 
+// The paper's measurements are of the spinning pan: by default the analysis starts where the
+// run's scene.cfg says the settling ends; --t-min (here opt.t_min) overrides it.
+TEST(AnalysisIO, SkipsTheSettlingByDefault) {
+  const std::string dir = scratch_dir("analysis_settle");
+  std::vector<ParticleFrame> frames;
+  for (int k = 0; k < 12; ++k) {
+    ParticleFrame f = empty_frame(0.1 * k);
+    add_tilt(f, 1, 0, 8e-3, {0.1, k < 5 ? 0.25 : 0.02 * k, 8e-3});  // highest while settling
+    frames.push_back(f);
+  }
+  write_run(dir, frames, {pan_mesh(kBeta, 0, kOrigin)});
+  EXPECT_EQ(analyze_run(dir).frames_used, 12u);                       // no scene.cfg: every frame
+  std::ofstream(dir + "/scene.cfg") << "[run]\nsettle_time = 0.95\n"  // not the key
+                                    << "[particles]\ndiameters = 0.016\nsettle_time = 0.45\n";
+  const RunAnalysis r = analyze_run(dir);
+  EXPECT_EQ(r.frames_used, 7u);  // t = 0.5 .. 1.1
+  EXPECT_DOUBLE_EQ(r.t_min, 0.45);
+  EXPECT_NE(r.t_min_from.find("scene.cfg"), std::string::npos) << r.t_min_from;
+  // The highest point reached after settling, not during it.
+  EXPECT_NEAR(r.heights.particles[0].max_height, 0.22 * std::sin(kBeta) + 8e-3 * std::cos(kBeta),
+              1e-12);
+  AnalysisOptions all;
+  all.t_min = 0;
+  EXPECT_EQ(analyze_run(dir, all).frames_used, 12u);
+}
+
 TEST(AnalysisIO, WritesTablesAndReport) {
   const std::string dir = scratch_dir("analysis");
   std::vector<ParticleFrame> frames;
