@@ -196,6 +196,8 @@ void render_frame(const ParticleFrame& f, const TriMesh* pan, const LineSet* bri
     ren->AddActor(particles);
   }
 
+  double pan_bounds[6];
+  bool have_pan_bounds = false;
   if (pan && !pan->triangles.empty()) {
     vtkNew<vtkPolyData> mesh;
     mesh->SetPoints(to_points(pan->points));
@@ -205,6 +207,8 @@ void render_frame(const ParticleFrame& f, const TriMesh* pan, const LineSet* bri
       tris->InsertNextCell(3, ids);
     }
     mesh->SetPolys(tris);
+    mesh->GetBounds(pan_bounds);
+    have_pan_bounds = true;
     vtkNew<vtkPolyDataMapper> mm;
     mm->SetInputData(mesh);
     mm->ScalarVisibilityOff();
@@ -261,21 +265,14 @@ void render_frame(const ParticleFrame& f, const TriMesh* pan, const LineSet* bri
   cam->SetParallelProjection(cs.parallel);
   cam->SetParallelScale(cs.parallel_scale);
   cam->SetViewAngle(cs.view_angle_deg);
-  if (pan && !pan->points.empty()) {
+  if (have_pan_bounds) {
     // Near and far planes from the pan (with room for a charge thrown above its rim), not from
     // every particle: one far from the pan would stretch the depth range until the scene
     // vanished from the image.
-    double b[6] = {INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY};
-    for (const Vec3& q : pan->points)
-      for (int a = 0; a < 3; ++a) {
-        const double c = a == 0 ? q.x : a == 1 ? q.y : q.z;
-        b[2 * a] = std::min(b[2 * a], c);
-        b[2 * a + 1] = std::max(b[2 * a + 1], c);
-      }
     double span = 0;
-    for (int a = 0; a < 3; ++a) span = std::max(span, b[2 * a + 1] - b[2 * a]);
-    for (int a = 0; a < 3; ++a) b[2 * a] -= span, b[2 * a + 1] += span;
-    ren->ResetCameraClippingRange(b);
+    for (int a = 0; a < 3; ++a) span = std::max(span, pan_bounds[2 * a + 1] - pan_bounds[2 * a]);
+    for (int a = 0; a < 3; ++a) pan_bounds[2 * a] -= span, pan_bounds[2 * a + 1] += span;
+    ren->ResetCameraClippingRange(pan_bounds);
   } else {
     ren->ResetCameraClippingRange();
   }

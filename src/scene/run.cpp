@@ -214,6 +214,19 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
         rate, std::max<int64_t>(end_step - int64_t(s.step), 0) / std::max(rate, 1e-9)};
   };
   const bool tty = isatty(2);
+  // Writes the next frame and, into a log file, its line.
+  auto emit_frame = [&] {
+    const auto [rate, eta] = rate_and_eta();
+    write_frame(sc, b, *out, *log, wet, elapsed(), rate);
+    ++next_frame;
+    if (!tty && sc.output.progress && !opt.quiet) {
+      last_log_line = elapsed();
+      std::fprintf(stderr, "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA %s\n",
+                   (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1, s.time,
+                   b.end_time, rate * s.particles.size(),
+                   s.step == step0 ? "?" : human_time(eta).c_str());
+    }
+  };
   auto save = [&] {
     meta.scene_text = sc.effective_text;
     meta.frames_written = next_frame;
@@ -225,31 +238,10 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   for (;;) {
     const int64_t step = int64_t(s.step);
     if (step == settle_step) set_pan_motion(b, true);
-    if (next_frame == 0 || frame_step(next_frame) <= step) {
-      if (frame_step(next_frame) <= step) {
-        const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
-        write_frame(sc, b, *out, *log, wet, elapsed(), rate);
-        ++next_frame;
-        if (!tty && sc.output.progress && !opt.quiet) {  // a log file: one line per frame
-          last_log_line = elapsed();
-          std::fprintf(stderr,
-                       "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA %s\n",
-                       (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1,
-                       s.time, b.end_time, rate * s.particles.size(),
-                       step0 == uint64_t(step) ? "?" : human_time(rate_and_eta().second).c_str());
-        }
-      }
-    }
+    if (frame_step(next_frame) <= step) emit_frame();
     if (step >= end_step) {
-      if (end_frame && next_frame + 1 == total_frames) {  // the end, between two frames
-        write_frame(sc, b, *out, *log, wet, elapsed(), rate_and_eta().first);
-        ++next_frame;
-        if (!tty && sc.output.progress && !opt.quiet)
-          std::fprintf(stderr,
-                       "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA 0s\n",
-                       (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1,
-                       s.time, b.end_time, rate_and_eta().first * s.particles.size());
-      }
+      // The end, when it falls between two frames.
+      if (end_frame && next_frame + 1 == total_frames) emit_frame();
       break;
     }
     if (g_stop) {

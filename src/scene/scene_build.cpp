@@ -102,11 +102,31 @@ void set_pan_motion(BuiltScene& b, bool spinning) {
   for (auto& mw : b.system.walls.meshes) mw.motion = m;
 }
 
+namespace {
+// A pan is open at the top: when its `open_edges` open edges all form one planar loop at the
+// mesh's top (`box`), they are its mouth, not a hole, and get this note instead of read_stl's
+// warning. Empty otherwise.
+std::string pan_mouth_note(const TriangleMesh& mesh, const Aabb& box, size_t open_edges) {
+  if (open_edges == 0) return {};
+  const std::vector<EdgeLoop> loops = open_edge_loops(mesh);
+  if (loops.size() != 1 || loops[0].vertex_count != open_edges || !loops[0].planar ||
+      loops[0].centre.z < box.hi.z - 1e-6 * norm(box.hi - box.lo))
+    return {};
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "pan: its %zu open edges form one planar loop at the top (radius %.4g m at z = "
+                "%.4g m): the mouth",
+                open_edges, loops[0].radius, loops[0].centre.z);
+  return text;
+}
+}  // namespace
+
 BuiltScene build_scene(const Scene& sc, bool place_particles) {
   BuiltScene b;
   System& s = b.system;
   // Pan mesh.
   TriangleMesh mesh;
+  MeshReport report;  // of a pan read from a file (empty for a generated one)
   if (sc.pan.mesh.empty()) {
     mesh = make_pan(sc.pan.diameter, sc.pan.rim_height, sc.pan.segments,
                     std::max(2, sc.pan.segments / 16));
@@ -114,32 +134,15 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
                       std::to_string(sc.pan.rim_height) + " m, " +
                       std::to_string(mesh.triangles.size()) + " triangles");
   } else {
-    MeshReport report;
     mesh = read_stl(sc.pan.mesh_resolved, sc.pan.mesh_scale, &report);
-    // A pan is open at the top: open edges that all form one planar loop at the mesh's top are
-    // its mouth, not a hole, and get a note instead of read_stl's warning.
-    std::string mouth;
-    if (report.open_edges) {
-      const std::vector<EdgeLoop> loops = open_edge_loops(mesh);
-      const Aabb bb = bounding_box(mesh);
-      const double size = norm(bb.hi - bb.lo);
-      if (loops.size() == 1 && loops[0].vertex_count == report.open_edges && loops[0].planar &&
-          loops[0].centre.z >= bb.hi.z - 1e-6 * size) {
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "pan: its %zu open edges form one planar loop at the top (radius %.4g m at "
-                      "z = %.4g m): the mouth",
-                      report.open_edges, loops[0].radius, loops[0].centre.z);
-        mouth = text;
-      }
-    }
-    for (const auto& w : report.warnings)
-      if (mouth.empty() || w.find(" open edge(s) ") == std::string::npos) b.warnings.push_back(w);
     b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " +
                       std::to_string(mesh.triangles.size()) + " triangles");
-    if (!mouth.empty()) b.notes.push_back(mouth);
   }
   const Aabb box = bounding_box(mesh);
+  const std::string mouth = pan_mouth_note(mesh, box, report.open_edges);
+  for (const auto& w : report.warnings)
+    if (mouth.empty() || w.find(" open edge(s) ") == std::string::npos) b.warnings.push_back(w);
+  if (!mouth.empty()) b.notes.push_back(mouth);
   b.mesh = std::make_shared<const WallMesh>(std::move(mesh));
 
   // Motion: tilt by the gradient angle, spin at rpm after settling.
