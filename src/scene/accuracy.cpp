@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "core/bridge_cohesion.hpp"
+#include "core/clamped_damping.hpp"
 #include "core/stepper.hpp"
 #include "core/timestep.hpp"
 #include "geometry/wall_mesh.hpp"
@@ -193,6 +194,7 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
 
 struct RestitutionResult {
   double restitution = kNaN;    // mean over the onset phases
+  double analytic = kNaN;       // the law's exact restitution (law_restitution)
   double lo = kNaN, hi = kNaN;  // least and largest over them
   double wall_s = 0;            // per collision
 };
@@ -202,13 +204,33 @@ struct RestitutionResult {
 // more than the bias of the mean that the dt ladder is to show; so each rung averages phases.
 constexpr int kOnsetPhases = 16;
 
-// Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s; unclamped
-// dashpot, for which the linear spring-dashpot restitution is exactly e. Run once per onset
-// phase (the start gap grows by (k + 1/2) / kOnsetPhases of the closing in one step).
-RestitutionResult head_on(double r, double density, double kn, double e, double spc) {
+// Analytic restitution of the linear spring-dashpot material m (core/clamped_damping.hpp):
+// unclamped, exp(-pi z / sqrt(1 - z^2)) with z = c / 2 (exactly the input e with model.md's
+// damping factor); clamped, exp(-2 z G(z)).
+double law_restitution(const law::PairMaterial& m) {
+  const double z = 0.5 * m.cn;
+  if (m.clamp_attractive) return law::clamped_restitution_of_ratio(z);
+  return z < 1 ? std::exp(-law::kPi * z / std::sqrt(1 - z * z)) : 0.0;
+}
+
+// Contact duration of material m as the scene's dt = auto takes it (analyse_timestep).
+double law_contact_duration(const law::PairMaterial& m, double mstar, law::Damping damping) {
+  const double eta = m.cn * std::sqrt(mstar * m.kn);
+  return damping == law::Damping::exact_clamped && m.clamp_attractive
+             ? law::clamped_contact_duration(m.kn, mstar, eta)
+             : law::contact_duration(m.kn, mstar, eta);
+}
+
+// Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s with the
+// scene's normal law (clamped or not, its damping rule) and restitution e; the error is against
+// that law's analytic restitution (law_restitution). Run once per onset phase (the start gap
+// grows by (k + 1/2) / kOnsetPhases of the closing in one step).
+RestitutionResult head_on(double r, double density, double kn, double e, double spc, bool clamp,
+                          law::Damping damping) {
   const double v0 = 0.5;
-  const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, /*clamp=*/false);
+  const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, clamp, damping);
   RestitutionResult res;
+  res.analytic = law_restitution(mat);
   double sum = 0;
   res.lo = INFINITY, res.hi = -INFINITY;
   const auto t0 = Clock::now();
@@ -220,7 +242,7 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
     const double mstar = s.particles.mass[0] / 2;
-    s.dt = law::contact_duration(kn, mstar, mat.cn * std::sqrt(mstar * kn)) / spc;
+    s.dt = law_contact_duration(mat, mstar, damping) / spc;
     const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
     s.particles.x[0].x -= shift;
     s.particles.x[1].x += shift;
@@ -591,18 +613,23 @@ int run_accuracy(const AccuracyOptions& opt) {
   std::map<double, std::vector<std::pair<double, double>>> rest_curves;  // e -> (wall, err)
   std::map<double, std::vector<double>> rest_err;
   std::map<double, std::string> rest_spread;  // e -> "t_c/5: lo..hi, ..." over onset phases
+  std::map<double, double> rest_analytic;     // e -> the scene law's exact restitution
   const double e_scene = base.contact.restitution;
+  const bool clamp = base.contact.clamp_attractive;
+  const law::Damping damping = contact_damping(base);
   std::vector<double> es{0.1, 0.5};
   if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
   for (double e : es) {
     for (double spc : ladder) {
-      const RestitutionResult r = head_on(rmin, base.particles.density, base.contact.kn, e, spc);
+      const RestitutionResult r =
+          head_on(rmin, base.particles.density, base.contact.kn, e, spc, clamp, damping);
+      rest_analytic[e] = r.analytic;
       Row row;
       row.knob = "restitution e=" + num(e, "%g");
       row.setting = "dt = t_c/" + num(spc, "%g");
       row.spc = spc;
       row.wall_s = r.wall_s;
-      row.rel_err = std::fabs(r.restitution - e) / e;
+      row.rel_err = std::fabs(r.restitution - r.analytic) / r.analytic;
       rows.push_back(row);
       rest_curves[e].push_back({r.wall_s, row.rel_err});
       rest_err[e].push_back(row.rel_err);
@@ -682,12 +709,14 @@ int run_accuracy(const AccuracyOptions& opt) {
   }
 
   // ---- recommendation ----
-  // The smallest steps per contact whose restitution errors (e = 0.1 and 0.5) are below 1 % and
-  // whose scene errors (centre of mass, coarse max height) are within twice the chaos floor (or,
-  // without a floor, within the coarse-vs-fine mesh difference): finer steps buy nothing that
-  // a round-off perturbation or the mesh would not change anyway.
-  double recommended = kNaN;
-  std::string why;
+  // Per criterion, the smallest steps per contact that meets it: the scene errors (centre of
+  // mass, coarse max height) within twice the chaos floor (or, without a floor, within the
+  // coarse-vs-fine mesh difference: finer steps buy nothing that a round-off perturbation or
+  // the mesh would not change anyway), and the head-on restitution of the scene's law within
+  // kRestitutionTolerance and within 1 %. The recommendation meets the first two.
+  constexpr double kRestitutionTolerance = 0.05;
+  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, rest_1pc_spc = kNaN;
+  std::string why, bulk_why;
   {
     double tol_com = kNaN, tol_h = kNaN;
     std::string tol_name;
@@ -698,24 +727,32 @@ int run_accuracy(const AccuracyOptions& opt) {
       tol_com = mesh_rows[0].com_err, tol_h = mesh_rows[0].height_err;
       tol_name = "the coarse-vs-fine mesh difference";
     }
+    auto first = [](double& spc, double rung) {
+      if (!std::isfinite(spc)) spc = rung;
+    };
     for (size_t k = 0; k < ladder.size(); ++k) {
-      bool ok = rest_err[e_scene][k] < 0.01;
+      // The reference itself meets the scene criterion (it is the finest the report knows).
+      bool bulk_ok = true;
       if (k + 1 < ladder.size() && std::isfinite(tol_com)) {
         const Row& r = rows[k];
-        ok = ok && r.status == "ok" && r.com_err <= tol_com && r.height_err <= tol_h;
+        bulk_ok = r.status == "ok" && r.com_err <= tol_com && r.height_err <= tol_h;
       }
-      if (ok) {
-        recommended = ladder[k];
-        break;
-      }
+      const double re = rest_err[e_scene][k];
+      if (bulk_ok) first(bulk_spc, ladder[k]);
+      if (re < kRestitutionTolerance) first(rest_tol_spc, ladder[k]);
+      if (re < 0.01) first(rest_1pc_spc, ladder[k]);
+      if (bulk_ok && re < kRestitutionTolerance) first(recommended, ladder[k]);
     }
     std::ostringstream o;
-    o << "smallest steps per contact with restitution error (mean over onset phases) < 1 % at "
-         "the scene's e = "
-      << num(e_scene, "%g") << " (unclamped, analytic)";
-    if (!tol_name.empty())
-      o << " and scene errors (centre of mass " << num(tol_com, "%.3g") << " m, coarse max height "
+    if (!tol_name.empty()) {
+      o << "scene errors (centre of mass " << num(tol_com, "%.3g") << " m, coarse max height "
         << num(tol_h, "%.3g") << " m) within " << tol_name;
+      bulk_why = o.str();
+      o << " and ";
+    }
+    o << "head-on restitution of the scene's law (e = " << num(e_scene, "%g") << ", "
+      << (clamp ? "clamped" : "unclamped") << ": exactly " << num(rest_analytic[e_scene], "%.4g")
+      << ", mean over onset phases) within " << num(100 * kRestitutionTolerance, "%g") << " %";
     why = o.str();
   }
 
@@ -846,13 +883,17 @@ int run_accuracy(const AccuracyOptions& opt) {
        << num(r.cell_err, "%.3g") << " | " << num(r.rel_err, "%.3g") << " | "
        << num(r.rel_err_exact, "%.3g") << " | " << r.escaped << " | " << r.status << " |\n";
   md << "\nRestitution: two spheres of the scene's smallest class head-on at 0.5 m/s, k_n = "
-     << base.contact.kn
-     << " N/m, unclamped dashpot (for which the linear spring-dashpot restitution is exactly e); "
-     << (base.contact.damping == "exact_clamped"
-             ? "the scene clamps the dashpot with contact.damping = exact_clamped, whose damping "
-               "gives the clamped law exactly e (tests/core/test_clamped_damping.cpp)."
-             : "the scene itself clamps the dashpot, which raises e by a dt-independent amount "
-               "(tests/core/test_collision.cpp; contact.damping = exact_clamped removes it).")
+     << base.contact.kn << " N/m, with the scene's normal law: "
+     << (clamp ? "the dashpot clamped (no attraction), " : "the dashpot unclamped, ")
+     << (damping == law::Damping::exact_clamped ? "contact.damping = exact_clamped"
+                                                : "model.md's damping factor")
+     << "; the error is against that law's exact restitution (core/clamped_damping.hpp):";
+  for (const auto& [e, exact] : rest_analytic)
+    md << " e = " << num(e, "%g") << " gives " << num(exact, "%.4g") << ";";
+  md << (clamp && damping == law::Damping::model
+             ? " the clamp raises e by a dt-independent amount (contact.damping = exact_clamped "
+               "removes it)."
+             : "")
      << " Where in a step a contact begins moves its restitution by O(dt / t_c) "
         "(Extreme.RestitutionOnsetPhaseSpreadShrinksWithDt), so each rung runs "
      << kOnsetPhases
@@ -892,10 +933,16 @@ int run_accuracy(const AccuracyOptions& opt) {
     order_row(("restitution e = " + num(e, "%g")).c_str(), err, ladder);
   md << "\n## Recommended steps per contact\n\n";
   if (std::isfinite(recommended))
-    md << "**" << num(recommended, "%g") << "** (rule: " << why
+    md << "**" << num(recommended, "%g") << "** (rule: the smallest with " << why
        << "). The scene used run.steps_per_contact = " << num(spc_default, "%g") << ".\n";
   else
     md << "None of the ladder satisfies the rule (" << why << "); use the finest.\n";
+  auto rung = [&](double spc) { return std::isfinite(spc) ? num(spc, "%g") : "none"; };
+  md << "\n| criterion | smallest steps per contact |\n|---|---|\n";
+  if (!bulk_why.empty()) md << "| " << bulk_why << " | " << rung(bulk_spc) << " |\n";
+  md << "| head-on restitution within " << num(100 * kRestitutionTolerance, "%g") << " % | "
+     << rung(rest_tol_spc) << " |\n"
+     << "| head-on restitution within 1 % | " << rung(rest_1pc_spc) << " |\n";
   md << "\nPlots: error_com.png, error_max_height.png, error_energy.png, error_cell_speed.png "
         "(error against wall-clock time of the run), error_restitution.png (per collision), "
         "error_bridge_vs_toroidal.png, "

@@ -11,8 +11,9 @@
 //    scene/cell_speed.hpp: mean speed per 2 cm pan-plane cell over the spin, relative L2 over
 //    the cells occupied in both runs); the chaos floor is the same errors between two runs at
 //    the default dt that differ only in round-off (particle reordering on/off);
-//  - analytic join: head-on restitution of two of the scene's smallest spheres (unclamped
-//    dashpot: exact e) for e = 0.1 and 0.5 against dt;
+//  - analytic join: head-on restitution of two of the scene's smallest spheres with the scene's
+//    normal law (clamped or not, its damping rule) against that law's exact restitution, for
+//    e = 0.1, 0.5 and the scene's e, against dt;
 //  - liquid-bridge closure: force error relative to the contact force of the table (n = 8, 16,
 //    32, 96 nodes per axis), gorge and Willett against the direct toroidal solve, and of every
 //    closure against the exact Young-Laplace bridge, against the cost per call (ns);

@@ -56,16 +56,12 @@ struct LiquidSpec {
 struct RunSpec {
   double duration = 1.54;  // s of simulated time after settling
   double dt = 0;           // s; 0 = auto from the contact time
-  // For dt = auto. 20, from `pelletizer accuracy` on cases/quick.cfg (0.3 s settle + 0.2 s spin):
-  // at t_c/20 the centre-of-mass and coarse max-height errors against t_c/80 (0.35 mm, 0.21 mm)
-  // are below the chaos floor (1.9 mm, 0.32 mm: a 1e-12 m perturbation); t_c/10 lets 5 spheres
-  // escape and t_c/5 goes unstable. Head-on restitution (e = 0.1) is within 1 % when a contact
-  // starts at a step boundary, but 0.080..0.101 over the onset phase (first-order dashpot error).
-  // Default 20, from `pelletizer accuracy` on cases/quick.cfg (0.3 s settle + 0.2 s spin): at
-  // t_c/20 the centre-of-mass and coarse max-height errors against t_c/80 (0.35 mm, 0.21 mm) are
-  // below the chaos floor (1.9 mm, 0.32 mm, from a 1e-12 m perturbation); t_c/10 let 5 spheres
-  // escape, t_c/5 went unstable. Head-on restitution (e = 0.1) is within 1 % for a contact that
-  // starts at a step boundary, 0.080..0.101 over the onset phase (first-order dashpot error).
+  // For dt = auto. 20 is what `pelletizer accuracy` recommends on cases/quick.cfg (0.3 s settle
+  // + 0.2 s spin, 2026-12-18): the smallest rung whose centre-of-mass and coarse max-height
+  // errors against t_c/80 (3.4 mm, 1.3 mm at t_c/20) are within twice the chaos floor (4.3 mm,
+  // 1.9 mm) and whose head-on restitution with the scene's clamped law is within 5 % of its
+  // exact value (3.0 % low at t_c/20; 12 % at t_c/10; within 1 % from t_c/40: 0.74 %).
+  // t_c/5 lets 123 spheres escape.
   double steps_per_contact = 20;
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores

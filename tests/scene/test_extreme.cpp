@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -1014,6 +1015,44 @@ TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
   EXPECT_GT(runs[0][0], 0) << "a perturbed run ended where the unperturbed one did";
   EXPECT_NE(runs[0][0], runs[1][0]) << "two draws gave the same centre-of-mass difference";
   fs::remove_all(dir);
+}
+
+// The report's restitution rows measure the scene's own normal law against that law's exact
+// restitution (core/clamped_damping.hpp): the clamped law with model.md's damping gives 0.2527
+// for e = 0.1, the unclamped one exactly e. The head-on error converges at second order
+// (0.18 % at t_c/80 for the clamped law, 0.33 % unclamped, over the onset phases), so at t_c/160
+// both are within 0.3 %; against the wrong exact value (e = 0.1 for the clamped law) the error
+// would be 150 %. Without a chaos floor or a mesh rung the rule is the restitution alone: the
+// clamped law's errors are 12 %, 3 % and 0.7 % at t_c/10, 20 and 40.
+TEST(Extreme, AccuracyRestitutionIsThatOfTheScenesLaw) {
+  for (const bool clamp : {true, false}) {
+    SCOPED_TRACE(clamp ? "clamped" : "unclamped");
+    const fs::path dir =
+        fs::temp_directory_path() /
+        ("pellet_accuracy_rest_" + std::to_string(clamp) + "_" + std::to_string(::getpid()));
+    const AccuracyCsv csv = tiny_accuracy_report(
+        dir, std::string("--steps 10,20,40,160 --no-mesh --no-floor --no-bridges "
+                         "--contact.clamp_attractive=") +
+                 (clamp ? "true" : "false"));
+    ASSERT_FALSE(csv.header.empty());
+    const size_t knob = csv.col("knob"), spc = csv.col("steps_per_contact"),
+                 rel = csv.col("rel_error");
+    std::map<std::string, double> err;  // steps per contact -> e = 0.1 error
+    for (const auto& f : csv.rows)
+      if (f[knob] == "restitution e=0.1") err[f[spc]] = std::stod(f[rel]);
+    ASSERT_EQ(err.size(), 4u);
+    EXPECT_LT(err["160"], 0.003);
+    EXPECT_GT(err["10"], err["20"]);
+    EXPECT_GT(err["20"], err["40"]);
+    std::ifstream md_in(dir / "accuracy.md");
+    const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(md.find(clamp ? "gives 0.2527" : "e = 0.1 gives 0.1;"), std::string::npos) << md;
+    if (clamp) {
+      EXPECT_NE(md.find("**20**"), std::string::npos) << md;
+      EXPECT_NE(md.find("| head-on restitution within 1 % | 40 |"), std::string::npos) << md;
+    }
+    fs::remove_all(dir);
+  }
 }
 
 }  // namespace
