@@ -98,7 +98,10 @@ law::Damping contact_damping(const Scene& sc) {
 
 void set_pan_motion(BuiltScene& b, bool spinning) {
   PanMotion m = b.spinning;
-  if (!spinning) m.omega = 0;
+  if (!spinning) {  // at rest in the pose it starts to spin from, at settle_end
+    m.phase0 = b.spinning.phase0 + b.spinning.omega * b.settle_end;
+    m.omega = 0;
+  }
   for (auto& mw : b.system.walls.meshes) mw.motion = m;
 }
 
@@ -148,7 +151,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   // Motion: tilt by the gradient angle, spin at rpm after settling.
   b.spinning.tilt = sc.pan.tilt_deg * kPi / 180;
   b.spinning.omega = sc.pan.rpm * 2 * kPi / 60;
-  b.settle_end = place_particles ? sc.particles.settle_time : sc.particles.settle_time;
+  b.settle_end = sc.particles.settle_time;
   b.spinning.phase0 = -b.spinning.omega * b.settle_end;
   b.end_time = b.settle_end + sc.run.duration;
   s.walls.meshes.push_back({b.mesh, b.spinning, 0});

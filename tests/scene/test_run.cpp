@@ -305,6 +305,30 @@ TEST(SceneBuild, APansMouthIsANoteAHoleAWarning) {
   EXPECT_FALSE(mentions(b.notes, "the mouth"));
 }
 
+// The pan rests while the charge settles and spins from particles.settle_time on. Its pose
+// must not jump at the switch: the faceted wall would move under the particles resting against
+// it in one step (at 39 rpm after 0.5 s of settling the pan had turned by 117 degrees at once).
+TEST(SceneBuild, ThePansPoseIsContinuousWhereItStartsToSpin) {
+  for (const double settle : {0.0, 0.3, 0.5}) {
+    BuiltScene b = build_scene(
+        load_scene("", {"--particles.settle_time=" + std::to_string(settle), "--pan.rpm=39"}),
+        false);
+    set_pan_motion(b, false);
+    const PanPose rest = pan_pose_at(b.system.walls.meshes[0].motion, b.settle_end);
+    const PanPose rest_early = pan_pose_at(b.system.walls.meshes[0].motion, 0.0);
+    set_pan_motion(b, true);
+    const PanPose spin = pan_pose_at(b.system.walls.meshes[0].motion, b.settle_end);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(rest.body_to_world.m[r][c], spin.body_to_world.m[r][c], 1e-12)
+            << "settle " << settle << " s, entry " << r << c;
+        EXPECT_EQ(rest.body_to_world.m[r][c], rest_early.body_to_world.m[r][c]);  // at rest
+      }
+    EXPECT_EQ(norm(rest.omega_world), 0.0);
+    EXPECT_NEAR(norm(spin.omega_world), 39 * 2 * 3.14159265358979323846 / 60, 1e-12);
+  }
+}
+
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
     const fs::path out = kDir / name;
