@@ -678,6 +678,15 @@ ParticleStore load_checkpoint_particles(const std::string& path, double* time) {
   return std::move(L.particles);
 }
 
+CheckpointBed load_checkpoint_bed(const std::string& path) {
+  Loaded L = read_checked(path, nullptr);
+  CheckpointBed bed;
+  bed.particles = std::move(L.particles);
+  bed.time = L.time;
+  for (const Loaded::Mesh& m : L.meshes) bed.meshes.push_back({m.motion, m.triangles});
+  return bed;
+}
+
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   Loaded L = read_checked(path, &s);
 

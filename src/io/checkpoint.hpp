@@ -45,4 +45,17 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta);
 // Throws std::runtime_error naming `path` as load_checkpoint does.
 ParticleStore load_checkpoint_particles(const std::string& path, double* time);
 
+// A checkpoint's particles with its clock and the motion and triangle count of each mesh wall,
+// for starting another scene from its bed (scene key particles.bed), checked as above.
+struct CheckpointBed {
+  ParticleStore particles;
+  double time = 0;  // s
+  struct Mesh {
+    PanMotion motion;
+    uint64_t triangles = 0;
+  };
+  std::vector<Mesh> meshes;
+};
+CheckpointBed load_checkpoint_bed(const std::string& path);
+
 }  // namespace pellet::io

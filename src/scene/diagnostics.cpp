@@ -71,12 +71,16 @@ std::vector<std::string> park_spilled(System& s, const GuardLimits& g) {
       << xb.y << ", " << xb.z
       << " m); it is taken out of the run (parked, massless, far below the pan)";
     reports.push_back(o.str());
-    // Parked: no mass, no motion, far from everything, so no contact and no energy.
-    p.x[i] = g.origin + Vec3{0, 0, -100.0 - 0.05 * double(p.id[i])};
-    p.v[i] = p.w[i] = p.f[i] = p.t[i] = Vec3{};
-    p.mass[i] = p.inv_mass[i] = p.inv_inertia[i] = 0;
+    park(p, i, g.origin);
   }
   return reports;
+}
+
+void park(ParticleStore& p, size_t i, const Vec3& origin) {
+  // No mass, no motion, far from everything, so no contact and no energy.
+  p.x[i] = origin + Vec3{0, 0, -100.0 - 0.05 * double(p.id[i])};
+  p.v[i] = p.w[i] = p.f[i] = p.t[i] = Vec3{};
+  p.mass[i] = p.inv_mass[i] = p.inv_inertia[i] = 0;
 }
 
 GuardLimits guard_limits(const Scene& sc, const BuiltScene& b) {

@@ -44,6 +44,8 @@ GuardLimits guard_limits(const Scene& sc, const BuiltScene& b);
 // massless, at rest, far below the pan): a pan that spills is physics, not a failure.
 std::vector<std::string> park_spilled(System& s, const GuardLimits& g);
 bool is_parked(const ParticleStore& p, size_t i);
+// Parks particle i: massless, at rest, 100 m (plus 5 cm per id) below `origin` (the pan's).
+void park(ParticleStore& p, size_t i, const Vec3& origin);
 
 // Empty when all is well; otherwise the diagnostic.
 std::string check_guards(const System& s, const GuardLimits& g);

@@ -28,6 +28,9 @@ struct ParticleSpec {
   uint64_t seed = 1;         // random placement
   double fill_height = 0;    // body-frame height of the fill region (m); 0 = auto
   double settle_time = 0.3;  // s of settling in the resting pan before the timed run
+  // Checkpoint (or run folder) whose particles replace the filling, placed as they lay in its
+  // pan (scene/scene_build.cpp, place_bed); empty = fill. bed_resolved: the file actually read.
+  std::string bed, bed_resolved;
 };
 
 struct ContactSpec {
@@ -58,10 +61,10 @@ struct RunSpec {
   double dt = 0;           // s; 0 = auto from the contact time
   // For dt = auto. 20 is what `pelletizer accuracy` recommends on cases/quick.cfg (0.3 s settle
   // + 0.2 s spin, 2026-12-18): the smallest rung whose centre-of-mass and coarse max-height
-  // errors against t_c/80 (3.4 mm, 1.3 mm at t_c/20) are within twice the chaos floor (4.3 mm,
+  // errors against t_c/80 (2.2 mm, 0.24 mm at t_c/20) are within twice the chaos floor (3.4 mm,
   // 1.9 mm) and whose head-on restitution with the scene's clamped law is within 5 % of its
   // exact value (3.0 % low at t_c/20; 12 % at t_c/10; within 1 % from t_c/40: 0.74 %).
-  // t_c/5 lets 123 spheres escape.
+  // t_c/5 lets 101 spheres escape.
   double steps_per_contact = 20;
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores

@@ -9,7 +9,9 @@
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 #include "geometry/wall_mesh.hpp"
+#include "io/checkpoint.hpp"
 #include "liquid/bridge.hpp"
+#include "scene/diagnostics.hpp"
 #include "scene/scene_config.hpp"
 
 namespace pellet {
@@ -88,6 +90,101 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
                    [&](uint32_t a, uint32_t c) { return p.type[a] < p.type[c]; });
   p.permute(by_class);
   for (size_t k = 0; k < p.size(); ++k) p.id[k] = int64_t(k);
+}
+
+// particles.bed: the particles of another run's checkpoint instead of a filling. Each keeps its
+// id, size class, and its place, velocity and spin relative to the pan: from the bed's pan pose
+// at the checkpoint's time into this scene's pose at t = 0 (another gradient angle or phase),
+// with the pan's own motion taken out and this scene's put in (at rest while it settles). The
+// masses and the liquid follow this scene's density and water. Parked particles stay parked.
+void place_bed(const Scene& sc, BuiltScene& b) {
+  const std::string& path = sc.particles.bed_resolved;
+  auto g = [](double v) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%g", v);
+    return std::string(t);
+  };
+  auto fail = [&](const std::string& why) {
+    throw SceneError("particles.bed = " + sc.particles.bed + " (" + path + "): " + why);
+  };
+  io::CheckpointBed bed;
+  try {
+    bed = io::load_checkpoint_bed(path);
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
+  }
+  if (bed.meshes.empty()) fail("the checkpoint has no pan (mesh wall) to place its bed from");
+  const ParticleStore& q = bed.particles;
+  const ParticleSpec& ps = sc.particles;
+  std::vector<int64_t> count(ps.diameters.size(), 0);
+  for (size_t k = 0; k < q.size(); ++k) {
+    const size_t t = q.type[k];
+    if (t >= ps.diameters.size())
+      fail("particle id " + std::to_string(q.id[k]) + " is of size class " + std::to_string(t) +
+           "; this scene has " + std::to_string(ps.diameters.size()) + " (particles.diameters)");
+    if (std::fabs(2 * q.radius[k] - ps.diameters[t]) > 1e-12 * ps.diameters[t])
+      fail("particle id " + std::to_string(q.id[k]) + " has diameter " + g(2 * q.radius[k]) +
+           " m; this scene's size class " + std::to_string(t) + " has " + g(ps.diameters[t]) +
+           " m (particles.diameters)");
+    ++count[t];
+  }
+  for (size_t t = 0; t < count.size(); ++t)
+    if (count[t] != ps.counts[t])
+      fail("it holds " + std::to_string(count[t]) + " particles of size class " +
+           std::to_string(t) + " (diameter " + g(ps.diameters[t]) +
+           " m); particles.counts asks for " + std::to_string(ps.counts[t]));
+  const PanPose from = pan_pose_at(bed.meshes[0].motion, bed.time);
+  const PanPose to = pan_pose_at(b.system.walls.meshes[0].motion, 0);
+  const Vec3 spin_to = b.settle_end > 0 ? Vec3{} : pan_pose_at(b.spinning, 0).omega_world;
+  const Aabb box = b.mesh->bounds();
+  ParticleStore& p = b.system.particles;
+  size_t parked = 0, off_pan = 0;
+  std::string first_off;
+  for (size_t k = 0; k < q.size(); ++k) {
+    const Vec3 xb = from.to_body(q.x[k]);
+    const Vec3 x = to.to_world(xb);
+    const Vec3 u = from.dir_to_body(q.v[k] - from.wall_velocity(q.x[k]));
+    const Vec3 wb = from.dir_to_body(q.w[k] - from.omega_world);
+    const size_t i =
+        p.add(x, q.radius[k], ps.density, q.type[k],
+              to.dir_to_world(u) + cross(spin_to, x - to.origin), to.dir_to_world(wb) + spin_to);
+    p.id[i] = q.id[k];
+    if (is_parked(q, k)) {
+      park(p, i, to.origin);
+      ++parked;
+      continue;
+    }
+    // In this pan: inside its bounds and not into its wall by half its radius (the soft
+    // contacts of a bed under load press in by up to some 10 %; a bed from another pan reaches
+    // through its wall).
+    const double r = q.radius[k];
+    const bool inside = xb.x >= box.lo.x - r && xb.x <= box.hi.x + r && xb.y >= box.lo.y - r &&
+                        xb.y <= box.hi.y + r && xb.z >= box.lo.z - r && xb.z <= box.hi.z + r;
+    if (!inside || b.mesh->distance(xb) < 0.5 * r) {
+      if (off_pan++ == 0) {
+        char where[160];
+        std::snprintf(where, sizeof where,
+                      "particle id %lld at (%.4g, %.4g, %.4g) m in the pan's frame",
+                      (long long)q.id[k], xb.x, xb.y, xb.z);
+        first_off = where;
+      }
+    }
+  }
+  if (off_pan)
+    fail(std::to_string(off_pan) +
+         " of its particles lie outside this scene's pan or into its "
+         "wall (first: " +
+         first_off + "); the bed was made in a pan of " + std::to_string(bed.meshes[0].triangles) +
+         " triangles, this one has " + std::to_string(b.mesh->triangle_count()));
+  char note[400];
+  std::snprintf(note, sizeof note,
+                "particles: %zu from the bed %s (its t = %.4g s; %zu parked), placed as they lay "
+                "in its pan, without contact history%s",
+                q.size(), path.c_str(), bed.time, parked,
+                b.settle_end > 0
+                    ? "; the pan rests for particles.settle_time first (0 spins at once)"
+                    : "; the pan spins from t = 0");
+  b.notes.push_back(note);
 }
 
 }  // namespace
@@ -191,7 +288,9 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   const double wall_base = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;
   s.walls.configure(std::max(4 * wall_base, 1e-3), 0);
 
-  if (place_particles) {
+  if (place_particles && !sc.particles.bed.empty()) {
+    place_bed(sc, b);
+  } else if (place_particles) {
     // Fill region: the body-frame cylinder inside the mesh, from its bottom up.
     // Radius: the nearest wall vertex off the bottom plane (the rim), so a flared lip does not
     // widen the region.
@@ -210,10 +309,11 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
     if (h > box.hi.z - box.lo.z)
       b.warnings.push_back("fill region (" + std::to_string(h) +
                            " m) is higher than the pan; particles start above the rim");
+  }
+  if (place_particles)
     for (size_t i = 0; i < s.particles.size(); ++i)
       s.particles.liquid[i] = liquid::particle_liquid_volume(
           sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
-  }
   if (wall_history_per_particle(s.walls)) s.wall_history.resize(s.particles.size());
   return b;
 }

@@ -158,6 +158,14 @@ const std::vector<Key>& keys() {
     k.push_back(dbl("particles.settle_time", "s",
                     "settling in the resting pan before the timed run",
                     [](Scene& s) -> double& { return s.particles.settle_time; }));
+    k.push_back(text("particles.bed",
+                     "start from the particles of another run instead of filling: its "
+                     "checkpoint.bin or its output folder (relative to the scene file or the "
+                     "working folder). They keep their ids and their place and motion relative to "
+                     "the pan (this scene's gradient angle, speed and water apply), without their "
+                     "contact history; the size classes and counts must match. Set "
+                     "particles.settle_time = 0 to spin from the start. Empty = fill",
+                     [](Scene& s) -> std::string& { return s.particles.bed; }));
     // [contact]
     k.push_back(dbl("contact.kn", "N/m", "normal spring constant",
                     [](Scene& s) -> double& { return s.contact.kn; }));
@@ -254,7 +262,7 @@ void apply(Scene& s, const std::string& name, const std::string& value, const st
   const Key* k = find_key(name);
   if (!k)
     throw SceneError(where + ": unknown key '" + name + "' (pelletizer run --help lists the keys)");
-  if (value.empty() && name != "pan.mesh")
+  if (value.empty() && name != "pan.mesh" && name != "particles.bed")
     throw SceneError(where + ": key '" + name + "' has no value");
   try {
     k->set(s, value);
@@ -323,6 +331,19 @@ void validate(Scene& s) {
     }
     require(fs::exists(m), "pan.mesh", "STL file '" + pan.mesh + "' not found", s);
     s.pan.mesh_resolved = m.string();
+  }
+  if (!s.particles.bed.empty()) {
+    namespace fs = std::filesystem;
+    fs::path b(s.particles.bed);
+    if (b.is_relative() && !s.source.empty()) {
+      const fs::path beside = fs::path(s.source).parent_path() / b;
+      if (fs::exists(beside)) b = beside;
+    }
+    if (fs::is_directory(b)) b /= "checkpoint.bin";
+    require(fs::is_regular_file(b), "particles.bed",
+            "checkpoint '" + b.string() + "' not found (give a run's checkpoint.bin or its folder)",
+            s);
+    s.particles.bed_resolved = b.string();
   }
   const auto& l = s.liquid;
   require(l.water_content >= 0, "liquid.water_content",

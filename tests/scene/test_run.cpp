@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "geometry/mesh_generators.hpp"
@@ -327,6 +328,81 @@ TEST(SceneBuild, ThePansPoseIsContinuousWhereItStartsToSpin) {
     EXPECT_EQ(norm(rest.omega_world), 0.0);
     EXPECT_NEAR(norm(spin.omega_world), 39 * 2 * 3.14159265358979323846 / 60, 1e-12);
   }
+}
+
+// particles.bed: a run starts from another run's particles, as they lay in its pan, in a pan at
+// another gradient angle and with water; they keep their ids and their body-frame positions.
+// A bed of other size classes or counts, a missing one, or one that does not fit this pan is
+// refused, naming the key and the mismatch, before any output is written.
+TEST(RunEndToEnd, StartsFromAnotherRunsBed) {
+  const std::string quick = std::string(PELLET_SOURCE_DIR) + "/cases/quick.cfg --quiet";
+  const std::string small = " --particles.counts=2,10,30,60 --run.threads=1";
+  const fs::path a = kDir / "bed_a", bdir = kDir / "bed_b";
+  ASSERT_EQ(pelletizer("run " + quick + small +
+                       " --liquid.water_content=0 --particles.settle_time=0.05 --run.duration=0.05 "
+                       "--output.dir=" +
+                       a.string()),
+            0);
+  const io::CheckpointBed bed = io::load_checkpoint_bed((a / "checkpoint.bin").string());
+  ASSERT_FALSE(bed.meshes.empty());
+  const PanPose from = pan_pose_at(bed.meshes[0].motion, bed.time);
+  EXPECT_GT(std::fabs(bed.meshes[0].motion.omega), 0);  // it ended spinning, at some phase
+  int rc = 0;
+  const std::string out =
+      pelletizer_output("run " + quick + small + " --particles.bed=" + a.string() +
+                            " --particles.settle_time=0 --pan.gradient_angle=40 --pan.rpm=20 "
+                            "--run.duration=0.002 --output.dir=" +
+                            bdir.string(),
+                        &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const io::CheckpointBed after = io::load_checkpoint_bed((bdir / "checkpoint.bin").string());
+  EXPECT_DOUBLE_EQ(after.meshes[0].motion.tilt, 40 * 3.14159265358979323846 / 180);
+  const PanPose to = pan_pose_at(after.meshes[0].motion, 0);
+  const auto series = io::PvdSeries::read(bdir / "particles.pvd");
+  ASSERT_FALSE(series.empty());
+  EXPECT_EQ(series.front().time, 0.0);
+  const io::VtuContents f = io::read_vtu(bdir / series.front().file);
+  const io::VtuArray* id = f.point_array("id");
+  ASSERT_NE(id, nullptr);
+  const io::VtuArray* vel = f.point_array("velocity");
+  ASSERT_NE(vel, nullptr);
+  ASSERT_EQ(vel->reals.size(), 3 * f.points.size());
+  // The bed's body-frame positions and velocities relative to its pan (which spun at 39 rpm;
+  // this one spins at 20 from t = 0), by id.
+  std::map<int64_t, std::pair<Vec3, Vec3>> body;
+  const ParticleStore& q = bed.particles;
+  for (size_t k = 0; k < q.size(); ++k)
+    if (q.mass[k] > 0)
+      body[q.id[k]] = {from.to_body(q.x[k]), from.dir_to_body(q.v[k] - from.wall_velocity(q.x[k]))};
+  ASSERT_EQ(f.points.size(), body.size());
+  double fastest = 0;
+  for (size_t k = 0; k < f.points.size(); ++k) {
+    const auto it = body.find(id->integers[k]);
+    ASSERT_NE(it, body.end()) << "id " << id->integers[k];
+    EXPECT_LT(norm(to.to_body(f.points[k]) - it->second.first), 1e-12) << "id " << id->integers[k];
+    const Vec3 v{vel->reals[3 * k], vel->reals[3 * k + 1], vel->reals[3 * k + 2]};
+    EXPECT_LT(norm(to.dir_to_body(v - to.wall_velocity(f.points[k])) - it->second.second), 1e-12)
+        << "id " << id->integers[k];
+    fastest = std::max(fastest, norm(it->second.second));
+  }
+  EXPECT_GT(fastest, 1e-3);  // the bed moved relative to its pan: the velocities were compared
+  // Refused: other counts, a missing bed, a pan it does not fit (a smaller generated one).
+  const fs::path c = kDir / "bed_c";
+  auto refused = [&](const std::string& args, const std::string& expect) {
+    int code = 0;
+    const std::string msg = pelletizer_output(
+        "run " + quick + small + " --particles.settle_time=0 --run.duration=0.001 " + args +
+            " --output.dir=" + c.string(),
+        &code);
+    EXPECT_NE(code, 0) << args;
+    EXPECT_NE(msg.find("particles.bed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(expect), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(c / "particles.pvd")) << args;
+  };
+  refused("--particles.bed=" + a.string() + " --particles.counts=2,10,30,61", "61");
+  refused("--particles.bed=" + (kDir / "no_such_run").string(), "not found");
+  refused("--particles.bed=" + a.string() + " --pan.mesh= --pan.diameter=0.12",
+          "outside this scene's pan");
 }
 
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
