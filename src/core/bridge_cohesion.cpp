@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace pellet {
 
@@ -49,13 +51,26 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
   wall_table_ = std::make_shared<liquid::BridgeTable>(setup.wall_params, wlo, whi);
   pp_.resize(n * n);
   pw_.resize(n);
+  // Pairings (type pairs a <= b, and each type against the wall) outside the closures' validity,
+  // gathered into one warning that names them by diameter.
+  std::vector<std::string> outside;
+  auto name = [&](size_t a) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%g mm", 2000 * setup.type_radius[a]);
+    return std::string(t);
+  };
+  auto check = [&](const std::string& who, double vstar, const liquid::BridgeParams& params) {
+    const std::string notes = liquid::saturation_notes(vstar, params);
+    if (!(vstar > liquid::kVstarValidityLimit) && notes.empty()) return;
+    char t[64];
+    std::snprintf(t, sizeof t, " V* = %.3g", vstar);
+    outside.push_back(who + t + (notes.empty() ? "" : " (" + notes + ")"));
+  };
   for (size_t k = 0; k < n * n; ++k) {
     pp_[k] = pair_table_->row(prepare(*pair_table_, pr[k], pv[k]));
     pair_reach_ = std::max(pair_reach_, pp_[k].rupture_gap);
-    const std::string w =
-        liquid::validity_warning(pv[k] / std::pow(pr[k], 3), setup.particle_params);
-    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())
-      warnings_.push_back(w);
+    if (k / n <= k % n)
+      check(name(k / n) + " - " + name(k % n), pv[k] / std::pow(pr[k], 3), setup.particle_params);
   }
   pp_contact_.resize(n * n);
   for (size_t k = 0; k < n * n; ++k) pp_contact_[k] = pair_table_->force(pp_[k], 0.0);
@@ -64,9 +79,17 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
     pw_[a] = wall_table_->row(prepare(*wall_table_, wr[a], wv[a]));
     pw_contact_[a] = wall_table_->force(pw_[a], 0.0);
     wall_reach_ = std::max(wall_reach_, pw_[a].rupture_gap);
-    const std::string w = liquid::validity_warning(wv[a] / std::pow(wr[a], 3), setup.wall_params);
-    if (!w.empty() && std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end())
-      warnings_.push_back(w);
+    check(name(a) + " - wall", wv[a] / std::pow(wr[a], 3), setup.wall_params);
+  }
+  if (!outside.empty()) {
+    char head[200];
+    std::snprintf(head, sizeof head,
+                  "liquid bridges beyond their validity for %zu of %zu pairings (the closures hold "
+                  "for V* = V/r_eff^3 <= %.2g, small pendular bridges): ",
+                  outside.size(), n * (n + 1) / 2 + n, liquid::kVstarValidityLimit);
+    std::string w = head;
+    for (size_t k = 0; k < outside.size(); ++k) w += (k ? "; " : "") + outside[k];
+    warnings_.push_back(w);
   }
 }
 

@@ -46,6 +46,17 @@ double bridge_force_direct(double r_eff, double volume, double gap, const Bridge
   return p.gamma * r_eff * force_star(volume / (r_eff * r_eff * r_eff), gap / r_eff, p);
 }
 
+std::string saturation_notes(double vstar, const BridgeParams& p) {
+  std::string notes;
+  auto add = [&](const char* what) { notes += (notes.empty() ? "" : "; ") + std::string(what); };
+  if (vstar > 0 && p.closure != Closure::Willett && solve_toroidal(vstar, 0.0, p.theta).saturated)
+    add("no toroid with phi + theta < 90 deg holds this volume, the force saturates");
+  if (vstar > 0 && p.rupture == Rupture::ZeroSuction &&
+      zero_suction_rupture(vstar, p.theta).saturated)
+    add("no zero-suction catenoid holds this volume, the rupture gap saturates");
+  return notes;
+}
+
 std::string validity_warning(double vstar, const BridgeParams& p) {
   std::string w;
   char buf[256];
@@ -56,22 +67,14 @@ std::string validity_warning(double vstar, const BridgeParams& p) {
                   vstar, kVstarValidityLimit);
     w = buf;
   }
-  auto add = [&](const char* what) {
-    if (w.empty()) {
-      std::snprintf(buf, sizeof buf, "V* = V/r_eff^3 = %.4g at theta = %.4g deg: ", vstar,
-                    p.theta * 180 / kPi);
-      w = buf;
-    } else {
-      w += "; ";
-    }
-    w += what;
-  };
-  if (vstar > 0 && p.closure != Closure::Willett && solve_toroidal(vstar, 0.0, p.theta).saturated)
-    add("no toroid with phi + theta < 90 deg holds this volume, the force saturates");
-  if (vstar > 0 && p.rupture == Rupture::ZeroSuction &&
-      zero_suction_rupture(vstar, p.theta).saturated)
-    add("no zero-suction catenoid holds this volume, the rupture gap saturates");
-  return w;
+  const std::string notes = saturation_notes(vstar, p);
+  if (notes.empty()) return w;
+  if (w.empty()) {
+    std::snprintf(buf, sizeof buf, "V* = V/r_eff^3 = %.4g at theta = %.4g deg: ", vstar,
+                  p.theta * 180 / kPi);
+    return buf + notes;
+  }
+  return w + "; " + notes;
 }
 
 }  // namespace pellet::liquid

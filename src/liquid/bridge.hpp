@@ -68,6 +68,9 @@ inline constexpr double kVstarValidityLimit = 0.1;
 // what is wrong and what the code does (e.g. V* beyond what a toroid / catenoid can hold at
 // this contact angle: the values saturate at the largest bridge).
 std::string validity_warning(double vstar, const BridgeParams& p);
+// What saturates at this V* (a toroid or catenoid cannot hold the volume at this contact angle),
+// "; "-separated; empty when nothing does.
+std::string saturation_notes(double vstar, const BridgeParams& p);
 
 // The engine's hysteresis rule: a bridge forms when the surfaces touch (gap <= 0), survives
 // while gap <= rupture_gap, and once broken stays broken until the next touch.

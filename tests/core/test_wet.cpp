@@ -742,5 +742,21 @@ TEST(SlowWetPan, WetBedRisesHigherThanDryLonger) {
   EXPECT_GT(wet.bonded, 0.9 * wet.n);
 }
 
+// One warning names the pairings whose bridges are outside the closures' validity. With
+// w = 0.08, f_b = 0.05 and solids 2.6 times as dense as water, equal spheres hold
+// V* = 0.05 * 2 * 0.08 * 2.6 * 4/3 pi = 0.0871 (r_eff = r) and a sphere on the wall 0.00545
+// (r_eff = 2 r): inside. A 16 mm sphere with a 2 mm one: V = 0.05 (512 + 1) 0.208 * 4/3 pi mm^3
+// = 22.35 mm^3 on r_eff = 16/9 mm, V* = 3.98: outside, and beyond what a toroid holds.
+TEST(BridgeWarnings, OneLineNamesThePairingsOutsideTheClosures) {
+  const BridgeCohesion coh(bridge_setup_for({0.008, 0.001}, kWater));
+  ASSERT_EQ(coh.warnings().size(), 1u);
+  const std::string& w = coh.warnings()[0];
+  EXPECT_NE(w.find("for 1 of 5 pairings"), std::string::npos) << w;
+  EXPECT_NE(w.find("16 mm - 2 mm V* = 3.98 (no toroid"), std::string::npos) << w;
+  EXPECT_EQ(w.find("16 mm - 16 mm"), std::string::npos) << w;
+  EXPECT_EQ(w.find("wall"), std::string::npos) << w;
+  EXPECT_TRUE(BridgeCohesion(bridge_setup_for({0.008, 0.004}, 0.01)).warnings().empty());
+}
+
 }  // namespace
 }  // namespace pellet
