@@ -13,6 +13,8 @@ namespace pellet::viz {
 // One particles_NNNNNN.vtu. Positions are sphere centres in the world frame (m), gravity -z.
 // Arrays that the file lacked are left empty and their flag false; the analysis functions
 // check what they need and throw naming `source` and the array.
+inline constexpr double kParkedDepth = 50;  // m below the pan origin: a parked particle (100 m)
+
 struct ParticleFrame {
   std::string source;         // file it came from ("" for synthetic frames): used in error messages
   double time = 0;            // s (field TIME, else the PVD timestep)
@@ -28,6 +30,9 @@ struct ParticleFrame {
   std::vector<Vec3> velocity;   // m/s, world
   std::vector<Vec3> angular_velocity, force;
   std::vector<int> coordination, bridges;
+  // Particles left out on reading: parked by the simulator (taken out of the run), more than
+  // kParkedDepth below the pan's origin, as series written before 2026-12-18 still hold them.
+  std::size_t parked_left_out = 0;
 
   std::size_t size() const { return position.size(); }
 };

@@ -260,6 +260,26 @@ ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_t
   const bool origin = field_value(ug, "pan_origin", 3, v);
   if (origin) f.pan_origin = {v[0], v[1], v[2]};
   f.has_pan_pose = tilt && origin;
+  // Particles the simulator took out of the run (spilled over the rim) sit parked 100 m below
+  // the pan; series written before it left them out of the frames still hold them.
+  if (f.has_pan_pose) {
+    std::vector<char> keep(f.size());
+    for (size_t i = 0; i < f.size(); ++i) keep[i] = f.position[i].z > f.pan_origin.z - kParkedDepth;
+    f.parked_left_out = size_t(std::count(keep.begin(), keep.end(), 0));
+    if (f.parked_left_out) {
+      const size_t n = f.size();
+      auto drop = [&](auto& a) {
+        if (a.size() != n) return;
+        size_t o = 0;
+        for (size_t i = 0; i < n; ++i)
+          if (keep[i]) a[o++] = a[i];
+        a.resize(o);
+      };
+      drop(f.radius), drop(f.id), drop(f.size_class), drop(f.velocity);
+      drop(f.angular_velocity), drop(f.force), drop(f.coordination), drop(f.bridges);
+      drop(f.position);
+    }
+  }
   return f;
 }
 

@@ -88,6 +88,38 @@ TEST(SeriesIO, Int64Ids) {
   EXPECT_EQ(f.id[1], 3000000000LL);
 }
 
+// A series written before the simulator left parked particles out of its frames holds them
+// 100 m below the pan (scene/diagnostics.cpp, park); reading leaves them out and counts them,
+// with every array of the others kept in step.
+TEST(SeriesIO, ParkedParticlesOfOlderSeriesAreLeftOut) {
+  const std::string dir = scratch_dir("parked");
+  ParticleFrame ref = sample_frame(1);
+  add_tilt(ref, 9, 1, 4e-3, {0.02, 0.01, 4e-3}, {0.3, 0, 0});
+  ref.position[1] = ref.pan_origin + Vec3{0, 0, -100.0 - 0.05 * 12};  // parked, id 12
+  ref.velocity[1] = {};
+  ref.angular_velocity.push_back({7, 8, 9});
+  ref.force.push_back({0, 0, -3});
+  ref.bridges[2] = 3;
+  write_particle_vtu(ref, dir + "/p.vtu", true);
+  const ParticleFrame f = read_particle_frame(dir + "/p.vtu");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f.parked_left_out, 1u);
+  for (size_t k : {0, 1}) {
+    const size_t i = k == 0 ? 0 : 2;  // the third particle moved up to index 1
+    EXPECT_EQ(f.id[k], ref.id[i]);
+    EXPECT_EQ(f.position[k], ref.position[i]);
+    EXPECT_EQ(f.velocity[k], ref.velocity[i]);
+    EXPECT_EQ(f.angular_velocity[k], ref.angular_velocity[i]);
+    EXPECT_EQ(f.force[k], ref.force[i]);
+    EXPECT_EQ(f.radius[k], ref.radius[i]);
+    EXPECT_EQ(f.size_class[k], ref.size_class[i]);
+    EXPECT_EQ(f.coordination[k], ref.coordination[i]);
+    EXPECT_EQ(f.bridges[k], ref.bridges[i]);
+  }
+  EXPECT_EQ(f.radius.size(), 2u);
+  EXPECT_EQ(f.bridges.size(), 2u);
+}
+
 // An ASCII VTU written by hand (not by VTK), as another writer might produce it.
 TEST(SeriesIO, HandWrittenAsciiVtu) {
   const std::string dir = scratch_dir("ascii");
