@@ -52,19 +52,30 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
   pp_.resize(n * n);
   pw_.resize(n);
   // Pairings (type pairs a <= b, and each type against the wall) outside the closures' validity,
-  // gathered into one warning that names them by diameter.
-  std::vector<std::string> outside;
+  // gathered into one warning that names them by diameter, with what saturates as footnotes.
+  std::vector<std::string> outside, footnotes;
   auto name = [&](size_t a) {
     char t[32];
     std::snprintf(t, sizeof t, "%g mm", 2000 * setup.type_radius[a]);
     return std::string(t);
   };
   auto check = [&](const std::string& who, double vstar, const liquid::BridgeParams& params) {
-    const std::string notes = liquid::saturation_notes(vstar, params);
+    const std::vector<std::string> notes = liquid::saturation_notes(vstar, params);
     if (!(vstar > liquid::kVstarValidityLimit) && notes.empty()) return;
     char t[64];
-    std::snprintf(t, sizeof t, " V* = %.3g", vstar);
-    outside.push_back(who + t + (notes.empty() ? "" : " (" + notes + ")"));
+    std::snprintf(t, sizeof t, " %.3g", vstar);
+    std::string entry = who + t;
+    std::vector<size_t> marks;  // footnote indices, ascending
+    for (const std::string& note : notes) {
+      const auto at = std::find(footnotes.begin(), footnotes.end(), note);
+      marks.push_back(size_t(at - footnotes.begin()));
+      if (at == footnotes.end()) footnotes.push_back(note);
+    }
+    std::sort(marks.begin(), marks.end());
+    for (size_t k = 0; k < marks.size(); ++k)
+      entry += (k ? ", " : " [") + std::string(1, char('a' + marks[k])) +
+               (k + 1 == marks.size() ? "]" : "");
+    outside.push_back(entry);
   };
   for (size_t k = 0; k < n * n; ++k) {
     pp_[k] = pair_table_->row(prepare(*pair_table_, pr[k], pv[k]));
@@ -85,10 +96,12 @@ BridgeCohesion::BridgeCohesion(const BridgeSetup& setup)
     char head[200];
     std::snprintf(head, sizeof head,
                   "liquid bridges beyond their validity for %zu of %zu pairings (the closures hold "
-                  "for V* = V/r_eff^3 <= %.2g, small pendular bridges): ",
+                  "for V* = V/r_eff^3 <= %.2g, small pendular bridges); V* by pairing: ",
                   outside.size(), n * (n + 1) / 2 + n, liquid::kVstarValidityLimit);
     std::string w = head;
-    for (size_t k = 0; k < outside.size(); ++k) w += (k ? "; " : "") + outside[k];
+    for (size_t k = 0; k < outside.size(); ++k) w += (k ? ", " : "") + outside[k];
+    for (size_t k = 0; k < footnotes.size(); ++k)
+      w += (k ? "; [" : ". [") + std::string(1, char('a' + k)) + "] " + footnotes[k];
     warnings_.push_back(w);
   }
 }

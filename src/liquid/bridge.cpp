@@ -46,14 +46,13 @@ double bridge_force_direct(double r_eff, double volume, double gap, const Bridge
   return p.gamma * r_eff * force_star(volume / (r_eff * r_eff * r_eff), gap / r_eff, p);
 }
 
-std::string saturation_notes(double vstar, const BridgeParams& p) {
-  std::string notes;
-  auto add = [&](const char* what) { notes += (notes.empty() ? "" : "; ") + std::string(what); };
+std::vector<std::string> saturation_notes(double vstar, const BridgeParams& p) {
+  std::vector<std::string> notes;
   if (vstar > 0 && p.closure != Closure::Willett && solve_toroidal(vstar, 0.0, p.theta).saturated)
-    add("no toroid with phi + theta < 90 deg holds this volume, the force saturates");
+    notes.push_back("no toroid with phi + theta < 90 deg holds this volume, the force saturates");
   if (vstar > 0 && p.rupture == Rupture::ZeroSuction &&
       zero_suction_rupture(vstar, p.theta).saturated)
-    add("no zero-suction catenoid holds this volume, the rupture gap saturates");
+    notes.push_back("no zero-suction catenoid holds this volume, the rupture gap saturates");
   return notes;
 }
 
@@ -67,14 +66,16 @@ std::string validity_warning(double vstar, const BridgeParams& p) {
                   vstar, kVstarValidityLimit);
     w = buf;
   }
-  const std::string notes = saturation_notes(vstar, p);
-  if (notes.empty()) return w;
-  if (w.empty()) {
-    std::snprintf(buf, sizeof buf, "V* = V/r_eff^3 = %.4g at theta = %.4g deg: ", vstar,
-                  p.theta * 180 / kPi);
-    return buf + notes;
+  for (const std::string& note : saturation_notes(vstar, p)) {
+    if (w.empty()) {
+      std::snprintf(buf, sizeof buf, "V* = V/r_eff^3 = %.4g at theta = %.4g deg: ", vstar,
+                    p.theta * 180 / kPi);
+      w = buf + note;
+    } else {
+      w += "; " + note;
+    }
   }
-  return w + "; " + notes;
+  return w;
 }
 
 }  // namespace pellet::liquid

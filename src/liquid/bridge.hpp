@@ -7,6 +7,7 @@
 // r_eff = 2 Ri for a sphere-wall bridge (limit Rj -> infinity).
 #pragma once
 #include <string>
+#include <vector>
 
 namespace pellet::liquid {
 
@@ -69,8 +70,8 @@ inline constexpr double kVstarValidityLimit = 0.1;
 // this contact angle: the values saturate at the largest bridge).
 std::string validity_warning(double vstar, const BridgeParams& p);
 // What saturates at this V* (a toroid or catenoid cannot hold the volume at this contact angle),
-// "; "-separated; empty when nothing does.
-std::string saturation_notes(double vstar, const BridgeParams& p);
+// one note each; empty when nothing does.
+std::vector<std::string> saturation_notes(double vstar, const BridgeParams& p);
 
 // The engine's hysteresis rule: a bridge forms when the surfaces touch (gap <= 0), survives
 // while gap <= rupture_gap, and once broken stays broken until the next touch.

@@ -752,7 +752,9 @@ TEST(BridgeWarnings, OneLineNamesThePairingsOutsideTheClosures) {
   ASSERT_EQ(coh.warnings().size(), 1u);
   const std::string& w = coh.warnings()[0];
   EXPECT_NE(w.find("for 1 of 5 pairings"), std::string::npos) << w;
-  EXPECT_NE(w.find("16 mm - 2 mm V* = 3.98 (no toroid"), std::string::npos) << w;
+  EXPECT_NE(w.find("16 mm - 2 mm 3.98 [a, b]"), std::string::npos) << w;
+  EXPECT_NE(w.find("[a] no toroid"), std::string::npos) << w;  // footnotes in order of use
+  EXPECT_NE(w.find("[b] no zero-suction catenoid"), std::string::npos) << w;
   EXPECT_EQ(w.find("16 mm - 16 mm"), std::string::npos) << w;
   EXPECT_EQ(w.find("wall"), std::string::npos) << w;
   EXPECT_TRUE(BridgeCohesion(bridge_setup_for({0.008, 0.004}, 0.01)).warnings().empty());
