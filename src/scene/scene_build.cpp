@@ -154,12 +154,12 @@ void place_bed(const Scene& sc, BuiltScene& b) {
       ++parked;
       continue;
     }
-    // In this pan: inside its bounds and not into its wall by half its radius (the soft
-    // contacts of a bed under load press in by up to some 10 %; a bed from another pan reaches
-    // through its wall).
+    // In this pan: within its bounds (above its mouth too: a heaped charge or a particle in
+    // flight) and not into its wall by half its radius (the soft contacts of a bed under load
+    // press in by up to some 10 %; a bed from another pan reaches through its wall).
     const double r = q.radius[k];
     const bool inside = xb.x >= box.lo.x - r && xb.x <= box.hi.x + r && xb.y >= box.lo.y - r &&
-                        xb.y <= box.hi.y + r && xb.z >= box.lo.z - r && xb.z <= box.hi.z + r;
+                        xb.y <= box.hi.y + r && xb.z >= box.lo.z - r;
     if (!inside || b.mesh->distance(xb) < 0.5 * r) {
       if (off_pan++ == 0) {
         char where[160];
