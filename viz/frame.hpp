@@ -10,11 +10,11 @@
 
 namespace pellet::viz {
 
+inline constexpr double kParkedDepth = 50;  // m below the pan origin: a parked particle (100 m)
+
 // One particles_NNNNNN.vtu. Positions are sphere centres in the world frame (m), gravity -z.
 // Arrays that the file lacked are left empty and their flag false; the analysis functions
 // check what they need and throw naming `source` and the array.
-inline constexpr double kParkedDepth = 50;  // m below the pan origin: a parked particle (100 m)
-
 struct ParticleFrame {
   std::string source;         // file it came from ("" for synthetic frames): used in error messages
   double time = 0;            // s (field TIME, else the PVD timestep)

@@ -24,15 +24,20 @@ double clamped_restitution(double restitution) {
   return law::clamped_restitution_of_ratio(0.5 * law::damping_factor(restitution));
 }
 
+double material_contact_duration(const law::PairMaterial& m, double mstar, law::Damping damping) {
+  const double eta = m.cn * std::sqrt(mstar * m.kn);
+  return damping == law::Damping::exact_clamped && m.clamp_attractive
+             ? law::clamped_contact_duration(m.kn, mstar, eta)
+             : law::contact_duration(m.kn, mstar, eta);
+}
+
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
                                 bool with_walls, law::Damping damping) {
   TimestepReport r;
   r.tc_min = r.dt_stable = r.dt_tangential = std::numeric_limits<double>::infinity();
   auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
     const double eta_n = m.cn * std::sqrt(mstar * m.kn);
-    const double tc = damping == law::Damping::exact_clamped && m.clamp_attractive
-                          ? law::clamped_contact_duration(m.kn, mstar, eta_n)
-                          : law::contact_duration(m.kn, mstar, eta_n);
+    const double tc = material_contact_duration(m, mstar, damping);
     // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
     const double mt = 2.0 / 7.0 * mstar;
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);

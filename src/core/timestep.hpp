@@ -54,6 +54,10 @@ double stable_dt_spring(double k, double mstar, double eta);
 // 0.5 -> 0.55, 0.9 -> 0.90.
 double clamped_restitution(double restitution);
 
+// Contact duration t_c (s) of material m at reduced mass mstar, as analyse_timestep takes it:
+// the clamped contact's duration with Damping::exact_clamped and a clamped law, else model.md's.
+double material_contact_duration(const law::PairMaterial& m, double mstar, law::Damping damping);
+
 // type_mass: mass of each particle type (kg; the smallest of the type when they differ).
 // damping: how the tables' normal damping was derived. Damping::model: t_c of model.md section 5
 // (the unclamped law's half period, infinite when overdamped). Damping::exact_clamped (with a

@@ -672,12 +672,6 @@ Loaded read_checked(const std::string& path, const System* scene) {
 }
 }  // namespace
 
-ParticleStore load_checkpoint_particles(const std::string& path, double* time) {
-  Loaded L = read_checked(path, nullptr);
-  if (time) *time = L.time;
-  return std::move(L.particles);
-}
-
 CheckpointBed load_checkpoint_bed(const std::string& path) {
   Loaded L = read_checked(path, nullptr);
   CheckpointBed bed;
@@ -685,6 +679,12 @@ CheckpointBed load_checkpoint_bed(const std::string& path) {
   bed.time = L.time;
   for (const Loaded::Mesh& m : L.meshes) bed.meshes.push_back({m.motion, m.triangles});
   return bed;
+}
+
+ParticleStore load_checkpoint_particles(const std::string& path, double* time) {
+  CheckpointBed bed = load_checkpoint_bed(path);
+  if (time) *time = bed.time;
+  return std::move(bed.particles);
 }
 
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {

@@ -213,14 +213,6 @@ double law_restitution(const law::PairMaterial& m) {
   return z < 1 ? std::exp(-law::kPi * z / std::sqrt(1 - z * z)) : 0.0;
 }
 
-// Contact duration of material m as the scene's dt = auto takes it (analyse_timestep).
-double law_contact_duration(const law::PairMaterial& m, double mstar, law::Damping damping) {
-  const double eta = m.cn * std::sqrt(mstar * m.kn);
-  return damping == law::Damping::exact_clamped && m.clamp_attractive
-             ? law::clamped_contact_duration(m.kn, mstar, eta)
-             : law::contact_duration(m.kn, mstar, eta);
-}
-
 // Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s with the
 // scene's normal law (clamped or not, its damping rule) and restitution e; the error is against
 // that law's analytic restitution (law_restitution). Run once per onset phase (the start gap
@@ -242,7 +234,7 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
     const double mstar = s.particles.mass[0] / 2;
-    s.dt = law_contact_duration(mat, mstar, damping) / spc;
+    s.dt = material_contact_duration(mat, mstar, damping) / spc;          // as dt = auto
     const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
     s.particles.x[0].x -= shift;
     s.particles.x[1].x += shift;

@@ -196,7 +196,6 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
   EXPECT_GE(io::PvdSeries::read(out / "particles.pvd").size(), 1u);
 }
 
-// The shipped cases parse, build and run (shortened here; the full runs are the examples).
 // Run into a log file (stderr not a terminal): one line per frame, numbered against the
 // frames the run writes in all, with the end time and the ETA; the last frame has none left.
 TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
@@ -405,6 +404,7 @@ TEST(RunEndToEnd, StartsFromAnotherRunsBed) {
           "outside this scene's pan");
 }
 
+// The shipped cases parse, build and run (shortened here; the full runs are the examples).
 TEST(RunEndToEnd, ShippedCasesRunShortened) {
   for (const char* name : {"quick.cfg", "flared_pan.cfg"}) {
     const fs::path out = kDir / name;

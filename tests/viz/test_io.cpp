@@ -40,6 +40,18 @@ ParticleFrame sample_frame(double t) {
   f.bridges = {1, 2};
   return f;
 }
+// Particle k of `f` is particle i of `ref` in every array.
+void expect_same_particle(const ParticleFrame& f, size_t k, const ParticleFrame& ref, size_t i) {
+  EXPECT_EQ(f.position[k], ref.position[i]);
+  EXPECT_EQ(f.velocity[k], ref.velocity[i]);
+  EXPECT_EQ(f.angular_velocity[k], ref.angular_velocity[i]);
+  EXPECT_EQ(f.force[k], ref.force[i]);
+  EXPECT_EQ(f.radius[k], ref.radius[i]);
+  EXPECT_EQ(f.id[k], ref.id[i]);
+  EXPECT_EQ(f.size_class[k], ref.size_class[i]);
+  EXPECT_EQ(f.coordination[k], ref.coordination[i]);
+  EXPECT_EQ(f.bridges[k], ref.bridges[i]);
+}
 }  // namespace
 
 TEST(SeriesIO, RoundTripThroughRunDirectory) {
@@ -62,17 +74,7 @@ TEST(SeriesIO, RoundTripThroughRunDirectory) {
   EXPECT_DOUBLE_EQ(f.pan_tilt, kBeta);
   EXPECT_DOUBLE_EQ(f.pan_phase, 0.25);
   EXPECT_EQ(f.pan_origin, kOrigin);
-  for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(f.position[i], ref.position[i]);
-    EXPECT_EQ(f.velocity[i], ref.velocity[i]);
-    EXPECT_EQ(f.angular_velocity[i], ref.angular_velocity[i]);
-    EXPECT_EQ(f.force[i], ref.force[i]);
-    EXPECT_EQ(f.radius[i], ref.radius[i]);
-    EXPECT_EQ(f.id[i], ref.id[i]);
-    EXPECT_EQ(f.size_class[i], ref.size_class[i]);
-    EXPECT_EQ(f.coordination[i], ref.coordination[i]);
-    EXPECT_EQ(f.bridges[i], ref.bridges[i]);
-  }
+  for (size_t i = 0; i < 2; ++i) expect_same_particle(f, i, ref, i);
   const TriMesh m = read_pan_mesh(run.pan[0].file);
   EXPECT_EQ(m.triangles.size(), 3u * 48);
   EXPECT_EQ(m.points.size(), 1u + 2 * 48);
@@ -104,18 +106,8 @@ TEST(SeriesIO, ParkedParticlesOfOlderSeriesAreLeftOut) {
   const ParticleFrame f = read_particle_frame(dir + "/p.vtu");
   ASSERT_EQ(f.size(), 2u);
   EXPECT_EQ(f.parked_left_out, 1u);
-  for (size_t k : {0, 1}) {
-    const size_t i = k == 0 ? 0 : 2;  // the third particle moved up to index 1
-    EXPECT_EQ(f.id[k], ref.id[i]);
-    EXPECT_EQ(f.position[k], ref.position[i]);
-    EXPECT_EQ(f.velocity[k], ref.velocity[i]);
-    EXPECT_EQ(f.angular_velocity[k], ref.angular_velocity[i]);
-    EXPECT_EQ(f.force[k], ref.force[i]);
-    EXPECT_EQ(f.radius[k], ref.radius[i]);
-    EXPECT_EQ(f.size_class[k], ref.size_class[i]);
-    EXPECT_EQ(f.coordination[k], ref.coordination[i]);
-    EXPECT_EQ(f.bridges[k], ref.bridges[i]);
-  }
+  expect_same_particle(f, 0, ref, 0);
+  expect_same_particle(f, 1, ref, 2);  // the third particle moved up to index 1
   EXPECT_EQ(f.radius.size(), 2u);
   EXPECT_EQ(f.bridges.size(), 2u);
 }
