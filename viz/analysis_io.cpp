@@ -10,33 +10,16 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "viz/compare.hpp"
 #include "viz/plot.hpp"
 #include "viz/series_io.hpp"
+#include "viz/text_out.hpp"
 
 namespace fs = std::filesystem;
 
 namespace pellet::viz {
 
 namespace {
-
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
-std::ofstream open_out(const fs::path& p) {
-  std::ofstream o(p);
-  if (!o) throw std::runtime_error("cannot write " + p.string());
-  return o;
-}
-
-std::string class_name(double diameter) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g mm", std::round(diameter * 1e4) / 10);
-  return b;
-}
 
 // Draws a plot, or records why not (gnuplot missing / failing must not lose the CSVs).
 void try_plot(const PlotSpec& s, const fs::path& png, std::vector<std::string>& notes) {
@@ -58,29 +41,14 @@ namespace {
 // particles.settle_time of the run's effective scene (RUN_DIR/scene.cfg, written by
 // `pelletizer run`), or NaN when there is no such file or key.
 double settle_time_of(const std::string& run_dir) {
-  const fs::path dir =
-      fs::is_directory(run_dir) ? fs::path(run_dir) : fs::path(run_dir).parent_path();
-  std::ifstream in(dir / "scene.cfg");
-  std::string line, section;
-  while (std::getline(in, line)) {
-    const size_t a = line.find_first_not_of(" \t");
-    if (a == std::string::npos) continue;
-    if (line[a] == '[') {
-      section = line.substr(a + 1, line.find(']') - a - 1);
-      continue;
-    }
-    const size_t eq = line.find('=');
-    if (section != "particles" || eq == std::string::npos) continue;
-    std::string key = line.substr(a, eq - a);
-    key.erase(key.find_last_not_of(" \t") + 1);
-    if (key != "settle_time") continue;
-    try {
-      return std::stod(line.substr(eq + 1));
-    } catch (const std::exception&) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
+  const auto keys = read_scene_keys(run_dir);
+  const auto it = keys.find("particles.settle_time");
+  if (it == keys.end()) return std::numeric_limits<double>::quiet_NaN();
+  try {
+    return std::stod(it->second);
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::quiet_NaN();
   }
-  return std::numeric_limits<double>::quiet_NaN();
 }
 }  // namespace
 
@@ -362,12 +330,7 @@ void write_report(const std::string& run_a, const std::string& run_b, const std:
     md << (fs::exists(out / "run_b" / file) ? "![](run_b/" + file + ")" : "(none)") << " |\n";
   }
 
-  auto esc = [](const std::string& s) {
-    std::string o;
-    for (char c : s)
-      o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-    return o;
-  };
+  const auto esc = html_escape;
   auto html = open_out(out / "report.html");
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << esc(label_a) << " vs "
        << esc(label_b) << "</title>\n<style>body{font-family:sans-serif;margin:2em}"

@@ -4,6 +4,7 @@
 //                               [--out DIR] [--movie out.mp4|out.gif] [--fps F] [--sphere-res N]
 //   pelletizer-viz analyze RUN [--out DIR] [analysis options]
 //   pelletizer-viz report  RUN_A RUN_B --out DIR [--label-a L] [--label-b L] [analysis options]
+//   pelletizer-viz compare RUN RUN [RUN...] --out DIR [--labels L1,L2,...] [analysis options]
 // analysis options: --cell M --coarse-radius M --extent M --bed-cell M --t-min S --stride K
 //                   --min-samples N
 // Exit status: 0 ok, 1 error (message names the file / array), 2 bad command line.
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "viz/analysis_io.hpp"
+#include "viz/compare.hpp"
 #include "viz/display.hpp"
 #include "viz/render_run.hpp"
 
@@ -35,6 +37,8 @@ const char* kUsage =
     "                         [--movie out.mp4|out.gif] [--fps F] [--sphere-res N]\n"
     "  pelletizer-viz analyze RUN_DIR [--out DIR] [options]\n"
     "  pelletizer-viz report  RUN_A RUN_B --out DIR [--label-a NAME] [--label-b NAME] [options]\n"
+    "  pelletizer-viz compare RUN RUN [RUN...] --out DIR [--labels A,B,...] [options]\n"
+    "                         (the scene keys that differ, each run's measures with their errors)\n"
     "options: --cell M (2 cm velocity cells: 0.02)  --coarse-radius M (0.0035)\n"
     "         --extent M (half width of the velocity map: 0.16)  --bed-cell M (0.02)\n"
     "         --t-min S (skip frames before; default: the run's particles.settle_time)\n"
@@ -221,6 +225,38 @@ int cmd_report(int argc, char** argv) {
   return 0;
 }
 
+int cmd_compare(int argc, char** argv) {
+  const Args a = parse(argc, argv, {});
+  if (a.positional.size() < 2) throw UsageError("compare takes two run directories or more");
+  AnalysisOptions o;
+  int stride = 1;
+  std::string out;
+  std::vector<std::string> labels;
+  for (const auto& [k, v] : a.options) {
+    if (k == "--out") {
+      out = v;
+    } else if (k == "--labels") {
+      labels.clear();
+      for (size_t b = 0;;) {
+        const size_t e = v.find(',', b);
+        labels.push_back(v.substr(b, e == std::string::npos ? std::string::npos : e - b));
+        if (e == std::string::npos) break;
+        b = e + 1;
+      }
+      if (labels.size() != a.positional.size())
+        throw UsageError("--labels: " + std::to_string(labels.size()) + " labels for " +
+                         std::to_string(a.positional.size()) + " runs");
+    } else if (!analysis_option(k, v, o, stride)) {
+      throw UsageError("compare: unknown option " + k);
+    }
+  }
+  if (out.empty()) throw UsageError("compare needs --out DIR");
+  const Comparison c = compare_runs(a.positional, labels, o, stride);
+  write_comparison(c, out);
+  std::cout << (fs::path(out) / "compare.html").string() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -233,6 +269,7 @@ int main(int argc, char** argv) {
     if (cmd == "render") return cmd_render(argc, argv);
     if (cmd == "analyze") return cmd_analyze(argc, argv);
     if (cmd == "report") return cmd_report(argc, argv);
+    if (cmd == "compare") return cmd_compare(argc, argv);
     throw UsageError("unknown command '" + cmd + "'");
   } catch (const UsageError& e) {
     std::cerr << "pelletizer-viz: " << e.what() << "\n" << kUsage;

@@ -1,5 +1,6 @@
 #include "viz/plot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -48,9 +49,14 @@ void plot_to_png(const PlotSpec& spec, const std::string& png_path) {
     std::ofstream data(data_path);
     for (const auto& s : spec.series) {
       data << "# " << s.label << "\n";
+      const bool bars = !s.yerr.empty();
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-        char line[64];
-        std::snprintf(line, sizeof line, "%.10g %.10g\n", s.x[i], s.y[i]);
+        char line[96];
+        if (bars)
+          std::snprintf(line, sizeof line, "%.10g %.10g %.10g\n", s.x[i], s.y[i],
+                        i < s.yerr.size() && std::isfinite(s.yerr[i]) ? s.yerr[i] : 0.0);
+        else
+          std::snprintf(line, sizeof line, "%.10g %.10g\n", s.x[i], s.y[i]);
         data << line;
       }
       data << "\n\n";
@@ -63,11 +69,22 @@ void plot_to_png(const PlotSpec& spec, const std::string& png_path) {
      << "\nset ylabel " << quoted(spec.ylabel) << "\nset grid\nset key top right\n";
   if (spec.equal_axes) gp << "set size ratio -1\n";
   if (spec.logx) gp << "set logscale x\nset format x \"%g\"\n";
+  if (!spec.xtic_labels.empty()) {
+    gp << "set xtics (";
+    for (size_t k = 0; k < spec.xtic_labels.size(); ++k)
+      gp << (k ? ", " : "") << quoted(spec.xtic_labels[k].second) << " "
+         << spec.xtic_labels[k].first;
+    gp << ")\nset offsets 0.5, 0.5, graph 0.05, graph 0.05\n";
+  } else if (std::any_of(spec.series.begin(), spec.series.end(),
+                         [](const PlotSeries& s) { return !s.yerr.empty(); })) {
+    gp << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";  // end bars in view
+  }
   if (spec.logy) gp << "set logscale y\nset format y \"%g\"\n";
   gp << "plot ";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     if (k) gp << ", ";
-    gp << quoted(data_path) << " index " << k << " using 1:2 with " << spec.series[k].style
+    gp << quoted(data_path) << " index " << k << " using "
+       << (spec.series[k].yerr.empty() ? "1:2" : "1:2:3") << " with " << spec.series[k].style
        << " title " << quoted(spec.series[k].label);
   }
   gp << "\n";

@@ -4,6 +4,7 @@
 #pragma once
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pellet::viz {
@@ -12,6 +13,8 @@ struct PlotSeries {
   std::string label;
   std::vector<double> x, y;
   std::string style = "linespoints";  // gnuplot "with" style: lines, points, linespoints
+  // Error bars (same length as y), drawn with a style that takes them, e.g. "yerrorlines".
+  std::vector<double> yerr = {};
 };
 
 struct PlotSpec {
@@ -20,6 +23,7 @@ struct PlotSpec {
   int width = 900, height = 600;  // pixels
   std::vector<PlotSeries> series;
   bool equal_axes = false;  // same scale on x and y (pan-plane trajectories)
+  std::vector<std::pair<double, std::string>> xtic_labels;  // named x positions, if any
 };
 
 // Heat map of a regular grid of cells (gnuplot `with image`). Cell (i, j) spans

@@ -80,6 +80,18 @@ TEST(Cli, RenderWithoutDisplayAnalyzeReport) {
           dir);
   ASSERT_EQ(a.rc, 0) << a.err;
   EXPECT_TRUE(fs::exists(dir + "/rep/report.html"));
+  a = run("compare " + rundir + " " + rundir + " --labels one,two --out " + dir + "/cmp", dir);
+  ASSERT_EQ(a.rc, 0) << a.err;
+  EXPECT_TRUE(fs::exists(dir + "/cmp/compare.csv"));
+  a = run("compare " + rundir + " --out " + dir + "/cmp1", dir);
+  EXPECT_EQ(a.rc, 2);
+  EXPECT_NE(a.err.find("compare takes two run directories or more"), std::string::npos) << a.err;
+  a = run("compare " + rundir + " " + rundir + " --labels x --out " + dir + "/cmp2", dir);
+  EXPECT_EQ(a.rc, 2);
+  EXPECT_NE(a.err.find("--labels: 1 labels for 2 runs"), std::string::npos) << a.err;
+  a = run("compare " + rundir + " " + dir + "/nowhere --out " + dir + "/cmp3", dir);
+  EXPECT_EQ(a.rc, 1);
+  EXPECT_NE(a.err.find("nowhere"), std::string::npos) << a.err;
 }
 
 TEST(Cli, ErrorsExitNonZeroAndNameTheProblem) {

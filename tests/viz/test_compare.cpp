@@ -1,0 +1,153 @@
+// Several runs side by side (viz/compare.hpp): the varied scene keys, the measures with their
+// errors against values computed here by hand, and the flag on a run that has not settled.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "synthetic.hpp"
+#include "viz/compare.hpp"
+#include "viz/plot.hpp"
+#include "viz/series_io.hpp"
+
+using namespace pellet;
+using namespace pellet::viz;
+using namespace pellet::viz::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+void write_scene(const std::string& dir, double water, const std::string& out_dir, int threads) {
+  std::ofstream o(dir + "/scene.cfg");
+  o << "[particles]\nsettle_time = 0\n\n[liquid]\nwater_content = " << water
+    << "\nsurface_tension = 0.0725\n\n[run]\nthreads = " << threads
+    << "\n\n[output]\ndir = " << out_dir << "\n";
+}
+
+// Two coarse particles at fixed tilted-frame places (their highest points are known) and a fine
+// one in the 8 mm one's bed cell, on top of it; with `overturn`, the two swap half way through
+// the frames (the coarse one rises to the surface, the fine one sinks to the bottom).
+std::string make_run(const std::string& dir, double y1, bool overturn, int frames = 8) {
+  std::vector<ParticleFrame> fs_;
+  for (int k = 0; k < frames; ++k) {
+    ParticleFrame f = empty_frame(0.1 * k);
+    const bool late = overturn && k >= frames / 2;
+    add_tilt(f, 1, 0, 8e-3, {0.05, y1, late ? 30e-3 : 8e-3});
+    add_tilt(f, 2, 1, 4e-3, {-0.05, 0.01, 4e-3});
+    add_tilt(f, 3, 3, 1e-3, {0.05, y1, late ? 1e-3 : 40e-3});
+    fs_.push_back(f);
+  }
+  write_run(dir, fs_, {pan_mesh(kBeta, 0, kOrigin)});
+  return dir;
+}
+
+double height(double y, double z) { return std::sin(kBeta) * y + std::cos(kBeta) * z; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST(Compare, SeriesStatsAreTheTimeMeanSpreadAndHalfDrift) {
+  const double nan = std::nan("");
+  // Hand values: mean 20 / 5 = 4; sd^2 = (9 + 4 + 1 + 0 + 36) / 4; halves {1, 2}, {4, 10}.
+  const SeriesStats s = series_stats({1, 2, nan, 3, 4, 10});
+  EXPECT_EQ(s.frames, 5u);
+  EXPECT_DOUBLE_EQ(s.mean, 4.0);
+  EXPECT_DOUBLE_EQ(s.spread, std::sqrt(50.0 / 4));
+  EXPECT_DOUBLE_EQ(s.drift, 7.0 - 1.5);
+  const SeriesStats one = series_stats({2.5});
+  EXPECT_DOUBLE_EQ(one.mean, 2.5);
+  EXPECT_TRUE(std::isnan(one.spread));
+  EXPECT_TRUE(std::isnan(one.drift));
+  // sd of {1, 3} is sqrt(2); its standard error sqrt(2) / sqrt(2) = 1.
+  const MeanError m = mean_and_error({1, 3});
+  EXPECT_DOUBLE_EQ(m.mean, 2.0);
+  EXPECT_DOUBLE_EQ(m.error, 1.0);
+}
+
+TEST(Compare, FindsTheVariedKeyAndMeasuresEachRun) {
+  const std::string dir = scratch_dir("compare");
+  const double ys[3] = {-0.02, 0.0, 0.03};
+  const double waters[3] = {0, 0.04, 0.08};
+  std::vector<std::string> runs;
+  for (int r = 0; r < 3; ++r) {
+    runs.push_back(make_run(dir + "/w" + std::to_string(r), ys[r], /*overturn=*/r == 2));
+    // Different output folders and threads, the same everything else but the water.
+    write_scene(runs.back(), waters[r], runs.back(), 1 + r);
+  }
+  const Comparison c = compare_runs(runs, {"dry", "damp", "wet"});
+  ASSERT_EQ(c.varied, std::vector<std::string>{"liquid.water_content"});
+  ASSERT_EQ(c.runs.size(), 3u);
+  for (int r = 0; r < 3; ++r) {
+    const RunSummary& s = c.runs[size_t(r)];
+    EXPECT_EQ(s.frames, 8u);
+    // Highest points of the two coarse particles; the 8 mm one of the overturning run peaks at
+    // its late height.
+    const double h1 = height(ys[r], r == 2 ? 30e-3 : 8e-3), h2 = height(0.01, 4e-3);
+    EXPECT_NEAR(s.max_height.mean, 0.5 * (h1 + h2), 1e-12) << s.label;
+    EXPECT_NEAR(s.max_height.error, 0.5 * std::fabs(h1 - h2), 1e-12) << s.label;
+    EXPECT_EQ(s.max_height.count, 2u);
+  }
+  EXPECT_EQ(c.runs[1].conditions.at("liquid.water_content"), "0.04");
+  // A run at rest: the same S_depth in every frame, no spread, no drift.
+  EXPECT_NEAR(c.runs[0].s_depth.spread, 0, 1e-12);
+  EXPECT_NEAR(c.runs[0].s_depth.drift, 0, 1e-12);
+  // The overturning run, by hand. d = 1 - z / h_bed, h_bed the highest z + r of the bed cell; the
+  // 4 mm particle is alone in its cell (d = 1 - 4/8). Early: bed top 41 mm (the fine one at 40
+  // mm), late: 38 mm (the 8 mm one at 30 mm). S_depth = d_fine - mean d_coarse.
+  const double early = 1.0 / 41 - 0.5 * (33.0 / 41 + 0.5);
+  const double late = 37.0 / 38 - 0.5 * (8.0 / 38 + 0.5);
+  EXPECT_NEAR(c.runs[0].s_depth.mean, early, 1e-12);
+  EXPECT_NEAR(c.runs[2].s_depth.mean, 0.5 * (early + late), 1e-12);
+  EXPECT_NEAR(c.runs[2].s_depth.drift, late - early, 1e-12);
+  // Four frames at each value: sd = |late - early| / 2 * sqrt(8 / 7).
+  EXPECT_NEAR(c.runs[2].s_depth.spread, 0.5 * (late - early) * std::sqrt(8.0 / 7), 1e-12);
+  EXPECT_GT(c.runs[2].s_depth.drift, c.runs[2].s_depth.spread);
+
+  write_comparison(c, dir + "/out");
+  std::ifstream csv(dir + "/out/compare.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("run,label,dir,liquid.water_content,frames,t_min_s,coarse_particles,"
+                         "max_height_mean_m,max_height_error_m",
+                         0),
+            0u)
+      << header;
+  std::getline(csv, row);
+  std::getline(csv, row);  // the second run
+  std::vector<std::string> cells;
+  std::stringstream ss(row);
+  for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+  ASSERT_GE(cells.size(), 9u) << row;
+  EXPECT_EQ(cells[1], "damp");
+  EXPECT_EQ(cells[3], "0.04");
+  const double h1 = height(0.0, 8e-3), h2 = height(0.01, 4e-3);
+  EXPECT_NEAR(std::stod(cells[7]), 0.5 * (h1 + h2), 1e-6 * std::fabs(h1 + h2));
+  const std::string md = slurp(dir + "/out/compare.md");
+  EXPECT_NE(md.find("the scene keys that differ: liquid.water_content"), std::string::npos) << md;
+  const size_t flag = md.find("Not steady");
+  ASSERT_NE(flag, std::string::npos) << md;
+  EXPECT_NE(md.find("- wet: S_depth changed by", flag), std::string::npos) << md;
+  EXPECT_EQ(md.find("- dry:", flag), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir + "/out/compare.html"));
+  if (gnuplot_available()) {
+    EXPECT_TRUE(fs::exists(dir + "/out/compare_height.png"));
+  }
+}
+
+TEST(Compare, RefusesTooFewRunsAndMismatchedLabels) {
+  const std::string dir = scratch_dir("compare_err");
+  const std::string a = make_run(dir + "/a", 0, false), b = make_run(dir + "/b", 0, false);
+  EXPECT_THROW(compare_runs({a}, {}), std::invalid_argument);
+  EXPECT_THROW(compare_runs({a, b}, {"only one"}), std::invalid_argument);
+  // Without scene.cfg the conditions are unknown, and the comparison says so.
+  const Comparison c = compare_runs({a, b}, {});
+  EXPECT_TRUE(c.varied.empty());
+  ASSERT_EQ(c.notes.size(), 2u);
+  EXPECT_NE(c.notes[0].find("no scene.cfg"), std::string::npos);
+  EXPECT_THROW(compare_runs({a, dir + "/missing"}, {}), std::runtime_error);
+}

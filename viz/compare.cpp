@@ -1,0 +1,404 @@
+#include "viz/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+
+#include "viz/analysis_io.hpp"
+#include "viz/plot.hpp"
+#include "viz/text_out.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pellet::viz {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+// Keys that say where and how a run wrote its output or how many threads it used: they differ
+// between runs without changing what is simulated (the results do not depend on the threads).
+bool is_bookkeeping(const std::string& key) {
+  return key == "output.dir" || key == "output.progress" || key == "output.checkpoint_every" ||
+         key == "run.threads";
+}
+
+bool parse_number(const std::string& s, double& v) {
+  try {
+    size_t used = 0;
+    v = std::stod(s, &used);
+    return used == s.size() && std::isfinite(v);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+double mean_of(const std::vector<double>& v, size_t a, size_t b) {
+  double s = 0;
+  for (size_t k = a; k < b; ++k) s += v[k];
+  return b > a ? s / double(b - a) : kNaN;
+}
+
+double sd_of(const std::vector<double>& v) {
+  if (v.size() < 2) return kNaN;
+  const double m = mean_of(v, 0, v.size());
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / double(v.size() - 1));
+}
+
+std::vector<double> finite(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (double x : v)
+    if (std::isfinite(x)) out.push_back(x);
+  return out;
+}
+
+// Decimals that show an error e to two significant digits (-1: e is not a usable error).
+int decimals_for(double e) {
+  if (!(std::isfinite(e) && e > 0)) return -1;
+  return std::max(0, 1 - int(std::floor(std::log10(e))));
+}
+
+// v times scale, rounded to the decimals of the error e times scale.
+std::string rounded_like(double v, double e, double scale) {
+  const int d = decimals_for(e * scale);
+  if (d < 0 || !std::isfinite(v)) return num(v * scale);
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", d, v * scale);
+  return b;
+}
+
+// "mean ± e" (both times scale), the mean rounded to the error's second significant digit.
+std::string with_error(double mean, double e, double scale) {
+  if (decimals_for(e * scale) < 0) return num(mean * scale);
+  return rounded_like(mean, e, scale) + " ± " + rounded_like(e, e, scale);
+}
+
+}  // namespace
+
+std::map<std::string, std::string> read_scene_keys(const std::string& run_dir) {
+  const fs::path dir =
+      fs::is_directory(run_dir) ? fs::path(run_dir) : fs::path(run_dir).parent_path();
+  std::map<std::string, std::string> keys;
+  std::ifstream in(dir / "scene.cfg");
+  std::string line, section;
+  while (std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#' || t[0] == ';') continue;
+    if (t[0] == '[') {
+      section = trim(t.substr(1, t.find(']') - 1));
+      continue;
+    }
+    const size_t eq = t.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = trim(t.substr(0, eq));
+    keys[section.empty() ? key : section + "." + key] = trim(t.substr(eq + 1));
+  }
+  return keys;
+}
+
+SeriesStats series_stats(const std::vector<double>& per_frame) {
+  const std::vector<double> v = finite(per_frame);
+  SeriesStats s;
+  s.frames = v.size();
+  s.mean = mean_of(v, 0, v.size());
+  s.spread = sd_of(v);
+  const size_t half = v.size() / 2;
+  s.drift = half > 0 ? mean_of(v, v.size() - half, v.size()) - mean_of(v, 0, half) : kNaN;
+  return s;
+}
+
+MeanError mean_and_error(const std::vector<double>& values) {
+  const std::vector<double> v = finite(values);
+  MeanError m;
+  m.count = v.size();
+  m.mean = mean_of(v, 0, v.size());
+  m.error = v.size() >= 2 ? sd_of(v) / std::sqrt(double(v.size())) : kNaN;
+  return m;
+}
+
+Comparison compare_runs(const std::vector<std::string>& run_dirs,
+                        const std::vector<std::string>& labels, const AnalysisOptions& opt,
+                        int stride) {
+  if (run_dirs.size() < 2)
+    throw std::invalid_argument("compare needs two runs or more, got " +
+                                std::to_string(run_dirs.size()));
+  if (!labels.empty() && labels.size() != run_dirs.size())
+    throw std::invalid_argument(std::to_string(labels.size()) + " labels for " +
+                                std::to_string(run_dirs.size()) + " runs");
+  Comparison c;
+  c.options = opt;
+  std::vector<std::map<std::string, std::string>> keys;
+  std::set<std::string> all;
+  for (const std::string& d : run_dirs) {
+    keys.push_back(read_scene_keys(d));
+    if (keys.back().empty()) c.notes.push_back(d + " has no scene.cfg: its conditions are unknown");
+    for (const auto& kv : keys.back()) all.insert(kv.first);
+  }
+  for (const std::string& k : all) {
+    if (is_bookkeeping(k)) continue;
+    std::set<std::string> values;
+    for (const auto& m : keys) {
+      if (m.empty()) continue;  // unknown, not different
+      const auto it = m.find(k);
+      values.insert(it == m.end() ? std::string("(unset)") : it->second);
+    }
+    if (values.size() > 1) c.varied.push_back(k);
+  }
+  for (size_t r = 0; r < run_dirs.size(); ++r) {
+    const RunAnalysis a = analyze_run(run_dirs[r], opt, stride);
+    RunSummary s;
+    s.dir = run_dirs[r];
+    s.label = labels.empty() ? fs::absolute(run_dirs[r]).lexically_normal().filename().string()
+                             : labels[r];
+    for (const std::string& k : c.varied) {
+      const auto it = keys[r].find(k);
+      s.conditions[k] = keys[r].empty() ? "?" : it == keys[r].end() ? "(unset)" : it->second;
+    }
+    s.frames = a.frames_used;
+    s.t_min = a.t_min;
+    s.t_min_from = a.t_min_from;
+    std::vector<double> h;
+    for (const auto& p : a.heights.particles) h.push_back(p.max_height);
+    s.max_height = mean_and_error(h);
+    s.max_height_p90 = a.heights.all.p90;
+    std::vector<double> depth, down;
+    for (const auto& f : a.segregation) {
+      depth.push_back(f.index_depth);
+      down.push_back(f.index_downslope);
+    }
+    s.s_depth = series_stats(depth);
+    s.s_downslope = series_stats(down);
+    for (const auto& m : a.velocity) s.max_cell_speed[m.diameter] = m.max_mean_speed;
+    c.runs.push_back(std::move(s));
+  }
+  return c;
+}
+
+void write_comparison(const Comparison& c, const std::string& out_dir) {
+  const fs::path out(out_dir);
+  fs::create_directories(out);
+  const size_t n = c.runs.size();
+
+  // The x axis of the plots: the one varied key when it is numeric in every run.
+  std::vector<double> x(n);
+  bool numeric = c.varied.size() == 1;
+  for (size_t r = 0; r < n && numeric; ++r)
+    numeric = parse_number(c.runs[r].conditions.at(c.varied[0]), x[r]);
+  if (!numeric) std::iota(x.begin(), x.end(), 1.0);
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[a] < x[b]; });
+
+  std::set<double> diameters;
+  for (const auto& r : c.runs)
+    for (const auto& kv : r.max_cell_speed) diameters.insert(kv.first);
+
+  {
+    auto o = open_out(out / "compare.csv");
+    o << "run,label,dir";
+    for (const auto& k : c.varied) o << "," << csv_field(k);
+    o << ",frames,t_min_s,coarse_particles,max_height_mean_m,max_height_error_m,max_height_p90_m,"
+         "S_depth_mean,S_depth_spread,S_depth_drift,S_downslope_mean_m,S_downslope_spread_m,"
+         "S_downslope_drift_m";
+    for (double d : diameters) o << ",max_cell_speed_" << num(d * 1e3) << "mm_m_s";
+    o << "\n";
+    for (size_t r = 0; r < n; ++r) {
+      const RunSummary& s = c.runs[r];
+      o << r + 1 << "," << csv_field(s.label) << "," << csv_field(s.dir);
+      for (const auto& k : c.varied) o << "," << csv_field(s.conditions.at(k));
+      o << "," << s.frames << "," << num(s.t_min) << "," << s.max_height.count << ","
+        << num(s.max_height.mean) << "," << num(s.max_height.error) << "," << num(s.max_height_p90)
+        << "," << num(s.s_depth.mean) << "," << num(s.s_depth.spread) << "," << num(s.s_depth.drift)
+        << "," << num(s.s_downslope.mean) << "," << num(s.s_downslope.spread) << ","
+        << num(s.s_downslope.drift);
+      for (double d : diameters) {
+        const auto it = s.max_cell_speed.find(d);
+        o << "," << num(it == s.max_cell_speed.end() ? kNaN : it->second);
+      }
+      o << "\n";
+    }
+  }
+
+  // Plots: each measure against x, with its error bar.
+  std::vector<std::string> notes = c.notes;
+  struct Figure {
+    std::string file, title, ylabel;
+    std::vector<double> y, e;
+  };
+  std::vector<Figure> figs = {
+      {"compare_height.png",
+       "Coarse particles' highest point: mean over particles +- standard error",
+       "max height above the pan-bottom centre (mm)",
+       {},
+       {}},
+      {"compare_s_depth.png",
+       "Segregation by depth S_depth: time mean +- spread over frames (> 0: coarse on top)",
+       "S_depth",
+       {},
+       {}},
+      {"compare_s_downslope.png",
+       "Down-slope separation S_downslope: time mean +- spread (> 0: coarse lower)",
+       "S_downslope (mm)",
+       {},
+       {}}};
+  for (size_t r : order) {
+    const RunSummary& s = c.runs[r];
+    figs[0].y.push_back(1e3 * s.max_height.mean), figs[0].e.push_back(1e3 * s.max_height.error);
+    figs[1].y.push_back(s.s_depth.mean), figs[1].e.push_back(s.s_depth.spread);
+    figs[2].y.push_back(1e3 * s.s_downslope.mean), figs[2].e.push_back(1e3 * s.s_downslope.spread);
+  }
+  const std::string xlabel = numeric ? c.varied[0] : "run";
+  std::vector<std::string> drawn;
+  for (const Figure& f : figs) {
+    PlotSpec p;
+    p.title = f.title;
+    p.xlabel = xlabel;
+    p.ylabel = f.ylabel;
+    PlotSeries ser{"", {}, f.y, numeric ? "yerrorlines pt 7" : "yerrorbars pt 7"};
+    ser.yerr = f.e;
+    for (size_t r : order) ser.x.push_back(x[r]);
+    if (!numeric)
+      for (size_t r : order) p.xtic_labels.push_back({x[r], c.runs[r].label});
+    p.series.push_back(ser);
+    try {
+      plot_to_png(p, (out / f.file).string());
+      drawn.push_back(f.file);
+    } catch (const std::exception& e) {
+      notes.push_back(e.what());
+    }
+  }
+
+  // Runs whose measures still drift: their means depend on where the run stopped.
+  std::vector<std::string> unsteady;
+  for (const RunSummary& s : c.runs) {
+    struct Measure {
+      const char* name;
+      const SeriesStats* st;
+      double scale;
+      const char* unit;
+    };
+    for (const auto& [name, st, scale, unit] : {Measure{"S_depth", &s.s_depth, 1.0, ""},
+                                                Measure{"S_downslope", &s.s_downslope, 1e3, " mm"}})
+      if (std::fabs(st->drift) > st->spread)
+        unsteady.push_back(
+            s.label + ": " + name + " changed by " + rounded_like(st->drift, st->spread, scale) +
+            unit + " from the first to the second half of its " + std::to_string(st->frames) +
+            " frames (spread " + rounded_like(st->spread, st->spread, scale) + unit + ")");
+  }
+
+  struct Column {
+    std::string head;
+    std::vector<std::string> cells;
+  };
+  std::vector<Column> cols;
+  cols.push_back({"run", {}});
+  for (const auto& k : c.varied) cols.push_back({k, {}});
+  for (const char* h :
+       {"frames (from t, s)", "coarse max height, mean ± s.e. (mm)", "coarse max height, p90 (mm)",
+        "S_depth, mean ± spread (drift)", "S_downslope, mean ± spread (drift) (mm)"})
+    cols.push_back({h, {}});
+  for (size_t r = 0; r < n; ++r) {
+    const RunSummary& s = c.runs[r];
+    size_t k = 0;
+    cols[k++].cells.push_back(std::to_string(r + 1) + " " + s.label);
+    for (const auto& key : c.varied) {
+      const std::string& v = s.conditions.at(key);
+      cols[k++].cells.push_back(v.empty() ? "(none)" : v);
+    }
+    cols[k++].cells.push_back(std::to_string(s.frames) + " (" + num(s.t_min) + ")");
+    cols[k++].cells.push_back(with_error(s.max_height.mean, s.max_height.error, 1e3));
+    cols[k++].cells.push_back(rounded_like(s.max_height_p90, s.max_height.error, 1e3));
+    cols[k++].cells.push_back(with_error(s.s_depth.mean, s.s_depth.spread, 1) + " (" +
+                              rounded_like(s.s_depth.drift, s.s_depth.spread, 1) + ")");
+    cols[k++].cells.push_back(with_error(s.s_downslope.mean, s.s_downslope.spread, 1e3) + " (" +
+                              rounded_like(s.s_downslope.drift, s.s_downslope.spread, 1e3) + ")");
+  }
+  const std::string varied_text =
+      c.varied.empty() ? std::string("no scene key differs between the runs") : [&] {
+        std::string t = "the scene keys that differ: ";
+        for (size_t k = 0; k < c.varied.size(); ++k) t += (k ? ", " : "") + c.varied[k];
+        return t;
+      }();
+  const std::string errors_text =
+      "Max height: the highest elevation each coarse particle (radius >= " +
+      num(c.options.coarse_min_radius * 1e3) +
+      " mm) reached above the pan-bottom centre, averaged over the particles; s.e. = standard "
+      "deviation over the particles / sqrt(count). S_depth = <d>_fine - <d>_coarse (d: "
+      "normalised depth below the local free surface) and S_downslope = <s>_coarse - <s>_fine "
+      "are averaged over the frames; the frames are correlated in time, so the spread (standard "
+      "deviation over the frames) is shown instead of a standard error, and the drift is the "
+      "second half's mean minus the first half's. A drift larger than the spread means the run "
+      "has not reached a steady state.";
+
+  auto md = open_out(out / "compare.md");
+  md << "# Comparison of " << n << " runs\n\n" << varied_text << ".\n\n";
+  for (const auto& col : cols) md << "| " << col.head << " ";
+  md << "|\n";
+  for (size_t k = 0; k < cols.size(); ++k) md << "| --- ";
+  md << "|\n";
+  for (size_t r = 0; r < n; ++r) {
+    for (const auto& col : cols) md << "| " << col.cells[r] << " ";
+    md << "|\n";
+  }
+  md << "\n" << errors_text << "\n";
+  if (!unsteady.empty()) {
+    md << "\nNot steady (run longer, or skip more of the start with --t-min):\n\n";
+    for (const auto& u : unsteady) md << "- " << u << "\n";
+  }
+  for (const auto& f : drawn) md << "\n![](" << f << ")\n";
+  if (!notes.empty()) {
+    md << "\nNotes:\n\n";
+    for (const auto& t : notes) md << "- " << t << "\n";
+  }
+
+  auto html = open_out(out / "compare.html");
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Comparison of " << n
+       << " runs</title>\n<style>body{font-family:sans-serif;margin:2em}"
+       << "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:4px 8px}"
+       << "img{max-width:100%}</style></head><body>\n<h1>Comparison of " << n << " runs</h1>\n<p>"
+       << html_escape(varied_text) << ".</p>\n<table><tr>";
+  for (const auto& col : cols) html << "<th>" << html_escape(col.head) << "</th>";
+  html << "</tr>\n";
+  for (size_t r = 0; r < n; ++r) {
+    html << "<tr>";
+    for (const auto& col : cols) html << "<td>" << html_escape(col.cells[r]) << "</td>";
+    html << "</tr>\n";
+  }
+  html << "</table>\n<p>" << html_escape(errors_text) << "</p>\n";
+  if (!unsteady.empty()) {
+    html << "<p>Not steady (run longer, or skip more of the start with --t-min):</p><ul>\n";
+    for (const auto& u : unsteady) html << "<li>" << html_escape(u) << "</li>\n";
+    html << "</ul>\n";
+  }
+  for (const auto& f : drawn) html << "<p><img src=\"" << f << "\"></p>\n";
+  if (!notes.empty()) {
+    html << "<p>Notes:</p><ul>\n";
+    for (const auto& t : notes) html << "<li>" << html_escape(t) << "</li>\n";
+    html << "</ul>\n";
+  }
+  html << "</body></html>\n";
+  for (const auto& t : notes) std::fprintf(stderr, "pelletizer-viz: note: %s\n", t.c_str());
+}
+
+}  // namespace pellet::viz

@@ -1,0 +1,76 @@
+// Several runs side by side, for choosing operating conditions: which scene keys differ between
+// the runs (read from each RUN_DIR/scene.cfg), and the paper's measures of each run with how
+// far they can be trusted. `pelletizer-viz compare` writes it as a table, CSV and plots.
+#pragma once
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "viz/analysis.hpp"
+
+namespace pellet::viz {
+
+// The keys of a run's effective scene (RUN_DIR/scene.cfg, which `pelletizer run` writes) as
+// "section.key" -> value text; empty when the run has no such file. RUN_DIR may also be the
+// particles .pvd inside it.
+std::map<std::string, std::string> read_scene_keys(const std::string& run_dir);
+
+// A per-frame measure over a run's frames (NaN frames left out):
+//   mean   time mean
+//   spread standard deviation over the frames (n - 1 in the denominator; NaN below 2 frames).
+//          The frames are correlated in time, so spread / sqrt(frames) would understate the
+//          error of the mean; the spread and the drift are reported instead.
+//   drift  mean of the later half of the frames minus that of the earlier half (an odd middle
+//          frame in neither): a drift as large as the spread says the run has not settled
+//          into a steady state and its mean depends on where the run stopped.
+struct SeriesStats {
+  std::size_t frames = 0;
+  double mean = 0, spread = 0, drift = 0;
+};
+SeriesStats series_stats(const std::vector<double>& per_frame);
+
+// Mean of values and its standard error sd / sqrt(n) (n - 1 in sd; NaN below 2 values).
+struct MeanError {
+  std::size_t count = 0;
+  double mean = 0, error = 0;
+};
+MeanError mean_and_error(const std::vector<double>& values);
+
+struct RunSummary {
+  std::string dir, label;
+  std::map<std::string, std::string> conditions;  // the varied keys' values in this run
+  std::size_t frames = 0;
+  double t_min = 0;  // s
+  std::string t_min_from;
+  MeanError max_height;       // of the coarse particles (m): mean over particles, standard error
+  double max_height_p90 = 0;  // m
+  SeriesStats s_depth, s_downslope;
+  std::map<double, double> max_cell_speed;  // diameter (m) -> largest cell mean speed (m/s)
+};
+
+struct Comparison {
+  // Scene keys whose values differ between the runs, sorted; the keys that only say where and
+  // how a run wrote or ran (output.dir, output.progress, output.checkpoint_every, run.threads)
+  // are left out.
+  std::vector<std::string> varied;
+  std::vector<RunSummary> runs;
+  AnalysisOptions options;
+  std::vector<std::string> notes;  // e.g. a run without scene.cfg
+};
+
+// Analyses each run (analyze_run). labels: one per run, or empty for the run folders' names.
+// Throws naming the run on unreadable input, and std::invalid_argument for fewer than two runs
+// or a label count that does not match.
+Comparison compare_runs(const std::vector<std::string>& run_dirs,
+                        const std::vector<std::string>& labels, const AnalysisOptions& opt = {},
+                        int stride = 1);
+
+// Writes into out_dir (created): compare.csv (one row per run), compare.md and compare.html
+// (the table, what the errors mean, the runs that have not settled), and compare_height.png,
+// compare_s_depth.png, compare_s_downslope.png: each measure against the varied key when one
+// numeric key varies, else against the run's number. PNGs are skipped, with a note, without
+// gnuplot.
+void write_comparison(const Comparison& c, const std::string& out_dir);
+
+}  // namespace pellet::viz

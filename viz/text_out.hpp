@@ -1,0 +1,41 @@
+// Small helpers shared by the writers of tables and reports (analysis_io.cpp, compare.cpp).
+#pragma once
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace pellet::viz {
+
+// A number as the tables print it: 6 significant digits, "nan" for NaN.
+inline std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+inline std::ofstream open_out(const std::filesystem::path& p) {
+  std::ofstream o(p);
+  if (!o) throw std::runtime_error("cannot write " + p.string());
+  return o;
+}
+
+// A size class by its diameter (m), e.g. "16 mm".
+inline std::string class_name(double diameter) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g mm", std::round(diameter * 1e4) / 10);
+  return b;
+}
+
+// Text for HTML element content.
+inline std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s)
+    o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+  return o;
+}
+
+}  // namespace pellet::viz
