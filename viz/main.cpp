@@ -8,9 +8,11 @@
 // analysis options: --cell M --coarse-radius M --extent M --bed-cell M --t-min S --stride K
 //                   --min-samples N
 // Exit status: 0 ok, 1 error (message names the file / array), 2 bad command line.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -20,6 +22,7 @@
 #include "viz/compare.hpp"
 #include "viz/display.hpp"
 #include "viz/render_run.hpp"
+#include "viz/run_log.hpp"
 
 namespace fs = std::filesystem;
 using namespace pellet::viz;
@@ -193,7 +196,26 @@ int cmd_analyze(int argc, char** argv) {
   const fs::path run(a.positional[0]);
   if (out.empty()) out = ((fs::is_directory(run) ? run : run.parent_path()) / "analysis").string();
   const RunAnalysis r = analyze_run(run.string(), o, stride);
-  write_analysis(r, out, fs::absolute(run).lexically_normal().filename().string());
+  const std::string label = fs::absolute(run).lexically_normal().filename().string();
+  write_analysis(r, out, label);
+  // The run's own log over the whole run, settling included: has the charge come to rest?
+  double settle = std::nan("");
+  const auto keys = read_scene_keys(run.string());
+  if (const auto it = keys.find("particles.settle_time"); it != keys.end()) {
+    try {
+      settle = std::stod(it->second);
+    } catch (const std::exception&) {
+    }
+  }
+  const std::vector<std::string> notes = write_log_plots(run.string(), out, label, settle);
+  std::ofstream summary(fs::path(out) / "summary.md", std::ios::app);
+  if (notes.empty())
+    summary << "\nEnergy and contacts over the whole run (log.csv): log_energy.png, "
+               "log_contacts.png\n";
+  for (const auto& n : notes) {
+    summary << "\n- " << n << "\n";
+    std::cerr << "pelletizer-viz: note: " << n << "\n";
+  }
   std::cout << out << "\n";
   return 0;
 }

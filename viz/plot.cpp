@@ -80,6 +80,9 @@ void plot_to_png(const PlotSpec& spec, const std::string& png_path) {
     gp << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";  // end bars in view
   }
   if (spec.logy) gp << "set logscale y\nset format y \"%g\"\n";
+  for (double x : spec.x_marks)
+    gp << "set arrow from " << x << ", graph 0 to " << x
+       << ", graph 1 nohead dt 2 lc rgb \"gray40\"\n";
   gp << "plot ";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     if (k) gp << ", ";

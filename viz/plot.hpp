@@ -24,6 +24,7 @@ struct PlotSpec {
   std::vector<PlotSeries> series;
   bool equal_axes = false;  // same scale on x and y (pan-plane trajectories)
   std::vector<std::pair<double, std::string>> xtic_labels;  // named x positions, if any
+  std::vector<double> x_marks;  // x positions marked by dashed vertical lines
 };
 
 // Heat map of a regular grid of cells (gnuplot `with image`). Cell (i, j) spans
