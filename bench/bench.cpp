@@ -276,11 +276,10 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
             double(steps) / std::max<size_t>(1, list_builds),
             double(steps) / std::max<size_t>(1, wall_builds));
         std::printf(
-            "  stages: predict %.1f%%  neighbours %.1f%%  pair forces %.1f%%  wall forces %.1f%%  "
-            "correct %.1f%%\n",
-            100 * t.predict / t.total(), 100 * t.neighbors / t.total(),
-            100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
-            100 * t.correct / t.total());
+            "  stages: neighbours %.1f%%  pair forces %.1f%%  wall forces %.1f%%  predict+correct "
+            "%.1f%% (one pass)\n",
+            100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(),
+            100 * t.wall_forces / t.total(), 100 * (t.predict + t.correct) / t.total());
         std::string spill_list;
         for (const std::string& note : spill_notes)
           spill_list += (spill_list.empty() ? "" : ", ") + note;

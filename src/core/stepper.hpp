@@ -6,6 +6,8 @@
 //   wall_forces  the same law against planes and meshes
 //   correct      gather pair forces in a fixed order, add gravity, v = v_half + dt/2 F/m,
 //                w = w_half + dt/2 T/I
+// run() fuses each corrector with the next predictor (one pass over the particles, the same
+// arithmetic); step() runs the stages one by one.
 // Forces are evaluated at x(t+dt), each velocity-dependent term with the velocity it needs:
 //  - normal dashpot: the predicted full-step velocity v(t) + dt a(t), instead of the half-step
 //    velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
@@ -47,10 +49,29 @@ class Stepper {
   explicit Stepper(Cohesion cohesion = {}) : coh_(std::move(cohesion)) {}
   const Cohesion& cohesion() const { return coh_; }
 
-  // Advances the system by `steps` time steps.
+  // Advances the system by `steps` time steps: the same arithmetic as `steps` calls of step(),
+  // bit for bit, but each step's corrector and the next step's predictor run as one pass over
+  // the particles (gather_and_predict), which then reads the particle arrays once instead of
+  // twice and leaves v, w, f and t to the last corrector: until run() returns they are stale.
   void run(System& s, uint64_t steps) {
     if (!s.primed) prime(s);
-    for (uint64_t k = 0; k < steps; ++k) step(s);
+    if (steps == 0) return;
+    double t0 = omp_get_wtime();
+    Moved moved = predict(s);
+    s.times.predict += omp_get_wtime() - t0;
+    for (uint64_t k = 0;; ++k) {
+      s.time += s.dt;
+      ++s.step;
+      forces_of_step(s, moved);
+      t0 = omp_get_wtime();
+      if (k + 1 == steps) {
+        gather(s, /*kick=*/true);
+        s.times.correct += omp_get_wtime() - t0;
+        return;
+      }
+      moved = gather_and_predict(s);
+      s.times.correct += omp_get_wtime() - t0;
+    }
   }
 
   // Computes forces at the current state (first call, or after the state was edited).
@@ -67,19 +88,11 @@ class Stepper {
     const Moved moved = predict(s);
     s.time += s.dt;
     ++s.step;
-    double t1 = omp_get_wtime();
-    s.times.predict += t1 - t0;
-    neighbors(s, moved);
-    double t2 = omp_get_wtime();
-    s.times.neighbors += t2 - t1;
-    pair_forces(s);
-    double t3 = omp_get_wtime();
-    s.times.pair_forces += t3 - t2;
-    wall_forces(s, /*half_step=*/true);
-    double t4 = omp_get_wtime();
-    s.times.wall_forces += t4 - t3;
+    s.times.predict += omp_get_wtime() - t0;
+    forces_of_step(s, moved);
+    t0 = omp_get_wtime();
     gather(s, /*kick=*/true);
-    s.times.correct += omp_get_wtime() - t4;
+    s.times.correct += omp_get_wtime() - t0;
   }
 
  private:
@@ -125,11 +138,34 @@ class Stepper {
     }
   };
 
+  // The stages between the predictor and the corrector: lists, pair forces, wall forces.
+  void forces_of_step(System& s, const Moved& moved) {
+    const double t1 = omp_get_wtime();
+    neighbors(s, moved);
+    const double t2 = omp_get_wtime();
+    s.times.neighbors += t2 - t1;
+    pair_forces(s);
+    const double t3 = omp_get_wtime();
+    s.times.pair_forces += t3 - t2;
+    wall_forces(s, /*half_step=*/true);
+    s.times.wall_forces += omp_get_wtime() - t3;
+  }
+
   // v_half = v + dt/2 a; x += dt v_half; the force stages read v_half and the predicted
   // v(t+dt) = v_half + dt/2 a from PartnerData; p.v and p.w keep v(t) until the corrector.
   // The same pass measures how far the particles moved since the lists were built, so the
   // rebuild test costs no extra sweep over the positions.
   static Moved predict(System& s) {
+    const ParticleStore& p = s.particles;
+    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t) {
+      v = p.v[i], w = p.w[i], f = p.f[i], t = p.t[i];
+    });
+  }
+
+  // The predictor over every particle, from its v(t), w(t), F(t), T(t) as state_of(i, v, w, f,
+  // t) gives them (read from the arrays, or just computed by the fused corrector).
+  template <class StateOf>
+  static Moved predict_pass(System& s, StateOf state_of) {
     ParticleStore& p = s.particles;
     const double h = 0.5 * s.dt, dt = s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
@@ -144,12 +180,14 @@ class Stepper {
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
 #pragma omp parallel for schedule(static) reduction(top_two : dp) reduction(max : dw2)
     for (int64_t i = 0; i < n; ++i) {
-      const Vec3 dv = (h * p.inv_mass[i]) * p.f[i];
-      const Vec3 dw = (h * p.inv_inertia[i]) * p.t[i];
-      const Vec3 v_half = p.v[i] + dv;
+      Vec3 v, w, f, t;
+      state_of(i, v, w, f, t);
+      const Vec3 dv = (h * p.inv_mass[i]) * f;
+      const Vec3 dw = (h * p.inv_inertia[i]) * t;
+      const Vec3 v_half = v + dv;
       const Vec3 xi = p.x[i] + dt * v_half;
       p.x[i] = xi;
-      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], p.w[i] + dw, p.type[i], dv, dw);
+      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
       if (xpair) dp.add(norm2(xi - xpair[i]));
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
@@ -543,23 +581,44 @@ class Stepper {
     p.t[i] += tq;
   }
 
+  // Particle i's total force and torque after the force stages: its own pairs and walls (p.f,
+  // p.t), then the pairs it is partner of, in pair order, then gravity. Pairs out of contact
+  // hold zero: adding it leaves the sum bit for bit as if skipped.
+  [[gnu::always_inline]] static void total_force(const System& s, int64_t i, Vec3& f, Vec3& t) {
+    const ParticleStore& p = s.particles;
+    const NeighborList& nl = s.pairs;
+    const PartnerShare* share = s.partner_share.data();
+    f = p.f[i], t = p.t[i];
+    for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
+      f += share[q].force;
+      t += share[q].torque;
+    }
+    f += p.mass[i] * s.gravity;
+  }
+
+  // gather(s, kick = true) and then predict(s), fused: per particle the same operations in the
+  // same order, so the result is bit-identical to the two passes. v, w, f and t are not
+  // written (the next stages read PartnerData; run() ends with a plain gather).
+  static Moved gather_and_predict(System& s) {
+    const ParticleStore& p = s.particles;
+    const PartnerData* pd = s.partner_data.data();
+    const double h = 0.5 * s.dt;
+    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t) {
+      total_force(s, i, f, t);
+      v = pd[i].v_half + (h * p.inv_mass[i]) * f;  // v(t), w(t): the corrector's
+      w = pd[i].w_half + (h * p.inv_inertia[i]) * t;
+    });
+  }
+
   static void gather(System& s, bool kick) {
     ParticleStore& p = s.particles;
-    const NeighborList& nl = s.pairs;
     const double h = 0.5 * s.dt;
-    const Vec3 g = s.gravity;
     const int64_t n = static_cast<int64_t>(p.size());
-    const PartnerShare* share = s.partner_share.data();
     const PartnerData* pd = s.partner_data.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
-      Vec3 f = p.f[i], t = p.t[i];
-      // Pairs out of contact hold zero: adding it leaves the sum bit for bit as if skipped.
-      for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
-        f += share[q].force;
-        t += share[q].torque;
-      }
-      f += p.mass[i] * g;
+      Vec3 f, t;
+      total_force(s, i, f, t);
       p.f[i] = f;
       p.t[i] = t;
       if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)

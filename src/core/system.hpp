@@ -12,7 +12,9 @@
 
 namespace pellet {
 
-// Wall-clock seconds spent in each stage of the step, accumulated.
+// Wall-clock seconds spent in each stage of the step, accumulated. Within Stepper::run each
+// corrector is fused with the next step's predictor: that pass counts as `correct`, and
+// `predict` holds only the predictors that ran alone (the first of each run, and step()).
 struct StageTimes {
   double predict = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, correct = 0;
   double total() const { return predict + neighbors + pair_forces + wall_forces + correct; }

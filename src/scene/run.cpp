@@ -304,14 +304,12 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
     const double wall = elapsed();
     const StageTimes& t = s.times;
     std::fprintf(stderr,
-                 "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: predict %.0f%%, "
-                 "neighbours %.0f%%, "
-                 "pairs %.0f%%, walls %.0f%%, correct %.0f%%\n",
+                 "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: neighbours %.0f%%, "
+                 "pairs %.0f%%, walls %.0f%%, predict+correct %.0f%%\n",
                  (unsigned long long)(s.step - step0), human_time(wall).c_str(),
                  (s.step - step0) * double(s.particles.size()) / std::max(wall, 1e-9),
-                 100 * t.predict / t.total(), 100 * t.neighbors / t.total(),
-                 100 * t.pair_forces / t.total(), 100 * t.wall_forces / t.total(),
-                 100 * t.correct / t.total());
+                 100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(),
+                 100 * t.wall_forces / t.total(), 100 * (t.predict + t.correct) / t.total());
     if (spilled)
       std::fprintf(
           stderr, "%d particle(s) spilled over the rim and were taken out of the run (see above)\n",
