@@ -184,4 +184,37 @@ std::string check_guards(const System& s, const GuardLimits& g) {
   return {};
 }
 
+SettleCheck settle_check(const System& s, const GuardLimits& g, double omega) {
+  SettleCheck c;
+  c.rim_speed = std::fabs(omega) * g.pan_radius;
+  const ParticleStore& p = s.particles;
+  double sum = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (is_parked(p, i)) continue;
+    sum += norm2(p.v[i]);
+    ++c.particles;
+  }
+  c.rms_speed = c.particles ? std::sqrt(sum / double(c.particles)) : 0;
+  return c;
+}
+
+std::string settle_report(const SettleCheck& c, double t) {
+  char line[512];
+  if (c.settled()) {
+    std::snprintf(
+        line, sizeof line,
+        "the pan starts to spin at t = %.4g s; the charge has settled (rms speed %.2g m/s, "
+        "rim speed %.2g m/s)",
+        t, c.rms_speed, c.rim_speed);
+  } else {
+    std::snprintf(line, sizeof line,
+                  "warning: the charge is still moving when the pan starts to spin at t = %.4g s: "
+                  "rms speed %.2g m/s, more than %.0f %% of the rim speed %.2g m/s. The settling "
+                  "did not finish; raise particles.settle_time, or leave the start of the spinning "
+                  "out of the analysis (pelletizer-viz --t-min)",
+                  t, c.rms_speed, 100 * SettleCheck::kMaxRimFraction, c.rim_speed);
+  }
+  return line;
+}
+
 }  // namespace pellet

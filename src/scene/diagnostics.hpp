@@ -50,4 +50,20 @@ void park(ParticleStore& p, size_t i, const Vec3& origin);
 // Empty when all is well; otherwise the diagnostic.
 std::string check_guards(const System& s, const GuardLimits& g);
 
+// The charge when the pan starts to spin: the rms speed of the particles in the pan (m/s)
+// against the rim speed |omega| R it is about to be spun at. Above a tenth of the rim speed the
+// charge is still falling or sliding from the fill: the settling did not finish, and the start
+// of the spinning run carries that motion (a settled charge in the resting pan is at rest: the
+// quick scene's creeps at 3-8 mm/s, against a rim speed of 0.57 m/s).
+struct SettleCheck {
+  double rms_speed = 0, rim_speed = 0;  // m/s
+  size_t particles = 0;                 // in the pan
+  static constexpr double kMaxRimFraction = 0.1;
+  bool settled() const { return !(rms_speed > kMaxRimFraction * rim_speed); }
+};
+SettleCheck settle_check(const System& s, const GuardLimits& g, double omega);
+// One line for the run's output at the spin start t (s): the rms speed, and when the charge has
+// not settled, a warning that says so and what to change.
+std::string settle_report(const SettleCheck& c, double t);
+
 }  // namespace pellet

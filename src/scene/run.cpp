@@ -237,7 +237,15 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   if (!s.primed) stepper.prime(s);
   for (;;) {
     const int64_t step = int64_t(s.step);
-    if (step == settle_step) set_pan_motion(b, true);
+    if (step == settle_step) {
+      set_pan_motion(b, true);
+      // Did the charge come to rest? (A run started from a bed with no settling is not asked.)
+      if (settle_step > 0) {
+        const SettleCheck c = settle_check(s, limits, b.spinning.omega);
+        if (!c.settled() || !opt.quiet)
+          std::fprintf(stderr, "%s%s\n", tty ? "\n" : "", settle_report(c, s.time).c_str());
+      }
+    }
     if (frame_step(next_frame) <= step) emit_frame();
     if (step >= end_step) {
       // The end, when it falls between two frames.

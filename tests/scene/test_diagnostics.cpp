@@ -1,5 +1,6 @@
 // frame_stats with a parked particle (park_spilled: mass, inverse mass and inverse inertia 0):
-// the energies stay finite (its rotational energy was 0 / 0), and it adds nothing.
+// the energies stay finite (its rotational energy was 0 / 0), and it adds nothing. The settling
+// check at the spin start against values computed by hand.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,6 +27,43 @@ TEST(Diagnostics, ParkedParticleLeavesEnergiesFinite) {
   EXPECT_TRUE(std::isfinite(st.rotational));
   EXPECT_DOUBLE_EQ(st.kinetic, 0.5 * p.mass[0] * 0.01);
   EXPECT_DOUBLE_EQ(st.potential, p.mass[0] * 9.81 * 0.1);
+}
+
+// rms speed over the particles in the pan (the parked one left out) against a tenth of the rim
+// speed |omega| R: sqrt((0.3^2 + 0.4^2 + 0) / 3) = 0.2887 m/s > 0.1 x 4 rad/s x 0.14 m.
+TEST(Diagnostics, SettleCheckComparesTheRmsSpeedWithTheRimSpeed) {
+  System s;
+  s.particles.add({0, 0, 0.01}, 0.001, 2600, 0, {0.3, 0, 0});
+  s.particles.add({0.01, 0, 0.01}, 0.001, 2600, 0, {0, 0, -0.4});
+  s.particles.add({0.02, 0, 0.01}, 0.002, 2600, 0);
+  s.particles.add({0, 0, -100}, 0.002, 2600, 0, {10, 0, 0});
+  ParticleStore& p = s.particles;
+  p.mass[3] = p.inv_mass[3] = p.inv_inertia[3] = 0;  // parked
+  GuardLimits g;
+  g.pan_radius = 0.14;
+  const SettleCheck moving = settle_check(s, g, -4.0);
+  EXPECT_EQ(moving.particles, 3u);
+  EXPECT_DOUBLE_EQ(moving.rms_speed, std::sqrt(0.25 / 3));
+  EXPECT_DOUBLE_EQ(moving.rim_speed, 4.0 * 0.14);
+  EXPECT_FALSE(moving.settled());
+  const std::string w = settle_report(moving, 0.3);
+  EXPECT_EQ(w.rfind("warning: the charge is still moving when the pan starts to spin at t = 0.3 s: "
+                    "rms speed 0.29 m/s, more than 10 % of the rim speed 0.56 m/s",
+                    0),
+            0u)
+      << w;
+  EXPECT_NE(w.find("particles.settle_time"), std::string::npos);
+  // Just below a tenth of the rim speed: settled.
+  p.v[0] = {0.05, 0, 0};
+  p.v[1] = {0, 0, -0.05};
+  const SettleCheck resting = settle_check(s, g, 4.0);
+  EXPECT_LT(resting.rms_speed, 0.1 * resting.rim_speed);
+  EXPECT_TRUE(resting.settled());
+  EXPECT_EQ(settle_report(resting, 0.6)
+                .rfind("the pan starts to spin at t = 0.6 s; the charge has "
+                       "settled",
+                       0),
+            0u);
 }
 
 }  // namespace

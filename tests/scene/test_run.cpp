@@ -197,7 +197,8 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
 }
 
 // Run into a log file (stderr not a terminal): one line per frame, numbered against the
-// frames the run writes in all, with the end time and the ETA; the last frame has none left.
+// frames the run writes in all, with the end time and the ETA; the last frame has none left;
+// and the settling check at the spin start.
 TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
   const fs::path out = kDir / "progress";
   int rc = -1;
@@ -226,6 +227,11 @@ TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
   EXPECT_EQ(total, 6) << text;
   EXPECT_EQ(last_eta, "0s") << text;
   EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), size_t(frames));
+  // 0.05 s after the fill the charge is still falling: the spin start says so.
+  EXPECT_NE(text.find("warning: the charge is still moving when the pan starts to spin at t = "
+                      "0.05 s"),
+            std::string::npos)
+      << text;
 }
 
 // The run's end falls between two frames (0.16 s at 40 frames/s): the series still ends with
