@@ -189,7 +189,9 @@ Comparison compare_runs(const std::vector<std::string>& run_dirs,
     }
     s.s_depth = series_stats(depth);
     s.s_downslope = series_stats(down);
-    for (const auto& m : a.velocity) s.max_cell_speed[m.diameter] = m.max_mean_speed;
+    // By diameter to 0.1 um: a class's mean diameter may differ in its last bit between runs.
+    for (const auto& m : a.velocity)
+      s.max_cell_speed[std::round(m.diameter * 1e7) / 1e7] = m.max_mean_speed;
     c.runs.push_back(std::move(s));
   }
   return c;
