@@ -12,6 +12,7 @@
 
 #include "viz/analysis_io.hpp"
 #include "viz/plot.hpp"
+#include "viz/run_log.hpp"
 #include "viz/text_out.hpp"
 
 namespace fs = std::filesystem;
@@ -72,6 +73,9 @@ std::vector<double> finite(const std::vector<double>& v) {
     if (std::isfinite(x)) out.push_back(x);
   return out;
 }
+
+// A log measure's value, "nan" when the run had no log rows.
+std::string log_num(const SeriesStats& st, double v) { return st.frames ? num(v) : "nan"; }
 
 // Decimals that show an error e to two significant digits (-1: e is not a usable error).
 int decimals_for(double e) {
@@ -189,6 +193,30 @@ Comparison compare_runs(const std::vector<std::string>& run_dirs,
     }
     s.s_depth = series_stats(depth);
     s.s_downslope = series_stats(down);
+    // The log's rows over the analysed times.
+    const fs::path dir =
+        fs::is_directory(run_dirs[r]) ? fs::path(run_dirs[r]) : fs::path(run_dirs[r]).parent_path();
+    if (fs::exists(dir / "log.csv")) {
+      try {
+        const RunLog log = read_run_log((dir / "log.csv").string());
+        const std::vector<double> t = log.column("time");
+        auto later = [&](const std::string& name) {
+          const std::vector<double> v = log.column(name);
+          std::vector<double> out;
+          for (size_t k = 0; k < v.size() && k < t.size(); ++k)
+            if (t[k] >= a.t_min) out.push_back(v[k]);
+          return out;
+        };
+        s.bridges = series_stats(later("bridges"));
+        s.contacts = series_stats(later("contacts"));
+        s.kinetic = series_stats(later("kinetic"));
+      } catch (const std::exception& e) {
+        c.notes.push_back(std::string(e.what()) + ": the log's measures of " + s.label +
+                          " are left out");
+      }
+    } else {
+      c.notes.push_back(s.label + " has no log.csv: its bridges, contacts and energy are left out");
+    }
     // By diameter to 0.1 um: a class's mean diameter may differ in its last bit between runs.
     for (const auto& m : a.velocity)
       s.max_cell_speed[std::round(m.diameter * 1e7) / 1e7] = m.max_mean_speed;
@@ -222,7 +250,8 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
     for (const auto& k : c.varied) o << "," << csv_field(k);
     o << ",frames,t_min_s,coarse_particles,max_height_mean_m,max_height_error_m,max_height_p90_m,"
          "S_depth_mean,S_depth_spread,S_depth_drift,S_downslope_mean_m,S_downslope_spread_m,"
-         "S_downslope_drift_m";
+         "S_downslope_drift_m,bridges_mean,bridges_spread,contacts_mean,contacts_spread,"
+         "kinetic_mean_J,kinetic_spread_J";
     for (double d : diameters) o << ",max_cell_speed_" << num(d * 1e3) << "mm_m_s";
     o << "\n";
     for (size_t r = 0; r < n; ++r) {
@@ -233,7 +262,10 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
         << num(s.max_height.mean) << "," << num(s.max_height.error) << "," << num(s.max_height_p90)
         << "," << num(s.s_depth.mean) << "," << num(s.s_depth.spread) << "," << num(s.s_depth.drift)
         << "," << num(s.s_downslope.mean) << "," << num(s.s_downslope.spread) << ","
-        << num(s.s_downslope.drift);
+        << num(s.s_downslope.drift) << "," << log_num(s.bridges, s.bridges.mean) << ","
+        << log_num(s.bridges, s.bridges.spread) << "," << log_num(s.contacts, s.contacts.mean)
+        << "," << log_num(s.contacts, s.contacts.spread) << ","
+        << log_num(s.kinetic, s.kinetic.mean) << "," << log_num(s.kinetic, s.kinetic.spread);
       for (double d : diameters) {
         const auto it = s.max_cell_speed.find(d);
         o << "," << num(it == s.max_cell_speed.end() ? kNaN : it->second);
@@ -318,7 +350,8 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
   for (const auto& k : c.varied) cols.push_back({k, {}});
   for (const char* h :
        {"frames (from t, s)", "coarse max height, mean ± s.e. (mm)", "coarse max height, p90 (mm)",
-        "S_depth, mean ± spread (drift)", "S_downslope, mean ± spread (drift) (mm)"})
+        "S_depth, mean ± spread (drift)", "S_downslope, mean ± spread (drift) (mm)",
+        "liquid bridges, mean ± spread", "kinetic energy, mean ± spread (mJ)"})
     cols.push_back({h, {}});
   for (size_t r = 0; r < n; ++r) {
     const RunSummary& s = c.runs[r];
@@ -335,6 +368,10 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
                               rounded_like(s.s_depth.drift, s.s_depth.spread, 1) + ")");
     cols[k++].cells.push_back(with_error(s.s_downslope.mean, s.s_downslope.spread, 1e3) + " (" +
                               rounded_like(s.s_downslope.drift, s.s_downslope.spread, 1e3) + ")");
+    cols[k++].cells.push_back(s.bridges.frames ? with_error(s.bridges.mean, s.bridges.spread, 1)
+                                               : std::string("(no log)"));
+    cols[k++].cells.push_back(s.kinetic.frames ? with_error(s.kinetic.mean, s.kinetic.spread, 1e3)
+                                               : std::string("(no log)"));
   }
   const std::string varied_text =
       c.varied.empty() ? std::string("no scene key differs between the runs") : [&] {
@@ -351,7 +388,9 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
       "are averaged over the frames; the frames are correlated in time, so the spread (standard "
       "deviation over the frames) is shown instead of a standard error, and the drift is the "
       "second half's mean minus the first half's. A drift larger than the spread means the run "
-      "has not reached a steady state.";
+      "has not reached a steady state. Liquid bridges (between particles; a contact holds one "
+      "too) and the translational kinetic energy come from the run's log.csv over the same "
+      "times.";
 
   auto md = open_out(out / "compare.md");
   md << "# Comparison of " << n << " runs\n\n" << varied_text << ".\n\n";

@@ -47,6 +47,10 @@ struct RunSummary {
   double max_height_p90 = 0;  // m
   SeriesStats s_depth, s_downslope;
   std::map<double, double> max_cell_speed;  // diameter (m) -> largest cell mean speed (m/s)
+  // From the run's log.csv over the same times (frames >= t_min): liquid bridges, particle
+  // contacts and translational kinetic energy (J). frames == 0 without a readable log (see
+  // Comparison::notes).
+  SeriesStats bridges, contacts, kinetic;
 };
 
 struct Comparison {

@@ -78,6 +78,11 @@ TEST(Compare, FindsTheVariedKeyAndMeasuresEachRun) {
     runs.push_back(make_run(dir + "/w" + std::to_string(r), ys[r], /*overturn=*/r == 2));
     // Different output folders and threads, the same everything else but the water.
     write_scene(runs.back(), waters[r], runs.back(), 1 + r);
+    // The run's log: one row per frame, bridges 0, 10, ..., 70 (times r + 1).
+    std::ofstream log(runs.back() + "/log.csv");
+    log << "time,kinetic,contacts,bridges\n";
+    for (int k = 0; k < 8; ++k)
+      log << 0.1 * k << ",0.001," << 5 * k << "," << 10 * k * (r + 1) << "\n";
   }
   const Comparison c = compare_runs(runs, {"dry", "damp", "wet"});
   ASSERT_EQ(c.varied, std::vector<std::string>{"liquid.water_content"});
@@ -93,6 +98,15 @@ TEST(Compare, FindsTheVariedKeyAndMeasuresEachRun) {
     EXPECT_EQ(s.max_height.count, 2u);
   }
   EXPECT_EQ(c.runs[1].conditions.at("liquid.water_content"), "0.04");
+  // The log's bridges of the second run: 0, 20, ..., 140. Mean 70; halves {0..60}, {80..140}:
+  // drift 80; spread 20 x sd(0..7) = 20 x sqrt(6).
+  const SeriesStats& br = c.runs[1].bridges;
+  EXPECT_EQ(br.frames, 8u);
+  EXPECT_DOUBLE_EQ(br.mean, 70);
+  EXPECT_DOUBLE_EQ(br.drift, 80);
+  EXPECT_NEAR(br.spread, 20 * std::sqrt(6.0), 1e-12);
+  EXPECT_DOUBLE_EQ(c.runs[1].kinetic.mean, 0.001);
+  EXPECT_DOUBLE_EQ(c.runs[1].contacts.mean, 17.5);
   // A run at rest: the same S_depth in every frame, no spread, no drift.
   EXPECT_NEAR(c.runs[0].s_depth.spread, 0, 1e-12);
   EXPECT_NEAR(c.runs[0].s_depth.drift, 0, 1e-12);
@@ -147,7 +161,9 @@ TEST(Compare, RefusesTooFewRunsAndMismatchedLabels) {
   // Without scene.cfg the conditions are unknown, and the comparison says so.
   const Comparison c = compare_runs({a, b}, {});
   EXPECT_TRUE(c.varied.empty());
-  ASSERT_EQ(c.notes.size(), 2u);
+  ASSERT_EQ(c.notes.size(), 4u);  // no scene.cfg, and no log.csv, in each
   EXPECT_NE(c.notes[0].find("no scene.cfg"), std::string::npos);
+  EXPECT_NE(c.notes[2].find("has no log.csv"), std::string::npos);
+  EXPECT_EQ(c.runs[0].bridges.frames, 0u);
   EXPECT_THROW(compare_runs({a, dir + "/missing"}, {}), std::runtime_error);
 }
