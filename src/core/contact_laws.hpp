@@ -79,11 +79,12 @@ using ContactForce = ContactForceT<Vec3>;
 //  (t - dt/2, t + dt/2), are weighted (tau + dt/2) / dt so their impulse covers the time the
 //  contact really existed. Without this, a dashpot switching on at full strength biases the
 //  restitution by O(dt / t_c), depending on where in the step the contact began.
+//  sqrt_mstar: the square root of the reduced mass m* (kg^1/2), which the dashpots scale with;
+//  spring_dashpot below takes m* itself.
 template <class V>
-[[gnu::always_inline]] inline ContactForceT<V> spring_dashpot(const PairMaterial& m, double mstar,
-                                                              const V& n, double delta, const V& vc,
-                                                              const V& vc_t, double dt, V& xi,
-                                                              bool first_step = false) {
+[[gnu::always_inline]] inline ContactForceT<V> spring_dashpot_sqrt_mass(
+    const PairMaterial& m, double sqrt_mstar, const V& n, double delta, const V& vc, const V& vc_t,
+    double dt, V& xi, bool first_step = false) {
   ContactForceT<V> c;
   const double vn = dot(vc, n);
   double onset = 1, damp = 1;
@@ -91,7 +92,7 @@ template <class V>
     onset = std::min(1.0, delta / (-vn * dt));
     damp = onset + 0.5;
   }
-  const double sqrt_m = std::sqrt(mstar);
+  const double sqrt_m = sqrt_mstar;
   const double eta_n = damp * m.cn_sqrt_kn * sqrt_m;
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
@@ -133,6 +134,14 @@ template <class V>
   c.ft = ft;
   c.force = fn * n + ft;
   return c;
+}
+
+template <class V>
+[[gnu::always_inline]] inline ContactForceT<V> spring_dashpot(const PairMaterial& m, double mstar,
+                                                              const V& n, double delta, const V& vc,
+                                                              const V& vc_t, double dt, V& xi,
+                                                              bool first_step = false) {
+  return spring_dashpot_sqrt_mass(m, std::sqrt(mstar), n, delta, vc, vc_t, dt, xi, first_step);
 }
 
 // Relative velocity of i against j at the contact point (model.md section 2):

@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <new>
 
 #include "core/cohesion.hpp"
@@ -221,6 +222,44 @@ class Stepper {
     const bool walls_stale = wall_moved2 < 0 ? s.walls.needs_rebuild(p, s.time)
                                              : s.walls.needs_rebuild_given(wall_moved2, s.time);
     if (!order.empty() || walls_stale) rebuild_walls(s);
+    prepare_type_pairs(s);
+  }
+
+  // System::type_radius, type_mass and type_pairs from the particles in the run (parked ones,
+  // massless, left out), and whether every one matches its type (types_uniform).
+  static void prepare_type_pairs(System& s) {
+    const ParticleStore& p = s.particles;
+    const size_t nt = static_cast<size_t>(s.contacts.n_types());
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    s.type_radius.assign(nt, 0.0);  // 0: no particle of the type seen
+    s.type_mass.assign(nt, 0.0);
+    bool uniform = nt > 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (p.mass[i] == 0) continue;  // parked
+      const size_t t = p.type[i];
+      if (t >= nt) {
+        uniform = false;
+        continue;
+      }
+      if (s.type_mass[t] == 0) {
+        s.type_radius[t] = p.radius[i];
+        s.type_mass[t] = p.mass[i];
+      } else if (!(p.radius[i] == s.type_radius[t] && p.mass[i] == s.type_mass[t])) {
+        s.type_radius[t] = s.type_mass[t] = nan;
+        uniform = false;
+      }
+    }
+    s.type_pairs.assign(nt * nt, TypePairGeometry{});
+    for (size_t a = 0; a < nt; ++a)
+      for (size_t b = 0; b < nt; ++b) {
+        // The pair loop's own expressions, in its order (bit-identical values).
+        const double ri = s.type_radius[a], rj = s.type_radius[b];
+        const double mi = s.type_mass[a], mj = s.type_mass[b];
+        const double inv_rs = 1.0 / (ri + rj);
+        s.type_pairs[a * nt + b] = {inv_rs, ri * inv_rs, rj * inv_rs,
+                                    std::sqrt(mi * mj / (mi + mj))};
+      }
+    s.types_uniform = uniform;
   }
 
   // Slots in the transposed order (NeighborList::tpos); a pair writes its slot while it
@@ -292,6 +331,16 @@ class Stepper {
   // Both sides from System::partner_data: the tangential terms use the half-step velocities,
   // the normal dashpot the predicted ones (equal at prime, where the kicks are zero).
   void pair_forces(System& s) const {
+    if (s.types_uniform)
+      pair_forces_with<true>(s);
+    else
+      pair_forces_with<false>(s);
+  }
+  // kTypeTable: the lever arms and the reduced mass of a touching pair from
+  // System::type_pairs (every particle of a type has its type's radius and mass), else computed
+  // from the pair's own radii and masses; the same values either way.
+  template <bool kTypeTable>
+  void pair_forces_with(System& s) const {
     ParticleStore& p = s.particles;
     NeighborList& nl = s.pairs;
     const double dt = s.dt;
@@ -308,6 +357,8 @@ class Stepper {
     if (s.pair_split.size() != size_t(planned) + 1 || s.pair_split.back() != uint32_t(n))
       balance_pairs(s, planned);
     const uint32_t* split = s.pair_split.data();
+    const TypePairGeometry* type_pairs = s.type_pairs.data();
+    const size_t n_types = s.type_radius.size();
 #pragma omp parallel
     {
       const int64_t tid = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -372,18 +423,24 @@ class Stepper {
           const double delta = rs - dist;
           // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
           // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
-          const double inv_rs = 1.0 / rs, bi = ri * inv_rs, bj = rj * inv_rs;
+          double bi, bj, sqrt_mstar;
+          if constexpr (kTypeTable) {
+            const TypePairGeometry& g = type_pairs[ti * n_types + pj.type];
+            bi = g.b_a, bj = g.b_b, sqrt_mstar = g.sqrt_mstar;
+          } else {
+            const double inv_rs = 1.0 / rs, mj = pj.mass;
+            bi = ri * inv_rs, bj = rj * inv_rs;
+            sqrt_mstar = std::sqrt(mi * mj / (mi + mj));
+          }
           // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
           const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
           const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
                                               whj + V4::of(pj.kick_w), bj, d);
           const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
-          const double mj = pj.mass;
-          const double mstar = mi * mj / (mi + mj);
           V4 spring = V4::of(nl.spring[k]);
           const law::ContactForceT<V4> c =
-              law::spring_dashpot(table.pair(ti, pj.type), mstar, nrm, delta, vc, vc_half, dt,
-                                  spring, !(st & kTouching));
+              law::spring_dashpot_sqrt_mass(table.pair(ti, pj.type), sqrt_mstar, nrm, delta, vc,
+                                            vc_half, dt, spring, !(st & kTouching));
           nl.spring[k] = spring.vec3();
           V4 f = c.force;
           st = kTouching;

@@ -12,9 +12,12 @@
 namespace pellet {
 namespace {
 
-System settling_box(unsigned seed) {
+// typed: each radius its own particle type (all with the same material), so every particle
+// of a type has its type's radius and mass; else all of type 0.
+System settling_box(unsigned seed, bool typed = false) {
   law::PairMaterial mat = law::make_material(1000, 2.0 / 7.0 * 1000, 0.3, 0.5);
   System s = testing::make_system(mat, 2e-5, 2e-4);
+  if (typed) s.contacts = ContactTable(3, 1, mat);
   s.gravity = {0, 0, -9.81};
   const double L = 0.03;
   s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
@@ -30,7 +33,7 @@ System settling_box(unsigned seed) {
     s.particles.add(
         {0.003 + pitch * (k % 5) + jitter(rng), 0.003 + pitch * (k / 5 % 5) + jitter(rng),
          0.003 + pitch * (k / 25) + jitter(rng)},
-        radii[k % 3], 2600, 0);
+        radii[k % 3], 2600, typed ? uint16_t(k % 3) : uint16_t(0));
   s.reorder_every = 2;
   return s;
 }
@@ -77,6 +80,19 @@ TEST(Determinism, ThreeThreadsAndAChangedThreadCountGiveBitIdenticalResults) {
   ASSERT_GT(a.pairs.builds(), 2u);
   expect_same_state(a, b);
   expect_same_state(a, c);
+}
+
+// The pair loop takes a touching pair's lever arms and reduced mass from a per-type table when
+// every particle of a type has one radius and mass (System::types_uniform), else computes them
+// per contact: the same bed with the same materials, typed by radius or all of one type, must
+// come out the same bit for bit.
+TEST(Determinism, TypeTableAndPerContactPathsGiveBitIdenticalResults) {
+  System a = settling_box(7, /*typed=*/true), b = settling_box(7, /*typed=*/false);
+  Stepper<NoCohesion>().run(a, 2000);
+  Stepper<NoCohesion>().run(b, 2000);
+  EXPECT_TRUE(a.types_uniform);
+  EXPECT_FALSE(b.types_uniform) << "three radii in one type";
+  expect_same_state(a, b);
 }
 
 }  // namespace
