@@ -156,7 +156,8 @@ const std::vector<Key>& keys() {
                     "height above the pan bottom of the fill region (0 = auto)",
                     [](Scene& s) -> double& { return s.particles.fill_height; }));
     k.push_back(dbl("particles.settle_time", "s",
-                    "settling in the resting pan before the timed run",
+                    "settling in the resting pan before the timed run (the run reports at the "
+                    "spin start whether the charge came to rest)",
                     [](Scene& s) -> double& { return s.particles.settle_time; }));
     k.push_back(text("particles.bed",
                      "start from the particles of another run instead of filling: its "
