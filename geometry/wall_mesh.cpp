@@ -87,8 +87,11 @@ void RangeTraits::intersection(const CGAL::Bbox_3&, const Primitive& primitive) 
     out->push_back(t);
 }
 
-Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
-                               uint8_t* feature) {
+namespace {
+// The body of closest_point_on_triangle, inlined into sphere_contacts: called, its 24-byte
+// result came back through memory, and the candidate built from it stalled on store forwarding.
+[[gnu::always_inline]] inline Vec3 closest_point_inline(const Vec3& p, const Vec3& a, const Vec3& b,
+                                                        const Vec3& c, uint8_t* feature) {
   // Ericson (2005), "Real-Time Collision Detection", sec. 5.1.5, ClosestPtPointTriangle.
   auto region = [feature](uint8_t f, const Vec3& q) {
     *feature = f;
@@ -113,6 +116,12 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   const double denom = 1 / (va + vb + vc);
   *feature = kFeatureFace;
   return a + (vb * denom) * ab + (vc * denom) * ac;
+}
+}  // namespace
+
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                               uint8_t* feature) {
+  return closest_point_inline(p, a, b, c, feature);
 }
 
 struct WallMesh::Impl {
@@ -293,8 +302,13 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
       continue;
     }
     const TriData& d = m.tri[t];
+    // The candidate is filled in a local whose address is not taken (the feature goes through
+    // its own variable, the closest point is inlined): built in memory field by field and then
+    // copied whole into the slots, it stalled on store forwarding.
     Candidate cand;
-    cand.point = closest_point_on_triangle(c, d.v[0], d.v[1], d.v[2], &cand.feature);
+    uint8_t feature = 0;
+    cand.point = closest_point_inline(c, d.v[0], d.v[1], d.v[2], &feature);
+    cand.feature = feature;
     const Vec3 diff = c - cand.point;
     const double d2 = norm2(diff);
     if (d2 > reach * reach) {
