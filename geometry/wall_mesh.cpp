@@ -302,9 +302,9 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
       continue;
     }
     const TriData& d = m.tri[t];
-    // The candidate is filled in a local whose address is not taken (the feature goes through
-    // its own variable, the closest point is inlined): built in memory field by field and then
-    // copied whole into the slots, it stalled on store forwarding.
+    // The closest point is inlined and the feature has its own variable, so the point stays in
+    // registers: returned through memory, it stalled the candidate's copy into the slots on
+    // store forwarding.
     Candidate cand;
     uint8_t feature = 0;
     cand.point = closest_point_inline(c, d.v[0], d.v[1], d.v[2], &feature);

@@ -37,9 +37,6 @@ void write_stats_row(std::ostream& o, const std::string& group, const HeightStat
 
 }  // namespace
 
-namespace {
-// particles.settle_time of the run's effective scene (RUN_DIR/scene.cfg, written by
-// `pelletizer run`), or NaN when there is no such file or key.
 double settle_time_of(const std::string& run_dir) {
   const auto keys = read_scene_keys(run_dir);
   const auto it = keys.find("particles.settle_time");
@@ -50,7 +47,6 @@ double settle_time_of(const std::string& run_dir) {
     return std::numeric_limits<double>::quiet_NaN();
   }
 }
-}  // namespace
 
 RunAnalysis analyze_run(const std::string& run_dir, const AnalysisOptions& options, int stride) {
   const RunSeries run = open_run(run_dir);

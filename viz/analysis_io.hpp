@@ -12,6 +12,10 @@ namespace pellet::viz {
 RunAnalysis analyze_run(const std::string& run_dir, const AnalysisOptions& opt = {},
                         int stride = 1);
 
+// particles.settle_time of the run's effective scene (RUN_DIR/scene.cfg, written by
+// `pelletizer run`), or NaN when there is no such file or key.
+double settle_time_of(const std::string& run_dir);
+
 // The maximum heights of the coarse particles of a run (analysis.hpp for the definition), for
 // comparing wet and dry runs: e.g. max_heights_of_run(dir).all.mean.
 MaxHeightResult max_heights_of_run(const std::string& run_dir, const AnalysisOptions& opt = {},

@@ -133,11 +133,11 @@ SeriesStats series_stats(const std::vector<double>& per_frame) {
 }
 
 MeanError mean_and_error(const std::vector<double>& values) {
-  const std::vector<double> v = finite(values);
+  const SeriesStats s = series_stats(values);  // the spread is the standard deviation
   MeanError m;
-  m.count = v.size();
-  m.mean = mean_of(v, 0, v.size());
-  m.error = v.size() >= 2 ? sd_of(v) / std::sqrt(double(v.size())) : kNaN;
+  m.count = s.frames;
+  m.mean = s.mean;
+  m.error = s.frames >= 2 ? s.spread / std::sqrt(double(s.frames)) : kNaN;
   return m;
 }
 

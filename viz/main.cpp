@@ -199,15 +199,8 @@ int cmd_analyze(int argc, char** argv) {
   const std::string label = fs::absolute(run).lexically_normal().filename().string();
   write_analysis(r, out, label);
   // The run's own log over the whole run, settling included: has the charge come to rest?
-  double settle = std::nan("");
-  const auto keys = read_scene_keys(run.string());
-  if (const auto it = keys.find("particles.settle_time"); it != keys.end()) {
-    try {
-      settle = std::stod(it->second);
-    } catch (const std::exception&) {
-    }
-  }
-  const std::vector<std::string> notes = write_log_plots(run.string(), out, label, settle);
+  const std::vector<std::string> notes =
+      write_log_plots(run.string(), out, label, settle_time_of(run.string()));
   std::ofstream summary(fs::path(out) / "summary.md", std::ios::app);
   if (notes.empty())
     summary << "\nEnergy and contacts over the whole run (log.csv): log_energy.png, "

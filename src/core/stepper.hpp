@@ -225,14 +225,14 @@ class Stepper {
     prepare_type_pairs(s);
   }
 
-  // System::type_radius, type_mass and type_pairs from the particles in the run (parked ones,
-  // massless, left out), and whether every one matches its type (types_uniform).
+  // System::type_pairs from the particles in the run (parked ones, massless, left out), and
+  // whether every one has its type's radius and mass (types_uniform).
   static void prepare_type_pairs(System& s) {
     const ParticleStore& p = s.particles;
     const size_t nt = static_cast<size_t>(s.contacts.n_types());
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    s.type_radius.assign(nt, 0.0);  // 0: no particle of the type seen
-    s.type_mass.assign(nt, 0.0);
+    // Per type the radius and mass its particles share: 0 while none is seen, NaN if they differ.
+    std::vector<double> type_radius(nt, 0.0), type_mass(nt, 0.0);
     bool uniform = nt > 0;
     for (size_t i = 0; i < p.size(); ++i) {
       if (p.mass[i] == 0) continue;  // parked
@@ -241,11 +241,11 @@ class Stepper {
         uniform = false;
         continue;
       }
-      if (s.type_mass[t] == 0) {
-        s.type_radius[t] = p.radius[i];
-        s.type_mass[t] = p.mass[i];
-      } else if (!(p.radius[i] == s.type_radius[t] && p.mass[i] == s.type_mass[t])) {
-        s.type_radius[t] = s.type_mass[t] = nan;
+      if (type_mass[t] == 0) {
+        type_radius[t] = p.radius[i];
+        type_mass[t] = p.mass[i];
+      } else if (!(p.radius[i] == type_radius[t] && p.mass[i] == type_mass[t])) {
+        type_radius[t] = type_mass[t] = nan;
         uniform = false;
       }
     }
@@ -253,11 +253,10 @@ class Stepper {
     for (size_t a = 0; a < nt; ++a)
       for (size_t b = 0; b < nt; ++b) {
         // The pair loop's own expressions, in its order (bit-identical values).
-        const double ri = s.type_radius[a], rj = s.type_radius[b];
-        const double mi = s.type_mass[a], mj = s.type_mass[b];
+        const double ri = type_radius[a], rj = type_radius[b];
+        const double mi = type_mass[a], mj = type_mass[b];
         const double inv_rs = 1.0 / (ri + rj);
-        s.type_pairs[a * nt + b] = {inv_rs, ri * inv_rs, rj * inv_rs,
-                                    std::sqrt(mi * mj / (mi + mj))};
+        s.type_pairs[a * nt + b] = {ri * inv_rs, rj * inv_rs, std::sqrt(mi * mj / (mi + mj))};
       }
     s.types_uniform = uniform;
   }
@@ -358,7 +357,7 @@ class Stepper {
       balance_pairs(s, planned);
     const uint32_t* split = s.pair_split.data();
     const TypePairGeometry* type_pairs = s.type_pairs.data();
-    const size_t n_types = s.type_radius.size();
+    const size_t n_types = static_cast<size_t>(table.n_types());
 #pragma omp parallel
     {
       const int64_t tid = omp_get_thread_num(), nt = omp_get_num_threads();

@@ -68,10 +68,10 @@ struct PartnerShare {
 // What a touching pair of particle types (a, b) needs of the particles' radii and masses, when
 // every particle of a type has one radius and one mass (a scene's types are size classes):
 // computed once per list build instead of per contact, by the same expressions, so the pair
-// loop's results are the same bit for bit. inv_rs = 1 / (R_a + R_b), b_a = R_a inv_rs,
-// b_b = R_b inv_rs (lever arms over the centre distance), sqrt_mstar = sqrt(m_a m_b / (m_a + m_b)).
+// loop's results are the same bit for bit. b_a = R_a / (R_a + R_b), b_b = R_b / (R_a + R_b)
+// (lever arms over the centre distance), sqrt_mstar = sqrt(m_a m_b / (m_a + m_b)).
 struct TypePairGeometry {
-  double inv_rs = 0, b_a = 0, b_b = 0, sqrt_mstar = 0;
+  double b_a = 0, b_b = 0, sqrt_mstar = 0;
 };
 
 struct System {
@@ -99,12 +99,11 @@ struct System {
   // Scratch of the pair stage: the first particle of each thread's block, and n (threads + 1
   // entries; Stepper::balance_pairs, at each list build).
   std::vector<uint32_t> pair_split;
-  // Scratch of the pair stage: per type the radius and mass its particles share (NaN: they do
-  // not), and per (type, type) row-major their TypePairGeometry; types_uniform: every particle
-  // in the run matches them (parked particles, massless, are left out), else the pair loop
-  // computes per contact. Set at each list build (Stepper::rebuild, which prime() runs): a
-  // radius or mass edited later needs prime() again, as the neighbour list does.
-  std::vector<double> type_radius, type_mass;
+  // Scratch of the pair stage: per (type, type) of the contact table, row-major, their
+  // TypePairGeometry; types_uniform: every particle in the run (parked ones, massless, left out)
+  // has its type's radius and mass, else the pair loop computes per contact. Set at each list
+  // build (Stepper::rebuild, which prime() runs): a radius or mass edited later needs prime()
+  // again, as the neighbour list does.
   std::vector<TypePairGeometry> type_pairs;
   bool types_uniform = false;
   StageTimes times;
