@@ -34,7 +34,12 @@ run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$step
   --threads 1,2 --measure-dt 1e-6
 # Wet (w = 0.08) with its own bed, and the wet law on the dry paper bed (--bed: the same
 # contacts, no history), which tells the bridge law's cost from the wet bed's extra contacts.
+# The wet bed settles at dt = auto (t_c/20): at 1e-5 (t_c/10) a fine particle went through the
+# mesh during the preparation (session 14) and the guard stopped it.
+common_dt=${common[0]}
+common[0]=--run.dt=auto
 CFG=cases/paper_wet.cfg run paper_wet --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5
+common[0]=$common_dt
 echo "== wet_on_dry_bed" | tee -a "$out/table.txt"
 OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-ACTIVE} "$bench" cases/paper_wet.cfg "${common[@]}" \
   --bed "$state/paper_mix.bin" --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5 |

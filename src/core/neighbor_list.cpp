@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace pellet {
 namespace {
@@ -64,12 +66,13 @@ class Arena {
 // member's cell key. No sort, no probing: O(members + buckets) to build, memory O(members)
 // whatever the extent of the domain.
 struct MemberPos {
-  double x, y, z, r;
+  double x, y, z, r;  // r: the radius plus the particle's extra skin (NeighborList::build)
 };
 // A grid's arrays are taken by place() from the build's arena (the lent memory where it fits,
 // ListBuildScratch), not allocated each.
 struct LevelGrid {
   double rmax = 0, cell = 1, inv_cell = 1;
+  double reach_rmax = 0;  // the largest radius plus extra skin of a member (m)
   Vec3 origin;
   uint64_t ny = 1, nz = 1, mask = 0;
   size_t m = 0;                      // members
@@ -105,8 +108,9 @@ struct LevelGrid {
   uint64_t bucket(uint64_t ix, uint64_t iy, uint64_t iz) const {
     return ((ix * ny + iy) * nz + iz) & mask;
   }
-  // idx: the level's m particles (place()), ascending; hi: upper corner of all particles (m).
-  void build(const ParticleStore& p, const uint32_t* idx, const Vec3& hi) {
+  // idx: the level's m particles (place()), ascending; hi: upper corner of all particles (m);
+  // extra: each particle's extra skin (m), or null for none.
+  void build(const ParticleStore& p, const uint32_t* idx, const Vec3& hi, const float* extra) {
     const size_t cap = buckets_for(m);
     mask = cap - 1;
     ny = uint64_t(coord(hi.y, origin.y)) + 2;
@@ -128,7 +132,7 @@ struct LevelGrid {
       const Vec3& xi = p.x[i];
       members[at] = i;
       member_key[at] = key_of[k];
-      member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i]};
+      member_pos[at] = {xi.x, xi.y, xi.z, p.radius[i] + (extra ? double(extra[i]) : 0.0)};
       member_type[at] = p.type[i];
     }
     for (size_t b = cap - 1; b > 0; --b) bucket_start[b] = bucket_start[b - 1];
@@ -186,6 +190,22 @@ inline int64_t find_sorted(const uint32_t* partner, uint32_t b, uint32_t e, uint
 }
 
 }  // namespace
+
+std::vector<float> speed_extra_skin(const std::vector<float>& speed, double skin, double quantile,
+                                    double max_extra) {
+  std::vector<float> extra;
+  if (speed.empty() || !(quantile > 0) || !(max_extra > 0)) return extra;
+  std::vector<float> sorted = speed;
+  const size_t q = std::min(sorted.size() - 1,
+                            size_t(std::clamp(quantile, 0.0, 1.0) * double(sorted.size() - 1)));
+  std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
+  const double v_q = sorted[q];
+  extra.assign(speed.size(), 0.0f);
+  for (size_t i = 0; i < speed.size(); ++i)
+    if (speed[i] > v_q)  // v_q = 0: every moving particle gets max_extra
+      extra[i] = float(std::min(max_extra, 0.5 * skin * (speed[i] / v_q - 1.0)));
+  return extra;
+}
 
 int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   if (i + 1 < start.size()) {
@@ -247,8 +267,15 @@ KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<u
 }  // namespace
 
 void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index,
-                         ListBuildScratch scratch) {
+                         ListBuildScratch scratch, std::vector<float> extra_skin) {
   const size_t n = p.size();
+  if (!extra_skin.empty() && extra_skin.size() != n)
+    throw std::invalid_argument("NeighborList::build: " + std::to_string(extra_skin.size()) +
+                                " extra skins for " + std::to_string(n) + " particles");
+  // All zero: none (the integrator's rebuild test then reads no extra skins).
+  if (std::all_of(extra_skin.begin(), extra_skin.end(), [](float e) { return e == 0; }))
+    extra_skin.clear();
+  const float* extra = extra_skin.empty() ? nullptr : extra_skin.data();
   const auto& x = p.x;
   const auto& r = p.radius;
   const double t_begin = omp_get_wtime();
@@ -315,6 +342,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     for (size_t q = level_first[k]; q < level_first[k + 1]; ++q) {
       const uint32_t i = by_level[q];
       g.rmax = std::max(g.rmax, r[i]);
+      g.reach_rmax = std::max(g.reach_rmax, r[i] + (extra ? double(extra[i]) : 0.0));
       if (n_types_) seen[p.type[i]] = true;
     }
     level_reach[k] = reach_;
@@ -335,7 +363,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   }
 #pragma omp parallel for schedule(dynamic, 1)
   for (size_t u = 0; u < used_levels.size(); ++u)
-    grids[used_levels[u]].build(p, by_level + level_first[used_levels[u]], hi);
+    grids[used_levels[u]].build(p, by_level + level_first[used_levels[u]], hi, extra);
 
   const double t_grids = omp_get_wtime();
   // Search: particle i on level a scans levels b >= a (same size or smaller).
@@ -383,15 +411,17 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const size_t first = used;
         const Vec3 xi = x[i];
         const double ri = r[i];
+        const double ei = extra ? double(extra[i]) : 0.0;  // i's extra skin
         const uint16_t ti = p.type[i];
         const int li = level_[i];
         for (int b : used_levels) {
           if (b < li) continue;
           const LevelGrid& g = grids[b];
           const bool same = (b == li);
-          const double range =
-              ri + g.rmax + skin_ + type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
-          const double cut0 = ri + skin_ + (typed ? 0.0 : reach_);
+          // Pair cut: r_i + e_i + skin + (r_j + e_j, the member's r) + reach.
+          const double range = (ri + ei) + g.reach_rmax + skin_ +
+                               type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
+          const double cut0 = (ri + ei) + skin_ + (typed ? 0.0 : reach_);
           const uint32_t* mem = g.members;
           const uint64_t* mkey = g.member_key;
           const MemberPos* mpos = g.member_pos;
@@ -535,6 +565,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   x_at_build_.resize(n);
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) x_at_build_[i] = x[i];
+  extra_skin_ = std::move(extra_skin);
   ++builds_;
   const double t_end = omp_get_wtime();
   build_times.keep += t_kept - t_begin;
@@ -547,8 +578,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
-         bytes(tpos) + bytes(x_at_build_) + bytes(level_) + bytes(chunk_thread_) +
-         bytes(chunk_offset_);
+         bytes(tpos) + bytes(x_at_build_) + bytes(extra_skin_) + bytes(level_) +
+         bytes(chunk_thread_) + bytes(chunk_offset_);
 }
 
 }  // namespace pellet

@@ -47,6 +47,14 @@ struct ListBuildScratch {
   size_t bytes = 0;
 };
 
+// Extra skins (m, one per particle) that follow the particles' speeds (m/s): a particle faster
+// than v_q, the `quantile` of the speeds, gets e = (skin / 2) (v / v_q - 1), at most max_extra,
+// so that it uses up its share of the rebuild rule's budget, skin / 2 + e, no sooner than a
+// particle at v_q uses skin / 2. The list then lasts about skin / (2 v_q) instead of
+// skin / (v_1 + v_2), set by the two fastest particles. Deterministic (a serial selection).
+std::vector<float> speed_extra_skin(const std::vector<float>& speed, double skin, double quantile,
+                                    double max_extra);
+
 class NeighborList {
  public:
   // skin: extra distance (m) beyond contact kept in the list; the list is rebuilt when two
@@ -74,6 +82,7 @@ class NeighborList {
   void set_skin(double skin) {
     skin_ = skin;
     x_at_build_.clear();
+    extra_skin_.clear();
   }
   double reach() const { return reach_; }  // the largest reach
   double reach(uint16_t ti, uint16_t tj) const {
@@ -82,18 +91,25 @@ class NeighborList {
 
   // Builds the list for the current positions. History of pairs that were in the previous
   // list is carried over; `old_index` (optional) maps each current particle index to its index
-  // at the previous build (after a reordering), empty = identity.
+  // at the previous build (after a reordering), empty = identity. `extra_skin` (optional, one
+  // per particle, m, >= 0; empty = none): particle i's own skin beyond the list's, so the pair
+  // (i, j) is listed while its gap is under skin + reach + e_i + e_j (speed_extra_skin gives a
+  // fast particle more, so it does not use up the skin for all; see needs_rebuild_given).
   void build(const ParticleStore& p, const std::vector<uint32_t>& old_index = {},
-             ListBuildScratch scratch = {});
+             ListBuildScratch scratch = {}, std::vector<float> extra_skin = {});
 
-  // True when the list may miss an interacting pair, given the two largest displacements since
-  // the last build summed (m; the integrator measures them while it moves the particles). A
-  // pair left out had a gap of at least skin + reach at the build; the gap of i and j shrinks
-  // by at most d_i + d_j <= d_1 + d_2. (The usual rule, 2 d_1 > skin, rebuilds as often when
-  // every particle moves alike and sooner when one moves fastest, e.g. a particle in flight.)
+  // True when the list may miss an interacting pair, given the two largest of d_i - e_i since
+  // the last build summed (m; d_i: particle i's displacement, e_i: its extra skin, 0 for most;
+  // the integrator measures them while it moves the particles). A pair left out had a gap of at
+  // least skin + reach + e_i + e_j at the build; it shrinks by at most d_i + d_j, so it is still
+  // out of reach while (d_i - e_i) + (d_j - e_j) <= skin. Without extra skins this is the two
+  // largest displacements summed. (The usual rule, 2 d_1 > skin, rebuilds as often when every
+  // particle moves alike and sooner when one moves fastest, e.g. a particle in flight.)
   bool needs_rebuild_given(double top_two_sum) const { return top_two_sum > skin_; }
   // Positions at the last build (empty before the first).
   const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
+  // The extra skins of the last build, one per particle (m), or empty where all are 0.
+  const std::vector<float>& extra_skin() const { return extra_skin_; }
 
   size_t num_particles() const { return start.empty() ? 0 : start.size() - 1; }
   size_t num_pairs() const { return partner.size(); }
@@ -155,8 +171,11 @@ class NeighborList {
     int n_types = 0;
     uint64_t builds = 0;
     std::vector<Vec3> x_at_build;
+    std::vector<float> extra_skin;
   };
-  Snapshot snapshot() const { return {skin_, reach_, type_reach_, n_types_, builds_, x_at_build_}; }
+  Snapshot snapshot() const {
+    return {skin_, reach_, type_reach_, n_types_, builds_, x_at_build_, extra_skin_};
+  }
   void restore(Snapshot s) {
     skin_ = s.skin;
     reach_ = s.reach;
@@ -164,6 +183,7 @@ class NeighborList {
     n_types_ = s.n_types;
     builds_ = static_cast<size_t>(s.builds);
     x_at_build_ = std::move(s.x_at_build);
+    extra_skin_ = std::move(s.extra_skin);
   }
 
  private:
@@ -172,6 +192,7 @@ class NeighborList {
   int n_types_ = 0;
   size_t builds_ = 0, own_scratch_bytes_ = 0;
   std::vector<Vec3> x_at_build_;
+  std::vector<float> extra_skin_;
   // Kept between builds: the search chunks' threads and offsets, each particle's level.
   std::vector<uint32_t> chunk_thread_, chunk_offset_;
   std::vector<uint8_t> level_;

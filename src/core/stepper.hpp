@@ -119,8 +119,9 @@ class Stepper {
       pd[i] = pack_partner(p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], {}, {});
   }
 
-  // Since the last pair-list build: the two largest displacements summed (m); since the last
-  // wall-candidate build: the largest squared displacement (m^2).
+  // Since the last pair-list build: the two largest of d_i - e_i summed (m; displacement less
+  // extra skin, NeighborList::needs_rebuild_given); since the last wall-candidate build: the
+  // largest squared displacement (m^2).
   struct Moved {
     double pairs = INFINITY, walls = INFINITY;
   };
@@ -174,12 +175,17 @@ class Stepper {
     const std::vector<Vec3>& xw = s.walls.positions_at_build();
     const Vec3* xpair = xp.size() == p.size() ? xp.data() : nullptr;
     const Vec3* xwall = xw.size() == p.size() ? xw.data() : nullptr;
+    // Extra skins (NeighborList::extra_skin): few particles have one; the others' d_i are
+    // compared squared, and only the two largest take a square root.
+    const std::vector<float>& es = s.pairs.extra_skin();
+    const float* extra = xpair && es.size() == p.size() ? es.data() : nullptr;
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
-    TopTwo dp;
+    TopTwo dp;  // d_i^2 of the particles without extra skin (m^2)
+    TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
-#pragma omp parallel for schedule(static) reduction(top_two : dp) reduction(max : dw2)
+#pragma omp parallel for schedule(static) reduction(top_two : dp, de) reduction(max : dw2)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 v, w, f, t;
       state_of(i, v, w, f, t);
@@ -189,11 +195,23 @@ class Stepper {
       const Vec3 xi = p.x[i] + dt * v_half;
       p.x[i] = xi;
       pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
-      if (xpair) dp.add(norm2(xi - xpair[i]));
+      if (xpair) {
+        const double d2 = norm2(xi - xpair[i]);
+        if (extra && extra[i] != 0)
+          de.add(std::sqrt(d2) - double(extra[i]));
+        else
+          dp.add(d2);
+      }
       if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
     }
     Moved m;
-    if (xpair) m.pairs = std::sqrt(dp.first) + std::sqrt(dp.second);
+    if (xpair) {
+      TopTwo all;  // without extra skins: sqrt(dp.first) + sqrt(dp.second), as always
+      all.add(std::sqrt(dp.first));
+      all.add(std::sqrt(dp.second));
+      all.merge(de);
+      m.pairs = all.first + all.second;
+    }
     if (xwall) m.walls = dw2;
     return m;
   }
@@ -213,7 +231,8 @@ class Stepper {
     }
     // The shares are dead until zeroed below: the build's scratch uses their memory.
     s.pairs.build(p, order,
-                  {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)});
+                  {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)},
+                  extra_skins(s, /*in_step=*/allow_reorder));
     zero_partner_share(s);
     balance_pairs(s, omp_get_max_threads());
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
@@ -223,6 +242,23 @@ class Stepper {
                                              : s.walls.needs_rebuild_given(wall_moved2, s.time);
     if (!order.empty() || walls_stale) rebuild_walls(s);
     prepare_type_pairs(s);
+  }
+
+  // The pair list's extra skins for the particles' speeds (speed_extra_skin, up to one skin
+  // each: a particle up to 3 v_q lasts as long as one at v_q). in_step: the half-step velocities
+  // of this step's predictor (System::partner_data, permuted with the particles); else (prime)
+  // v itself.
+  static std::vector<float> extra_skins(const System& s, bool in_step) {
+    if (!(s.skin_speed_quantile > 0)) return {};
+    const ParticleStore& p = s.particles;
+    const int64_t n = static_cast<int64_t>(p.size());
+    if (in_step && s.partner_data.size() != p.size()) return {};
+    std::vector<float> speed(p.size());
+    const PartnerData* pd = s.partner_data.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i)
+      speed[i] = static_cast<float>(std::sqrt(norm2(in_step ? pd[i].v_half : p.v[i])));
+    return speed_extra_skin(speed, s.pairs.skin(), s.skin_speed_quantile, s.pairs.skin());
   }
 
   // System::type_pairs from the particles in the run (parked ones, massless, left out), and

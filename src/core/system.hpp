@@ -86,6 +86,10 @@ struct System {
   uint64_t step = 0;
   int reorder_every =
       16;  // reorder particles along a space-filling curve every k list builds (0: never)
+  // At each list build, the particles faster than this quantile of the speeds get an extra
+  // skin of their own (speed_extra_skin, core/neighbor_list.hpp), so a few fast ones do not set
+  // the rebuild rate for all; 0: none, every particle has the list's skin.
+  double skin_speed_quantile = 0.99;
 
   // Scratch of the force stage: contribution of each listed pair to its partner j, in the
   // transposed order; zero while the pair does not interact.

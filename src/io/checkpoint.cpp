@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -27,7 +28,9 @@ namespace {
 constexpr char kMagic[8] = {'P', 'E', 'L', 'L', 'E', 'T', 'C', 'K'};
 // Version 2: the wall history of a scene without plane walls has one row per mesh candidate
 // (core/wall_history.hpp); version 1 files (one row per particle) are converted on load.
-constexpr uint32_t kVersion = 2;
+// Version 3: the pair list's extra skins (NeighborList::extra_skin) follow x_at_build; a file
+// of version 1 or 2 has none (its lists were built without).
+constexpr uint32_t kVersion = 3;
 
 // v[tpos[k]] -> out[k], when v holds one value per pair in the transposed order.
 // One part (the force or the torque) of each partner share, in pair order.
@@ -195,6 +198,7 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.put<int32_t>(ns.n_types);
   w.put<uint64_t>(ns.builds);
   w.put_vec(ns.x_at_build);
+  w.put_vec(ns.extra_skin);
   w.put_vec(nl.start);
   w.put_vec(nl.partner);
   w.put_vec(nl.spring);
@@ -305,7 +309,7 @@ struct Loaded {
   WallSet::Snapshot walls;
 };
 
-void read_payload(Reader& r, Loaded& L) {
+void read_payload(Reader& r, Loaded& L, uint32_t version) {
   r.expect_tag("META");
   L.meta.scene_text = r.get_str("scene_text");
   L.meta.frames_written = r.get<uint64_t>("frames_written");
@@ -380,6 +384,7 @@ void read_payload(Reader& r, Loaded& L) {
   L.nl.n_types = r.get<int32_t>("neighbor n_types");
   L.nl.builds = r.get<uint64_t>("neighbor builds");
   r.get_vec(L.nl.x_at_build, "neighbor x_at_build");
+  if (version >= 3) r.get_vec(L.nl.extra_skin, "neighbor extra_skin");
   r.get_vec(L.start, "neighbor start");
   r.get_vec(L.partner, "neighbor partner");
   r.get_vec(L.spring, "neighbor spring");
@@ -502,6 +507,9 @@ void check_consistency(const Reader& r, const Loaded& L) {
   n_or_0(L.kick_v.size(), 1, "kick_v");
   n_or_0(L.kick_w.size(), 1, "kick_w");
   n_or_0(L.nl.x_at_build.size(), 1, "neighbor x_at_build");
+  n_or_0(L.nl.extra_skin.size(), 1, "neighbor extra_skin");
+  for (float e : L.nl.extra_skin)
+    if (!(e >= 0) || !std::isfinite(e)) bad("neighbor extra_skin is negative or not finite");
   auto csr = [&](const std::vector<uint32_t>& st, const std::vector<uint32_t>& idx, size_t bound,
                  const char* what) {
     if (st.empty() && idx.empty()) return;
@@ -605,9 +613,9 @@ uint64_t check_file(std::FILE* f, const std::string& path, uint32_t* version) {
       return std::string(b);
     }() + ")");
   }
-  if (u32[0] != kVersion && u32[0] != 1)
+  if (u32[0] < 1 || u32[0] > kVersion)
     fail("unsupported format version " + std::to_string(u32[0]) +
-         " (this build reads versions 1 and " + std::to_string(kVersion) + ")");
+         " (this build reads versions 1 to " + std::to_string(kVersion) + ")");
   if (version) *version = u32[0];
   if (u32[2] != sizeof(double) || u32[3] != sizeof(Vec3) || u32[4] != uint32_t(kWallSlots))
     fail("size mismatch: written with sizeof(double) = " + std::to_string(u32[2]) +
@@ -664,7 +672,7 @@ Loaded read_checked(const std::string& path, const System* scene) {
     throw std::runtime_error("checkpoint '" + path + "': seek failed");
   Reader r(f.get(), payload_bytes, path);
   Loaded L;
-  read_payload(r, L);
+  read_payload(r, L, version);
   if (version == 1) upgrade_from_v1(L);
   if (scene) check_scene(r, L, *scene);
   check_consistency(r, L);

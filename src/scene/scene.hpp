@@ -69,6 +69,9 @@ struct RunSpec {
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores
   double skin = 0;        // neighbour skin (m); 0 = auto (auto_skin: max(r_min / 2, 50 m/s dt))
+  // Particles faster than this quantile of the speeds get more skin at each list build
+  // (System::skin_speed_quantile); 0 = none.
+  double skin_speed_quantile = 0.99;
   double gravity = 9.81;  // m/s^2
   bool guards = true;     // stop on NaN, excessive overlap, energy blow-up, escaped particle
   double max_overlap =

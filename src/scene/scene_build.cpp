@@ -284,6 +284,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
   const double skin = sc.run.skin > 0 ? sc.run.skin : auto_skin(rmin, s.dt);
   s.pairs.configure(skin, 0);
+  s.skin_speed_quantile = sc.run.skin_speed_quantile;
   // The wall candidates' skin does not follow dt: the candidate search is cheap per particle.
   const double wall_base = sc.run.skin > 0 ? sc.run.skin : 0.5 * rmin;
   s.walls.configure(std::max(4 * wall_base, 1e-3), 0);

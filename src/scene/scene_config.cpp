@@ -227,6 +227,10 @@ const std::vector<Key>& keys() {
     k.push_back(dbl("run.skin", "m",
                     "neighbour-list skin (0 = auto: max(half the smallest radius, dt x 50 m/s))",
                     [](Scene& s) -> double& { return s.run.skin; }));
+    k.push_back(dbl("run.skin_speed_quantile", "-",
+                    "particles faster than this quantile of the speeds get more neighbour-list "
+                    "skin, so a few fast ones do not set the list's rebuild rate (0 = none)",
+                    [](Scene& s) -> double& { return s.run.skin_speed_quantile; }));
     k.push_back(dbl("run.gravity", "m/s^2", "gravitational acceleration",
                     [](Scene& s) -> double& { return s.run.gravity; }));
     k.push_back(boolean("run.guards",
@@ -365,6 +369,8 @@ void validate(Scene& s) {
   require(r.steps_per_contact >= 2, "run.steps_per_contact", "must be >= 2", s);
   require(r.threads >= 0, "run.threads", "must be >= 0", s);
   require(r.skin >= 0, "run.skin", "must be >= 0", s);
+  require(r.skin_speed_quantile >= 0 && r.skin_speed_quantile <= 1, "run.skin_speed_quantile",
+          "must be in [0, 1]", s);
   require(r.gravity >= 0, "run.gravity", "must be >= 0", s);
   require(r.max_overlap > 0, "run.max_overlap", "must be > 0", s);
   require(s.output.fps >= 0, "output.fps", "must be >= 0", s);

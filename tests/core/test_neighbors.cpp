@@ -57,6 +57,61 @@ TEST(NeighborList, MatchesBruteForceOnPolydisperseRandomPackings) {
   }
 }
 
+// Extra skins per particle (speed_extra_skin): the list holds exactly the pairs within
+// r_i + r_j + skin + reach + e_i + e_j, with a tenth of the particles given up to 5 mm.
+TEST(NeighborList, ExtraSkinsMatchBruteForce) {
+  for (double reach : {0.0, 3e-4}) {
+    const ParticleStore p = random_packing(2000, 5, 0.04);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(0, 5e-3f);
+    std::vector<float> extra(p.size(), 0.0f);
+    for (size_t i = 0; i < p.size(); i += 10) extra[i] = u(rng);
+    NeighborList nl;
+    nl.configure(2.5e-4, reach);
+    nl.build(p, {}, {}, extra);
+    EXPECT_EQ(nl.extra_skin(), extra);
+    std::set<std::pair<uint32_t, uint32_t>> listed, expected;
+    nl.for_each_pair([&](uint32_t i, uint32_t j, uint32_t) {
+      EXPECT_TRUE(listed.insert({std::min(i, j), std::max(i, j)}).second) << i << "," << j;
+    });
+    for (uint32_t i = 0; i < p.size(); ++i)
+      for (uint32_t j = i + 1; j < p.size(); ++j) {
+        const double cut = p.radius[i] + p.radius[j] + 2.5e-4 + reach + extra[i] + extra[j];
+        if (norm2(p.x[i] - p.x[j]) < cut * cut) expected.insert({i, j});
+      }
+    EXPECT_EQ(listed, expected) << "reach " << reach;
+    EXPECT_GT(expected.size(), brute_force(p, 2.5e-4 + reach).size() + 100) << "extra pairs";
+    // All zero is none: the rebuild test then reads no extra skins.
+    nl.build(p, {}, {}, std::vector<float>(p.size(), 0.0f));
+    EXPECT_TRUE(nl.extra_skin().empty());
+    EXPECT_EQ(nl.num_pairs(), brute_force(p, 2.5e-4 + reach).size());
+    EXPECT_THROW(nl.build(p, {}, {}, std::vector<float>(3, 0.0f)), std::invalid_argument);
+  }
+}
+
+// Hand-computed: speeds 0, 0.01, .., 0.99 m/s, quantile 0.9 -> v_q = sorted[floor(0.9 x 99)] =
+// 0.89 m/s; skin 2e-4 m: e(v) = 1e-4 (v / 0.89 - 1), capped.
+TEST(SpeedExtraSkin, GrowsWithSpeedAboveTheQuantile) {
+  std::vector<float> speed(100);
+  for (int k = 0; k < 100; ++k) speed[k] = 0.01f * float(99 - k);  // any order
+  const std::vector<float> e = speed_extra_skin(speed, 2e-4, 0.9, 1e-4);
+  ASSERT_EQ(e.size(), 100u);
+  for (int k = 10; k < 100; ++k) EXPECT_EQ(e[k], 0.0f) << "at or below v_q: speed " << speed[k];
+  EXPECT_NEAR(e[0], 1.12360e-5, 1e-9);  // 0.99 m/s: 1e-4 x 0.10/0.89
+  EXPECT_NEAR(e[9], 1.1236e-6, 1e-9);   // 0.90 m/s: 1e-4 x 0.01/0.89
+  // Capped: 10 m/s would get 1e-4 (10 / 0.89 - 1) = 1.02e-3.
+  speed[0] = 10;
+  EXPECT_NEAR(speed_extra_skin(speed, 2e-4, 0.9, 1e-4)[0], 1e-4, 1e-9);
+  // At rest but for one: v_q = 0, the mover gets the cap; quantile 0 or an empty set: none.
+  std::vector<float> lone(50, 0.0f);
+  lone[7] = 1.0f;
+  const std::vector<float> el = speed_extra_skin(lone, 2e-4, 0.99, 3e-4);
+  EXPECT_NEAR(el[7], 3e-4, 1e-10);
+  EXPECT_EQ(std::count(el.begin(), el.end(), 0.0f), 49);
+  EXPECT_TRUE(speed_extra_skin(speed, 2e-4, 0.0, 1e-4).empty());
+  EXPECT_TRUE(speed_extra_skin({}, 2e-4, 0.9, 1e-4).empty());
+}
+
 // Per type-pair reach (a wet scene's rupture gaps): the list holds exactly the pairs within
 // r_i + r_j + skin + reach(type_i, type_j).
 TEST(NeighborList, PerTypePairReachMatchesBruteForce) {
@@ -321,8 +376,9 @@ System colliding_gas(double skin) {
   return s;
 }
 
-TEST(NeighborListRebuild, ListHoldsEveryTouchingPairAtEveryStep) {
+size_t list_holds_every_touching_pair(double quantile) {
   System s = colliding_gas(2e-4);
+  s.skin_speed_quantile = quantile;
   Stepper<NoCohesion> st;
   st.prime(s);
   size_t touching = 0, missed = 0;
@@ -340,6 +396,23 @@ TEST(NeighborListRebuild, ListHoldsEveryTouchingPairAtEveryStep) {
   EXPECT_GT(touching, 5000u);  // the gas collides
   EXPECT_GT(s.pairs.builds(), 5u);
   EXPECT_LT(s.pairs.builds(), steps / 5);  // and the list is reused
+  if (quantile > 0) {
+    EXPECT_FALSE(s.pairs.extra_skin().empty()) << "the fastest have extra skin";
+  }
+  return s.pairs.builds();
+}
+
+// With extra skins for the fastest 1 % (the default) or the faster half of the particles, and
+// without (quantile 0). The extra skins make the list last longer.
+TEST(NeighborListRebuild, ListHoldsEveryTouchingPairAtEveryStep) {
+  size_t builds[3];
+  const double quantiles[3] = {0.0, 0.99, 0.5};
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE(quantiles[k]);
+    builds[k] = list_holds_every_touching_pair(quantiles[k]);
+  }
+  EXPECT_LT(builds[1], builds[0]);
+  EXPECT_LT(builds[2], builds[1]);
 }
 
 // Two spheres on a head-on course, their gap just over the skin at the first build (so not
@@ -369,10 +442,55 @@ TEST(NeighborListRebuild, HeadOnPairIsListedBeforeItTouches) {
 
 // One sphere flies past others at rest: the largest displacement alone bounds every gap's
 // change, so the list lasts until it has moved one skin (the common 2 d_max > skin rule would
-// rebuild twice as often). It still collides with what it meets.
+// rebuild twice as often). With extra skins (the default) it is faster than the quantile
+// (v_q = 0) and gets the most, one skin: a list build per two skins. It still collides with
+// what it meets.
+// A sphere on course for one at rest 1.5 skins away, among others at rest: it is the only one
+// faster than the quantile (v_q = 0) and gets the most extra skin, one skin, so the pair is
+// listed from the first build, which lasts until it has moved two skins; it touches after 1.5
+// without a rebuild, listed all the while. A list built without the extra skin would miss it.
+TEST(NeighborListRebuild, ExtraSkinListsWhatAFastSphereReaches) {
+  const double skin = 2e-4, v = 0.5, r = 0.001;
+  System s = testing::make_system(law::make_material(1000, 2000.0 / 7.0, 0.5, 0.3), 1e-6, skin);
+  s.particles.add({0, 0, 0}, r, 2600, 0, {v, 0, 0});
+  s.particles.add({2 * r + 1.5 * skin, 0, 0}, r, 2600, 0);
+  for (int k = 0; k < 10; ++k) s.particles.add({k * 0.003, 0.005, 0}, r, 2600, 0);
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  ASSERT_EQ(s.pairs.extra_skin().size(), s.particles.size());
+  EXPECT_FLOAT_EQ(s.pairs.extra_skin()[0], float(skin));
+  EXPECT_GE(s.pairs.find(0, 1), 0) << "listed through the extra skin";
+  int touching_steps = 0, unlisted = 0;
+  size_t builds_at_touch = 0;
+  for (int n = 0; n < 1500; ++n) {
+    st.step(s);
+    const auto at = [&](int64_t id) {
+      return static_cast<uint32_t>(std::find(s.particles.id.begin(), s.particles.id.end(), id) -
+                                   s.particles.id.begin());
+    };
+    const uint32_t a = at(0), b = at(1);
+    if (norm2(s.particles.x[a] - s.particles.x[b]) < 4 * r * r) {
+      if (touching_steps++ == 0) builds_at_touch = s.pairs.builds();
+      unlisted += s.pairs.find(a, b) < 0;
+    }
+  }
+  EXPECT_GT(touching_steps, 20);
+  EXPECT_EQ(unlisted, 0);
+  EXPECT_EQ(builds_at_touch, 1u) << "no rebuild before the touch";
+}
+
+void lone_mover_rebuilds(double quantile, double skins_per_build);
 TEST(NeighborListRebuild, LoneMoverRebuildsOncePerSkin) {
+  for (double quantile : {0.0, 0.99}) {
+    SCOPED_TRACE(quantile);
+    lone_mover_rebuilds(quantile, quantile > 0 ? 2.0 : 1.0);
+  }
+}
+
+void lone_mover_rebuilds(double quantile, double skins_per_build) {
   const double skin = 2e-4, v = 1.0, r = 0.001;
   System s = testing::make_system(law::make_material(1000, 2000.0 / 7.0, 0.5, 0.3), 2e-6, skin);
+  s.skin_speed_quantile = quantile;
   s.particles.add({0, 0, 0}, r, 2600, 0, {v, 0, 0});
   for (int k = 1; k <= 10; ++k) s.particles.add({k * 0.003, 0.0025, 0}, r, 2600, 0);  // beside
   s.particles.add({0.0325, 0, 0}, r, 2600, 0);  // ahead: hit after 3 cm
@@ -381,7 +499,8 @@ TEST(NeighborListRebuild, LoneMoverRebuildsOncePerSkin) {
   const uint64_t steps = 14000;  // 2.8 cm
   st.run(s, steps);
   const double travelled = v * s.dt * steps;
-  EXPECT_NEAR(double(s.pairs.builds()), travelled / skin, 2.0);  // prime's build + one per skin
+  // prime's build + one per skin or two
+  EXPECT_NEAR(double(s.pairs.builds()), travelled / (skins_per_build * skin), 2.0);
   auto ahead = [&] {  // the list builds reorder the particles: find it by its id
     return static_cast<size_t>(std::find(s.particles.id.begin(), s.particles.id.end(), 11) -
                                s.particles.id.begin());

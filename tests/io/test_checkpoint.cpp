@@ -130,6 +130,7 @@ void expect_bit_identical(const System& a, const System& b) {
     ASSERT_EQ(s.state, t.state);
   }
   EXPECT_EQ(a.pairs.builds(), b.pairs.builds());
+  EXPECT_TRUE(same_bits(a.pairs.extra_skin(), b.pairs.extra_skin())) << "extra skins";
   EXPECT_EQ(a.walls.builds(), b.walls.builds());
 }
 
@@ -146,6 +147,7 @@ void check_resume(System a, System fresh, uint64_t first, uint64_t second, const
   for (const WallSlot& sl : a.wall_history.slots) wall_touching += (sl.state & kTouching) != 0;
   ASSERT_GT(touching, 10u) << "particle contacts at the checkpoint";
   ASSERT_GT(wall_touching, 5u) << "wall contacts at the checkpoint";
+  ASSERT_FALSE(a.pairs.extra_skin().empty()) << "the fastest particles' extra skins";
   io::CheckpointMeta meta;
   meta.scene_text = "[scene]\nname = \"test\"\n";
   meta.frames_written = 12;
