@@ -544,13 +544,18 @@ class Stepper {
     }
     // Meshes only: the mesh candidates, but not those whose last query found no contact and
     // which have not moved its clearance since (WallSet::quiet; about two thirds of them in a
-    // settled bed). First each thread lists the others of its block, then it computes them
-    // with their scattered data (packed copy, history row, force) prefetched.
+    // settled dry bed, a quarter in the wet one). First each thread lists the others of its
+    // block; then the threads split that list evenly (the active candidates crowd into part of
+    // the pan, so one thread's block can hold most of them) and compute them with their
+    // scattered data (packed copy, history row, force) prefetched. Each candidate writes only
+    // its own particle's force, so which thread computes it does not change the result.
     const std::vector<uint32_t>& near = walls.mesh_candidates();
     const int64_t count = static_cast<int64_t>(near.size());
     if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
     uint32_t* active = s.wall_active.data();
     const PartnerData* pd = s.partner_data.data();
+    constexpr int kMaxSplitThreads = 64;  // beyond: each thread computes its own block's list
+    int64_t listed[kMaxSplitThreads];     // per thread: the active candidates of its block
 #pragma omp parallel
     {
       const int64_t nt = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -560,9 +565,25 @@ class Stepper {
         if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
         if (!walls.quiet(p.x[near[q]], q)) active[end++] = static_cast<uint32_t>(q);
       }
-      for (int64_t k = q0; k < end; ++k) {
-        if (k + kPrefetchAhead < end) {
-          const uint32_t qa = active[k + kPrefetchAhead], ia = near[qa];
+      // The k-th active candidate of all blocks, in block order: its slot in `active`.
+      int64_t g0 = q0, g1 = end;  // without the split: k is the slot
+      const bool split = nt <= kMaxSplitThreads;
+      if (split) {
+        listed[tid] = end - q0;
+#pragma omp barrier
+        int64_t total = 0;
+        for (int64_t t = 0; t < nt; ++t) total += listed[t];
+        g0 = total * tid / nt, g1 = total * (tid + 1) / nt;
+      }
+      auto slot_of = [&](int64_t k) {
+        if (!split) return k;
+        int64_t t = 0;
+        while (k >= listed[t]) k -= listed[t++];
+        return count * t / nt + k;
+      };
+      for (int64_t k = g0; k < g1; ++k) {
+        if (k + kPrefetchAhead < g1) {
+          const uint32_t qa = active[slot_of(k + kPrefetchAhead)], ia = near[qa];
           const char* data = reinterpret_cast<const char*>(&pd[ia]);
           __builtin_prefetch(data);
           __builtin_prefetch(data + 64);
@@ -572,7 +593,7 @@ class Stepper {
           __builtin_prefetch(&p.f[ia]);
           __builtin_prefetch(&p.t[ia]);
         }
-        const uint32_t q = active[k];
+        const uint32_t q = active[slot_of(k)];
         wall_forces_of(s, near[q], q, q, half);
       }
     }
