@@ -36,10 +36,9 @@ run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$step
 # contacts, no history), which tells the bridge law's cost from the wet bed's extra contacts.
 # The wet bed settles at dt = auto (t_c/20): at 1e-5 (t_c/10) a fine particle went through the
 # mesh during the preparation (session 14) and the guard stopped it.
-common_dt=${common[0]}
-common[0]=--run.dt=auto
-CFG=cases/paper_wet.cfg run paper_wet --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5
-common[0]=$common_dt
+# (A later --run.dt overrides the common one.)
+CFG=cases/paper_wet.cfg run paper_wet --run.dt=auto --steps "$steps" --threads 1,2 \
+  --measure-dt 1e-6,1e-5
 echo "== wet_on_dry_bed" | tee -a "$out/table.txt"
 OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-ACTIVE} "$bench" cases/paper_wet.cfg "${common[@]}" \
   --bed "$state/paper_mix.bin" --steps "$steps" --threads 1,2 --measure-dt 1e-6,1e-5 |

@@ -554,8 +554,9 @@ class Stepper {
     if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
     uint32_t* active = s.wall_active.data();
     const PartnerData* pd = s.partner_data.data();
-    constexpr int kMaxSplitThreads = 64;  // beyond: each thread computes its own block's list
-    int64_t listed[kMaxSplitThreads];     // per thread: the active candidates of its block
+    // Per thread: the active candidates of its block (a region has at most max_threads).
+    s.wall_listed.resize(size_t(omp_get_max_threads()));
+    int64_t* listed = s.wall_listed.data();
 #pragma omp parallel
     {
       const int64_t nt = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -565,18 +566,13 @@ class Stepper {
         if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
         if (!walls.quiet(p.x[near[q]], q)) active[end++] = static_cast<uint32_t>(q);
       }
-      // The k-th active candidate of all blocks, in block order: its slot in `active`.
-      int64_t g0 = q0, g1 = end;  // without the split: k is the slot
-      const bool split = nt <= kMaxSplitThreads;
-      if (split) {
-        listed[tid] = end - q0;
+      listed[tid] = end - q0;
 #pragma omp barrier
-        int64_t total = 0;
-        for (int64_t t = 0; t < nt; ++t) total += listed[t];
-        g0 = total * tid / nt, g1 = total * (tid + 1) / nt;
-      }
+      int64_t total = 0;
+      for (int64_t t = 0; t < nt; ++t) total += listed[t];
+      const int64_t g0 = total * tid / nt, g1 = total * (tid + 1) / nt;
+      // The k-th active candidate of all blocks, in block order: its slot in `active`.
       auto slot_of = [&](int64_t k) {
-        if (!split) return k;
         int64_t t = 0;
         while (k >= listed[t]) k -= listed[t++];
         return count * t / nt + k;

@@ -100,6 +100,8 @@ struct System {
   // Scratch of the wall stage: the mesh candidates (indices into mesh_candidates()) that need
   // their walls queried this step, each thread's in its own block.
   std::vector<uint32_t> wall_active;
+  // Scratch of the wall stage: per thread, how many of its block's candidates are active.
+  std::vector<int64_t> wall_listed;
   // Scratch of the pair stage: the first particle of each thread's block, and n (threads + 1
   // entries; Stepper::balance_pairs, at each list build).
   std::vector<uint32_t> pair_split;
