@@ -338,38 +338,79 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
       mb.partner_data / double(s.particles.size()));
 }
 
+// One number of a command-line option, or an error naming the option and the text.
+template <class T, class Convert>
+static T parse_number(const std::string& option, const std::string& text, Convert convert) {
+  size_t used = 0;
+  try {
+    const T v = convert(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw std::runtime_error(option + ": '" + text + "' is not a number");
+}
+static double parse_double(const std::string& option, const std::string& text) {
+  return parse_number<double>(option, text,
+                              [](const std::string& t, size_t* u) { return std::stod(t, u); });
+}
+// A time step or a length (s, m): finite and > 0.
+static double parse_positive(const std::string& option, const std::string& text) {
+  const double v = parse_double(option, text);
+  if (!(v > 0 && std::isfinite(v)))
+    throw std::runtime_error(option + ": " + text + " is not a positive number");
+  return v;
+}
+static long long parse_integer(const std::string& option, const std::string& text) {
+  return parse_number<long long>(option, text,
+                                 [](const std::string& t, size_t* u) { return std::stoll(t, u); });
+}
+// A comma-separated list of numbers (--measure-dt, --measure-skin, --threads).
+template <class Parse>
+static auto parse_list(const std::string& option, const std::string& text, Parse parse) {
+  std::vector<decltype(parse(option, text))> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(parse(option, item));
+  return out;
+}
+
 int main(int argc, char** argv) {
   std::string file;
   std::vector<std::string> overrides;
   uint64_t steps = 1000;
   std::vector<int> threads{1, 2};
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--steps" && k + 1 < argc)
-      steps = std::stoull(argv[++k]);
-    else if (a == "--state" && k + 1 < argc)
-      g_state = argv[++k];
-    else if (a == "--bed" && k + 1 < argc)
-      g_bed = argv[++k];
-    else if (a == "--repeat" && k + 1 < argc)
-      g_repeat = std::max(1, std::stoi(argv[++k]));
-    else if (a == "--measure-skin" && k + 1 < argc) {
-      std::stringstream ss(argv[++k]);
-      std::string item;
-      while (std::getline(ss, item, ',')) g_measure_skin.push_back(std::stod(item));
-    } else if (a == "--measure-dt" && k + 1 < argc) {
-      std::stringstream ss(argv[++k]);
-      std::string item;
-      while (std::getline(ss, item, ',')) g_measure_dt.push_back(std::stod(item));
-    } else if (a == "--threads" && k + 1 < argc) {
-      threads.clear();
-      std::stringstream ss(argv[++k]);
-      std::string item;
-      while (std::getline(ss, item, ',')) threads.push_back(std::stoi(item));
-    } else if (a.rfind("--", 0) == 0)
-      overrides.push_back(a);
-    else
-      file = a;
+  try {
+    for (int k = 1; k < argc; ++k) {
+      const std::string a = argv[k];
+      if (a == "--steps" && k + 1 < argc) {
+        const long long v = parse_integer(a, argv[++k]);
+        if (v < 1) throw std::runtime_error("--steps: " + std::to_string(v) + " is not >= 1");
+        steps = uint64_t(v);
+      } else if (a == "--state" && k + 1 < argc)
+        g_state = argv[++k];
+      else if (a == "--bed" && k + 1 < argc)
+        g_bed = argv[++k];
+      else if (a == "--repeat" && k + 1 < argc)
+        g_repeat = int(std::max(1LL, parse_integer(a, argv[++k])));
+
+      else if (a == "--measure-skin" && k + 1 < argc)
+        g_measure_skin = parse_list(a, argv[++k], parse_positive);
+      else if (a == "--measure-dt" && k + 1 < argc)
+        g_measure_dt = parse_list(a, argv[++k], parse_positive);
+      else if (a == "--threads" && k + 1 < argc) {
+        threads.clear();
+        for (long long t : parse_list(a, argv[++k], parse_integer)) {
+          if (t < 1) throw std::runtime_error("--threads: " + std::to_string(t) + " is not >= 1");
+          threads.push_back(int(t));
+        }
+      } else if (a.rfind("--", 0) == 0)
+        overrides.push_back(a);
+      else
+        file = a;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
   }
   try {
     if (!g_bed.empty() && !g_state.empty())
