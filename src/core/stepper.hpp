@@ -27,7 +27,8 @@
 //    is an O(dt/t_c) lag of the tangential dashpot (dt/2: it stiffens the spring by z w0 dt,
 //    relative). prime() has no half step: there both use v(t).
 // Determinism: every particle's force is summed in one fixed order (own pairs, walls, then the
-// pairs it is partner of, by pair index), so 1 and N threads give bit-identical results.
+// pairs it is partner of, by pair index), so 1 and N threads give bit-identical results, and
+// the threads may share out the particles in any way (System::work, core/chunk_queue.hpp).
 #pragma once
 #include <omp.h>
 
@@ -101,6 +102,12 @@ class Stepper {
   // How far ahead the force stages prefetch scattered records (tuned on the 55k paper bed).
   static constexpr uint32_t kPairPrefetchAhead = 16;  // listed pairs
   static constexpr uint32_t kPrefetchAhead = 6;       // wall-stage particles
+
+  // Items per chunk of the stages' loops (System::work, core/chunk_queue.hpp): about 16 chunks
+  // per thread, 32 to 1024 particles or wall candidates each.
+  static int64_t chunk_of(int64_t items) {
+    return std::clamp<int64_t>(items / (16 * int64_t(omp_get_max_threads())), 32, 1024);
+  }
 
   void forces(System& s, bool half_step) {
     pair_forces(s);
@@ -185,25 +192,28 @@ class Stepper {
     TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
-#pragma omp parallel for schedule(static) reduction(top_two : dp, de) reduction(max : dw2)
-    for (int64_t i = 0; i < n; ++i) {
-      Vec3 v, w, f, t;
-      state_of(i, v, w, f, t);
-      const Vec3 dv = (h * p.inv_mass[i]) * f;
-      const Vec3 dw = (h * p.inv_inertia[i]) * t;
-      const Vec3 v_half = v + dv;
-      const Vec3 xi = p.x[i] + dt * v_half;
-      p.x[i] = xi;
-      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
-      if (xpair) {
-        const double d2 = norm2(xi - xpair[i]);
-        if (extra && extra[i] != 0)
-          de.add(std::sqrt(d2) - double(extra[i]));
-        else
-          dp.add(d2);
+    s.work.reset(n, chunk_of(n), omp_get_max_threads());
+#pragma omp parallel reduction(top_two : dp, de) reduction(max : dw2)
+    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        Vec3 v, w, f, t;
+        state_of(i, v, w, f, t);
+        const Vec3 dv = (h * p.inv_mass[i]) * f;
+        const Vec3 dw = (h * p.inv_inertia[i]) * t;
+        const Vec3 v_half = v + dv;
+        const Vec3 xi = p.x[i] + dt * v_half;
+        p.x[i] = xi;
+        pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
+        if (xpair) {
+          const double d2 = norm2(xi - xpair[i]);
+          if (extra && extra[i] != 0)
+            de.add(std::sqrt(d2) - double(extra[i]));
+          else
+            dp.add(d2);
+        }
+        if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
       }
-      if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
-    }
+    });
     Moved m;
     if (xpair) {
       TopTwo all;  // without extra skins: sqrt(dp.first) + sqrt(dp.second), as always
@@ -234,7 +244,6 @@ class Stepper {
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)},
                   extra_skins(s, /*in_step=*/allow_reorder));
     zero_partner_share(s);
-    balance_pairs(s, omp_get_max_threads());
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -388,19 +397,14 @@ class Stepper {
     const PartnerData* pd = s.partner_data.data();
     const uint32_t* partner = nl.partner.data();
     const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
-    const int planned = omp_get_max_threads();
-    if (s.pair_split.size() != size_t(planned) + 1 || s.pair_split.back() != uint32_t(n))
-      balance_pairs(s, planned);
-    const uint32_t* split = s.pair_split.data();
     const TypePairGeometry* type_pairs = s.type_pairs.data();
     const size_t n_types = static_cast<size_t>(table.n_types());
+    // In chunks (System::work): the wet bed's particles do not carry equal work (its first
+    // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
+    s.work.reset(n, chunk_of(n), omp_get_max_threads());
 #pragma omp parallel
-    {
-      const int64_t tid = omp_get_thread_num(), nt = omp_get_num_threads();
-      const bool as_planned = nt == planned;
-      const int64_t i0 = as_planned ? split[tid] : n * tid / nt;
-      const int64_t i1 = as_planned ? split[tid + 1] : n * (tid + 1) / nt;
-      for (int64_t ii = i0; ii < i1; ++ii) {
+    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+      for (int64_t ii = begin; ii < end; ++ii) {
         const uint32_t i = static_cast<uint32_t>(ii);
         const PartnerData& pi = pd[i];
         // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
@@ -492,37 +496,7 @@ class Stepper {
         p.f[i] = fi.vec3();
         p.t[i] = tqi.vec3();
       }
-    }
-  }
-
-  // Each thread's block of particles for the pair stage (System::pair_split), contiguous and
-  // of equal estimated work: a touching pair's law costs about five times the distance test
-  // of a listed pair (bench/README.md, session 6), and a particle a little of its own. The
-  // wet bed's particles do not carry equal work: its first half holds 55 % of the touching
-  // pairs. Which thread computes a particle does not change its sums.
-  static void balance_pairs(System& s, int threads) {
-    const NeighborList& nl = s.pairs;
-    const size_t n = s.particles.size();
-    std::vector<uint32_t>& split = s.pair_split;
-    split.assign(size_t(threads) + 1, uint32_t(n));
-    split[0] = 0;
-    if (nl.num_particles() != n || threads < 2) {
-      for (int t = 1; t < threads; ++t) split[t] = uint32_t(n * t / threads);
-      return;
-    }
-    double total = 0;
-    for (size_t i = 0; i < n; ++i) total += pair_work(nl, i);
-    double acc = 0;
-    int t = 1;
-    for (size_t i = 0; i < n && t < threads; ++i) {
-      acc += pair_work(nl, i);
-      while (t < threads && acc >= total * t / threads) split[t++] = uint32_t(i + 1);
-    }
-  }
-  static double pair_work(const NeighborList& nl, size_t i) {
-    double w = 2;
-    for (uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) w += nl.state[k] ? 6 : 1;
-    return w;
+    });
   }
 
   void wall_forces(System& s, bool half_step) const {
@@ -537,49 +511,37 @@ class Stepper {
     half.walls = &walls;
     if (!walls.planes.empty()) {  // planes reach every particle
       const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static)
-      for (int64_t i = 0; i < n; ++i)
-        wall_forces_of(s, static_cast<uint32_t>(i), walls.near_slot(i), i, half);
+      s.work.reset(n, chunk_of(n), omp_get_max_threads());
+#pragma omp parallel
+      s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i)
+          wall_forces_of(s, static_cast<uint32_t>(i), walls.near_slot(i), i, half);
+      });
       return;
     }
     // Meshes only: the mesh candidates, but not those whose last query found no contact and
     // which have not moved its clearance since (WallSet::quiet; about two thirds of them in a
-    // settled dry bed, a quarter in the wet one). First each thread lists the others of its
-    // block; then the threads split that list evenly (the active candidates crowd into part of
-    // the pan, so one thread's block can hold most of them) and compute them with their
-    // scattered data (packed copy, history row, force) prefetched. Each candidate writes only
-    // its own particle's force, so which thread computes it does not change the result.
+    // settled dry bed, a quarter in the wet one). In chunks of candidates (System::work; the
+    // active ones crowd into part of the pan): each chunk lists its active candidates, then
+    // computes them with their scattered data (packed copy, history row, force) prefetched.
+    // Each candidate writes only its own particle's force, so which thread computes it does not
+    // change the result.
     const std::vector<uint32_t>& near = walls.mesh_candidates();
     const int64_t count = static_cast<int64_t>(near.size());
     if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
     uint32_t* active = s.wall_active.data();
     const PartnerData* pd = s.partner_data.data();
-    // Per thread: the active candidates of its block (a region has at most max_threads).
-    s.wall_listed.resize(size_t(omp_get_max_threads()));
-    int64_t* listed = s.wall_listed.data();
+    s.work.reset(count, chunk_of(count), omp_get_max_threads());
 #pragma omp parallel
-    {
-      const int64_t nt = omp_get_num_threads(), tid = omp_get_thread_num();
-      const int64_t q0 = count * tid / nt, q1 = count * (tid + 1) / nt;
-      int64_t end = q0;
+    s.work.for_each(omp_get_thread_num(), [&](int64_t q0, int64_t q1) {
+      int64_t end = q0;  // active candidates of the chunk: active[q0, end)
       for (int64_t q = q0; q < q1; ++q) {
         if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
         if (!walls.quiet(p.x[near[q]], q)) active[end++] = static_cast<uint32_t>(q);
       }
-      listed[tid] = end - q0;
-#pragma omp barrier
-      int64_t total = 0;
-      for (int64_t t = 0; t < nt; ++t) total += listed[t];
-      const int64_t g0 = total * tid / nt, g1 = total * (tid + 1) / nt;
-      // The k-th active candidate of all blocks, in block order: its slot in `active`.
-      auto slot_of = [&](int64_t k) {
-        int64_t t = 0;
-        while (k >= listed[t]) k -= listed[t++];
-        return count * t / nt + k;
-      };
-      for (int64_t k = g0; k < g1; ++k) {
-        if (k + kPrefetchAhead < g1) {
-          const uint32_t qa = active[slot_of(k + kPrefetchAhead)], ia = near[qa];
+      for (int64_t k = q0; k < end; ++k) {
+        if (k + kPrefetchAhead < end) {
+          const uint32_t qa = active[k + kPrefetchAhead], ia = near[qa];
           const char* data = reinterpret_cast<const char*>(&pd[ia]);
           __builtin_prefetch(data);
           __builtin_prefetch(data + 64);
@@ -589,10 +551,10 @@ class Stepper {
           __builtin_prefetch(&p.f[ia]);
           __builtin_prefetch(&p.t[ia]);
         }
-        const uint32_t q = active[slot_of(k)];
+        const uint32_t q = active[k];
         wall_forces_of(s, near[q], q, q, half);
       }
-    }
+    });
   }
 
   // What the wall contacts need for their half-step velocity.
@@ -724,17 +686,20 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const PartnerData* pd = s.partner_data.data();
-#pragma omp parallel for schedule(static)
-    for (int64_t i = 0; i < n; ++i) {
-      Vec3 f, t;
-      total_force(s, i, f, t);
-      p.f[i] = f;
-      p.t[i] = t;
-      if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
-        p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
-        p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;
+    s.work.reset(n, chunk_of(n), omp_get_max_threads());
+#pragma omp parallel
+    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        Vec3 f, t;
+        total_force(s, i, f, t);
+        p.f[i] = f;
+        p.t[i] = t;
+        if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
+          p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
+          p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;
+        }
       }
-    }
+    });
   }
 };
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/chunk_queue.hpp"
 #include "core/contact_table.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -98,13 +99,10 @@ struct System {
   // half kicks dt/2 a(t) it applied (read by the force stages and the corrector).
   std::vector<PartnerData> partner_data;
   // Scratch of the wall stage: the mesh candidates (indices into mesh_candidates()) that need
-  // their walls queried this step, each thread's in its own block.
+  // their walls queried this step, each chunk's at the chunk's start.
   std::vector<uint32_t> wall_active;
-  // Scratch of the wall stage: per thread, how many of its block's candidates are active.
-  std::vector<int64_t> wall_listed;
-  // Scratch of the pair stage: the first particle of each thread's block, and n (threads + 1
-  // entries; Stepper::balance_pairs, at each list build).
-  std::vector<uint32_t> pair_split;
+  // Scratch of the stages' parallel loops: which thread takes which chunk of the items.
+  ChunkQueue work;
   // Scratch of the pair stage: per (type, type) of the contact table, row-major, their
   // TypePairGeometry; types_uniform: every particle in the run (parked ones, massless, left out)
   // has its type's radius and mass, else the pair loop computes per contact. Set at each list

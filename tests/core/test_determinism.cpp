@@ -61,9 +61,9 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   expect_same_state(a, b);
 }
 
-// The pair stage gives each thread a block of equal estimated work (Stepper::balance_pairs):
-// with 3 threads, and with the thread count changed between steps, every particle is still
-// computed once, so the result is the one thread's.
+// The stages hand the threads dynamic chunks of particles (Stepper::chunk_of): with 3 threads,
+// and with the thread count changed between steps, every particle is still computed once, so
+// the result is the one thread's.
 TEST(Determinism, ThreeThreadsAndAChangedThreadCountGiveBitIdenticalResults) {
   const int saved = omp_get_max_threads();
   System a = settling_box(5), b = settling_box(5), c = settling_box(5);
