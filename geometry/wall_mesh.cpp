@@ -386,8 +386,16 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
       keep = keep && dot(cand.normal, out[j].normal) < m.smooth_cos;
     }
     if (!keep) continue;
-    out[nout++] = WallContact{cand.point,    cand.normal,  cand.overlap,
-                              cand.triangle, cand.feature, cand.behind};
+    // Field by field: a WallContact built whole was assembled on the stack from narrow stores
+    // and copied with wide loads, which stalled on store forwarding (a fifth of this
+    // function's samples in the wet bed).
+    WallContact& o = out[nout++];
+    o.point = cand.point;
+    o.normal = cand.normal;
+    o.overlap = cand.overlap;
+    o.triangle = cand.triangle;
+    o.feature = cand.feature;
+    o.behind = cand.behind;
   }
   if (clearance) *clearance = std::max(clear, 0.0);
   return nout;
