@@ -192,28 +192,28 @@ class Stepper {
     TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
-    s.work.reset(n, chunk_of(n), omp_get_max_threads());
-#pragma omp parallel reduction(top_two : dp, de) reduction(max : dw2)
-    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
-      for (int64_t i = begin; i < end; ++i) {
-        Vec3 v, w, f, t;
-        state_of(i, v, w, f, t);
-        const Vec3 dv = (h * p.inv_mass[i]) * f;
-        const Vec3 dw = (h * p.inv_inertia[i]) * t;
-        const Vec3 v_half = v + dv;
-        const Vec3 xi = p.x[i] + dt * v_half;
-        p.x[i] = xi;
-        pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
-        if (xpair) {
-          const double d2 = norm2(xi - xpair[i]);
-          if (extra && extra[i] != 0)
-            de.add(std::sqrt(d2) - double(extra[i]));
-          else
-            dp.add(d2);
-        }
-        if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
+    // Static blocks, not System::work: through the chunk queue this pass took 0.80-1.03 ms per
+    // step instead of 0.61-0.69 (dry bed, dt = 1e-6, 2 threads), for a reason not found (the
+    // maxima kept per chunk did not help). Its work per particle is even.
+#pragma omp parallel for schedule(static) reduction(top_two : dp, de) reduction(max : dw2)
+    for (int64_t i = 0; i < n; ++i) {
+      Vec3 v, w, f, t;
+      state_of(i, v, w, f, t);
+      const Vec3 dv = (h * p.inv_mass[i]) * f;
+      const Vec3 dw = (h * p.inv_inertia[i]) * t;
+      const Vec3 v_half = v + dv;
+      const Vec3 xi = p.x[i] + dt * v_half;
+      p.x[i] = xi;
+      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
+      if (xpair) {
+        const double d2 = norm2(xi - xpair[i]);
+        if (extra && extra[i] != 0)
+          de.add(std::sqrt(d2) - double(extra[i]));
+        else
+          dp.add(d2);
       }
-    });
+      if (xwall) dw2 = std::max(dw2, norm2(xi - xwall[i]));
+    }
     Moved m;
     if (xpair) {
       TopTwo all;  // without extra skins: sqrt(dp.first) + sqrt(dp.second), as always
@@ -686,20 +686,17 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const PartnerData* pd = s.partner_data.data();
-    s.work.reset(n, chunk_of(n), omp_get_max_threads());
-#pragma omp parallel
-    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
-      for (int64_t i = begin; i < end; ++i) {
-        Vec3 f, t;
-        total_force(s, i, f, t);
-        p.f[i] = f;
-        p.t[i] = t;
-        if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
-          p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
-          p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;
-        }
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      Vec3 f, t;
+      total_force(s, i, f, t);
+      p.f[i] = f;
+      p.t[i] = t;
+      if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
+        p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
+        p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;
       }
-    });
+    }
   }
 };
 
