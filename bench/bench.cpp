@@ -392,7 +392,6 @@ int main(int argc, char** argv) {
         g_bed = argv[++k];
       else if (a == "--repeat" && k + 1 < argc)
         g_repeat = int(std::max(1LL, parse_integer(a, argv[++k])));
-
       else if (a == "--measure-skin" && k + 1 < argc)
         g_measure_skin = parse_list(a, argv[++k], parse_positive);
       else if (a == "--measure-dt" && k + 1 < argc)

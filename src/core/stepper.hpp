@@ -103,10 +103,15 @@ class Stepper {
   static constexpr uint32_t kPairPrefetchAhead = 16;  // listed pairs
   static constexpr uint32_t kPrefetchAhead = 6;       // wall-stage particles
 
-  // Items per chunk of the stages' loops (System::work, core/chunk_queue.hpp): about 16 chunks
-  // per thread, 32 to 1024 particles or wall candidates each.
-  static int64_t chunk_of(int64_t items) {
-    return std::clamp<int64_t>(items / (16 * int64_t(omp_get_max_threads())), 32, 1024);
+  // body(begin, end) over [0, items) in chunks shared out by System::work (core/chunk_queue.hpp)
+  // among the threads of one parallel region: about 16 chunks per thread, 32 to 1024 particles
+  // or wall candidates each.
+  template <class Body>
+  static void parallel_chunks(System& s, int64_t items, const Body& body) {
+    const int threads = omp_get_max_threads();
+    s.work.reset(items, std::clamp<int64_t>(items / (16 * int64_t(threads)), 32, 1024), threads);
+#pragma omp parallel
+    s.work.for_each(omp_get_thread_num(), body);
   }
 
   void forces(System& s, bool half_step) {
@@ -401,9 +406,7 @@ class Stepper {
     const size_t n_types = static_cast<size_t>(table.n_types());
     // In chunks (System::work): the wet bed's particles do not carry equal work (its first
     // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
-    s.work.reset(n, chunk_of(n), omp_get_max_threads());
-#pragma omp parallel
-    s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+    parallel_chunks(s, n, [&](int64_t begin, int64_t end) {
       for (int64_t ii = begin; ii < end; ++ii) {
         const uint32_t i = static_cast<uint32_t>(ii);
         const PartnerData& pi = pd[i];
@@ -511,9 +514,7 @@ class Stepper {
     half.walls = &walls;
     if (!walls.planes.empty()) {  // planes reach every particle
       const int64_t n = static_cast<int64_t>(p.size());
-      s.work.reset(n, chunk_of(n), omp_get_max_threads());
-#pragma omp parallel
-      s.work.for_each(omp_get_thread_num(), [&](int64_t begin, int64_t end) {
+      parallel_chunks(s, n, [&](int64_t begin, int64_t end) {
         for (int64_t i = begin; i < end; ++i)
           wall_forces_of(s, static_cast<uint32_t>(i), walls.near_slot(i), i, half);
       });
@@ -531,9 +532,7 @@ class Stepper {
     if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
     uint32_t* active = s.wall_active.data();
     const PartnerData* pd = s.partner_data.data();
-    s.work.reset(count, chunk_of(count), omp_get_max_threads());
-#pragma omp parallel
-    s.work.for_each(omp_get_thread_num(), [&](int64_t q0, int64_t q1) {
+    parallel_chunks(s, count, [&](int64_t q0, int64_t q1) {
       int64_t end = q0;  // active candidates of the chunk: active[q0, end)
       for (int64_t q = q0; q < q1; ++q) {
         if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
