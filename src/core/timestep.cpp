@@ -34,7 +34,7 @@ double material_contact_duration(const law::PairMaterial& m, double mstar, law::
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
                                 bool with_walls, law::Damping damping) {
   TimestepReport r;
-  r.tc_min = r.dt_stable = r.dt_tangential = std::numeric_limits<double>::infinity();
+  r.tc_min = r.dt_stable = r.dt_tangential = r.dt_packed = std::numeric_limits<double>::infinity();
   auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
     const double eta_n = m.cn * std::sqrt(mstar * m.kn);
     const double tc = material_contact_duration(m, mstar, damping);
@@ -43,10 +43,12 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);
     const double st = stable_dt(m.kn, mstar, eta_n);
     const double stt = m.kt > 0 ? stable_dt_spring(m.kt, mt, eta_t) : INFINITY;
-    char line[200];
+    const double stp = stable_dt(kPackedModeContacts * m.kn, mstar, kPackedModeContacts * eta_n);
+    char line[240];
     std::snprintf(line, sizeof line,
-                  "%-22s t_c = %.3e s, stable dt < %.3e s (tangential spring < %.3e s)",
-                  name.c_str(), tc, st, stt);
+                  "%-22s t_c = %.3e s, stable dt < %.3e s (packed bed < %.3e s, tangential "
+                  "spring < %.3e s)",
+                  name.c_str(), tc, st, stp, stt);
     r.lines.push_back(line);
     if (tc < r.tc_min) {
       r.tc_min = tc;
@@ -55,6 +57,10 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     if (st < r.dt_stable) {
       r.dt_stable = st;
       r.stable_pair = name;
+    }
+    if (stp < r.dt_packed) {
+      r.dt_packed = stp;
+      r.packed_pair = name;
     }
     if (stt < r.dt_tangential) {
       r.dt_tangential = stt;

@@ -23,6 +23,12 @@ struct TimestepReport {
   // above dt_stable (by 5 % for e = 0.1); modes that several contacts share have lower limits.
   double dt_tangential = 0;
   std::string tangential_pair;
+  // Largest stable dt of the fastest normal mode of a close-packed bed (s): the mode that
+  // kPackedModeContacts contacts share, stable_dt(n k, m*, n eta). Between it and dt_stable a
+  // single contact is stable but a packed bed of the smallest spheres rattles and boils
+  // (tests/scene/test_extreme.cpp, Extreme.DenseBedRestsAtAutoDtBoilsAtHalfIt).
+  double dt_packed = 0;
+  std::string packed_pair;
   std::vector<std::string> lines;  // one per pair: t_c and the stability limits
 };
 
@@ -35,6 +41,17 @@ struct TimestepReport {
 // predicted velocity doubles the dashpot's effect (e = 0.1, model.md's z = 0.59: 0.73 / w0,
 // where the central-difference formula would say 1.14 / w0).
 double stable_dt(double k, double mstar, double eta);
+
+// A mode that n contacts share (a sphere pressed by n contacts along one axis, or a lattice
+// mode) has stiffness n k and damping n eta on the same mass: w0 and z sqrt(n) times one
+// contact's, so its limit is stable_dt(n k, m*, n eta), the condition n (h^2 + 8 h z) < 4 in one
+// contact's h and z (tests/core/test_clamped_damping.cpp checks n = 2 and 4 against the
+// Stepper). The fastest mode of a face-centred cubic packing with central springs (12
+// contacts per sphere) has w^2 = 8 k / m, 4 times a pair's 2 k / m (the longitudinal mode at
+// the zone boundary X); a random dense packing's fastest mode is slower (a monodisperse bed
+// rested at t_c / 16 and boiled at t_c / 14, i.e. n between 2.9 and 3.4). e = 0.1: 0.52 times
+// dt_stable, t_c / 19.2.
+constexpr double kPackedModeContacts = 4;
 
 // The same for the sticking tangential spring-dashpot, whose elongation and dashpot use the
 // half-step velocity v(t+dt/2) (core/stepper.hpp): dt < (2 / w0) (sqrt(1 + z^2) - z), 2 / w0

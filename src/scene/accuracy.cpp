@@ -57,6 +57,7 @@ struct SceneResult {
   bool ok = false;
   std::string failure;  // guard diagnostic when !ok
   double dt = 0, steps_per_contact = 0, wall_s = 0;
+  double tc_min = 0, dt_packed = 0;  // shortest contact; packed-bed limit (core/timestep.hpp, s)
   uint64_t steps = 0;
   size_t particles = 0;
   Vec3 com;                  // bed centre of mass at the end (m, world)
@@ -160,6 +161,8 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   const double span = b.settle_end > 0 ? b.settle_end : b.end_time;
   s.dt = span > 0 ? span / std::ceil(span / dt0 - 1e-9) : dt0;
   r.dt = s.dt;
+  r.tc_min = b.timestep.tc_min;
+  r.dt_packed = b.timestep.dt_packed;
   r.particles = s.particles.size();
   if (perturb > 0) {
     s.reorder_every = 0;
@@ -705,9 +708,12 @@ int run_accuracy(const AccuracyOptions& opt) {
   // mass, coarse max height) within twice the chaos floor (or, without a floor, within the
   // coarse-vs-fine mesh difference: finer steps buy nothing that a round-off perturbation or
   // the mesh would not change anyway), and the head-on restitution of the scene's law within
-  // kRestitutionTolerance and within 1 %. The recommendation meets the first two.
+  // kRestitutionTolerance and within 1 %, and dt within the packed-bed stability limit (beyond
+  // it a settled bed boils, whatever this scene's errors show). The recommendation meets the
+  // first two and the last.
   constexpr double kRestitutionTolerance = 0.05;
-  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, rest_1pc_spc = kNaN;
+  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, rest_1pc_spc = kNaN,
+         packed_spc = kNaN;
   std::string why, bulk_why;
   {
     double tol_com = kNaN, tol_h = kNaN;
@@ -733,7 +739,9 @@ int run_accuracy(const AccuracyOptions& opt) {
       if (bulk_ok) first(bulk_spc, ladder[k]);
       if (re < kRestitutionTolerance) first(rest_tol_spc, ladder[k]);
       if (re < 0.01) first(rest_1pc_spc, ladder[k]);
-      if (bulk_ok && re < kRestitutionTolerance) first(recommended, ladder[k]);
+      const bool packed_ok = res[k].dt <= res[k].dt_packed;
+      if (packed_ok) first(packed_spc, ladder[k]);
+      if (bulk_ok && re < kRestitutionTolerance && packed_ok) first(recommended, ladder[k]);
     }
     std::ostringstream o;
     if (!tol_name.empty()) {
@@ -744,7 +752,9 @@ int run_accuracy(const AccuracyOptions& opt) {
     }
     o << "head-on restitution of the scene's law (e = " << num(e_scene, "%g") << ", "
       << (clamp ? "clamped" : "unclamped") << ": exactly " << num(rest_analytic[e_scene], "%.4g")
-      << ", mean over onset phases) within " << num(100 * kRestitutionTolerance, "%g") << " %";
+      << ", mean over onset phases) within " << num(100 * kRestitutionTolerance, "%g")
+      << " % and dt within the packed-bed limit (t_c / " << num(ref.tc_min / ref.dt_packed, "%.1f")
+      << ")";
     why = o.str();
   }
 
@@ -934,7 +944,9 @@ int run_accuracy(const AccuracyOptions& opt) {
   if (!bulk_why.empty()) md << "| " << bulk_why << " | " << rung(bulk_spc) << " |\n";
   md << "| head-on restitution within " << num(100 * kRestitutionTolerance, "%g") << " % | "
      << rung(rest_tol_spc) << " |\n"
-     << "| head-on restitution within 1 % | " << rung(rest_1pc_spc) << " |\n";
+     << "| head-on restitution within 1 % | " << rung(rest_1pc_spc) << " |\n"
+     << "| dt within the packed-bed stability limit (a settled bed beyond it boils) | "
+     << rung(packed_spc) << " |\n";
   md << "\nPlots: error_com.png, error_max_height.png, error_energy.png, error_cell_speed.png "
         "(error against wall-clock time of the run), error_restitution.png (per collision), "
         "error_bridge_vs_toroidal.png, "

@@ -370,9 +370,9 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  b.type_radius.size(), omp_get_max_threads());
     std::fprintf(stderr,
                  "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability "
-                 "limit %.3e s (tangential spring %.3e s)\n",
+                 "limit %.3e s (packed bed %.3e s = t_c / %.1f, tangential spring %.3e s)\n",
                  ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable,
-                 ts.dt_tangential);
+                 ts.dt_packed, ts.tc_min / ts.dt_packed, ts.dt_tangential);
   }
   for (const auto& w : b.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (sc.contact.clamp_attractive && sc.contact.restitution < 1 && !opt.quiet) {
@@ -406,6 +406,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
         s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
   }
+  if (s.dt <= ts.dt_stable && s.dt > ts.dt_packed)
+    std::fprintf(stderr,
+                 "warning: dt = %.3e s is beyond the packed-bed limit %.3e s (%s): one contact is "
+                 "stable, but the fastest modes of a densely packed bed, shared by about %g "
+                 "contacts, grow; a packed bed of these spheres will rattle and may boil. Use "
+                 "run.steps_per_contact >= %.0f (dt <= t_c / %.1f)\n",
+                 s.dt, ts.dt_packed, ts.packed_pair.c_str(), kPackedModeContacts,
+                 std::ceil(ts.tc_min / ts.dt_packed), ts.tc_min / ts.dt_packed);
   if (s.dt <= ts.dt_stable && s.dt > ts.dt_tangential)
     std::fprintf(stderr,
                  "warning: dt = %.3e s is beyond the sticking tangential spring's stability limit "

@@ -1,7 +1,8 @@
 // contact.damping = exact_clamped (core/clamped_damping.hpp): the clamped law's closed-form
 // restitution e(z) and contact duration against an independent RK4 integration of the two-body
 // impact, the inverse z(e), a head-on collision through the Stepper, and the stability limits
-// of timestep.hpp against the Stepper itself (one contact, and a spin mode of four contacts).
+// of timestep.hpp against the Stepper itself (one contact, a spin mode of four contacts, and
+// normal modes that 2 and 4 contacts share: walls, and a fine caged by coarse spheres).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -129,6 +130,10 @@ TEST(ClampedDamping, TimestepAnalysisUsesClampedDuration) {
     EXPECT_NEAR(ts.tc_min, law::clamped_contact_time(z) / w0, 1e-12 * ts.tc_min) << e;
     const double st_n = 2 / w0 * (std::sqrt(1 + 4 * z * z) - 2 * z);
     EXPECT_LE(ts.dt_stable, st_n * (1 + 1e-12)) << e;
+    // The packed-bed limit: the root of n (h^2 + 8 h z) = 4 in h = w0 dt, n = 4 contacts.
+    const double n = kPackedModeContacts, h = (-8 * z + std::sqrt(64 * z * z + 16 / n)) / 2;
+    EXPECT_NEAR(ts.dt_packed, h / w0, 1e-12 * ts.dt_packed) << e;
+    EXPECT_LT(ts.dt_packed, 0.6 * ts.dt_stable) << e;
     // Model damping: model.md's t_c, unchanged.
     const law::PairMaterial mm = law::make_material(k, 2.0 / 7.0 * k, e, 0.5, true);
     const TimestepReport tm = analyse_timestep(ContactTable(1, 1, mm), {m}, false);
@@ -187,6 +192,19 @@ TEST(ClampedDamping, EngineHeadOnGivesRequestedRestitution) {
 struct Growth {
   double max_rel, end_rel;
 };
+// Primes s, runs 400 steps and tracks deviation() (relative to the perturbation).
+template <class Deviation>
+Growth track_growth(System& s, Deviation deviation) {
+  Stepper<NoCohesion> st;
+  st.prime(s);
+  Growth gr{0, 0};
+  for (int it = 0; it < 400; ++it) {
+    st.step(s);
+    gr.max_rel = std::max(gr.max_rel, deviation());
+  }
+  gr.end_rel = deviation();
+  return gr;
+}
 Growth resting_sphere(double e, law::Damping damping, bool tangential, double factor) {
   const double r = 0.001, kt = 2000.0 / 7.0, k = tangential ? 100 : 1000, density = 2600, g = 9.81;
   law::PairMaterial mat = law::make_material(k, kt, e, 1e6, true, damping);
@@ -206,19 +224,10 @@ Growth resting_sphere(double e, law::Damping damping, bool tangential, double fa
     s.particles.v[0].x = p0;
   else
     s.particles.x[0].z += p0;
-  auto deviation = [&] {
+  return track_growth(s, [&] {
     return tangential ? std::fabs(s.particles.v[0].x - r * s.particles.w[0].y) / p0
                       : std::fabs(s.particles.x[0].z - (r - d_eq)) / p0;
-  };
-  Stepper<NoCohesion> st;
-  st.prime(s);
-  Growth gr{0, 0};
-  for (int it = 0; it < 400; ++it) {
-    st.step(s);
-    gr.max_rel = std::max(gr.max_rel, deviation());
-  }
-  gr.end_rel = deviation();
-  return gr;
+  });
 }
 
 // Just below stable_dt / stable_dt_spring a perturbation decays, just above it grows: the limits
@@ -261,17 +270,11 @@ TEST(StabilityLimit, FourContactSpinMatchesTangentialLimit) {
       s.particles.add({0, 0, 0}, r, 2600, 0, {}, {0, 0, spin0});
       const double m = s.particles.mass[0], eta_t = mat.ct * std::sqrt(m * mat.kt);
       s.dt = factor * stable_dt_spring(4 * mat.kt * r * r, 0.4 * m * r * r, 4 * eta_t * r * r);
-      Stepper<NoCohesion> st;
-      st.prime(s);
-      double max_rel = 0;
-      for (int it = 0; it < 400; ++it) {
-        st.step(s);
-        max_rel = std::max(max_rel, std::fabs(s.particles.w[0].z) / spin0);
-      }
+      const Growth gr = track_growth(s, [&] { return std::fabs(s.particles.w[0].z) / spin0; });
       if (factor < 1)
-        end_below = std::fabs(s.particles.w[0].z) / spin0;
+        end_below = gr.end_rel;
       else
-        max_above = max_rel;
+        max_above = gr.max_rel;
     }
     std::printf(
         "four-contact spin, e = %g: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", e,
@@ -279,6 +282,76 @@ TEST(StabilityLimit, FourContactSpinMatchesTangentialLimit) {
     EXPECT_LT(end_below, 1e-3) << "e=" << e;
     EXPECT_GT(max_above, 1e3) << "e=" << e;
   }
+}
+
+// The normal limit for a mode that n contacts share. A sphere pressed along x by n walls (n / 2
+// planes on each side, overlap 1e-5 m, no gravity, unclamped law so the contacts stay linear):
+// its x translation has stiffness n k and damping n eta on the mass m, so its limit is
+// stable_dt(n k, m, n eta), w0 sqrt(n) and z sqrt(n) times one contact's; the scheme's
+// condition h^2 + 8 h z < 4 becomes n (h^2 + 8 h z) < 4 in the single contact's h and z.
+// model.md's e = 0.1 (z = 0.59) at n = 2 and 4: 0.51 and 0.36 times the single contact's limit.
+TEST(StabilityLimit, SharedNormalModeMatchesScaledLimit) {
+  for (int n : {2, 4}) {
+    double end_below = 0, max_above = 0;
+    for (double factor : {0.95, 1.05}) {
+      const double r = 0.0005, k = 1000, overlap = 1e-5;
+      law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, 0.1, 1e6, false);
+      System s = make_system(mat, 1.0, 0.2 * r);
+      for (int w = 0; w < n / 2; ++w)
+        for (const Vec3& nrm : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}})
+          s.walls.planes.push_back({-(r - overlap) * nrm, nrm, 0});
+      s.particles.add({0, 0, 0}, r, 2600, 0);
+      const double m = s.particles.mass[0], eta = mat.cn * std::sqrt(m * k), p0 = 1e-9;
+      s.dt = factor * stable_dt(n * k, m, n * eta);
+      s.particles.x[0].x = p0;
+      const Growth gr = track_growth(s, [&] { return std::fabs(s.particles.x[0].x) / p0; });
+      if (factor < 1)
+        end_below = gr.end_rel;
+      else
+        max_above = gr.max_rel;
+    }
+    std::printf("%d walls along x: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", n,
+                end_below, max_above);
+    EXPECT_LT(end_below, 1e-3) << "n=" << n;
+    EXPECT_GT(max_above, 1e3) << "n=" << n;
+  }
+}
+
+// The same shared mode through pair contacts, the case of a fine caged by coarse spheres: a
+// 1 mm sphere pressed between two 16 mm spheres along x (overlap 1e-5 m each, no gravity,
+// unclamped law), the coarse ones a million times heavier so that they stay put. Each contact's
+// damping is c_n sqrt(k m*) with its own reduced mass (~ the fine's), so the fine's mode has
+// the limit stable_dt(2 k, m, 2 eta). The perturbation is the fine's offset from the coarse
+// spheres' midpoint (their slow symmetric drift apart does not move it).
+TEST(StabilityLimit, FineCagedByCoarseSpheresMatchesScaledLimit) {
+  double end_below = 0, max_above = 0;
+  for (double factor : {0.95, 1.05}) {
+    const double rf = 0.0005, rc = 0.008, k = 1000, overlap = 1e-5, p0 = 1e-9;
+    const law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, 0.1, 1e6, false);
+    System s;
+    s.contacts = ContactTable(2, 1, mat);
+    s.gravity = {0, 0, 0};
+    s.pairs.configure(0.2 * rf, 0.0);
+    s.particles.add({p0, 0, 0}, rf, 2600, 0);
+    s.particles.add({-(rf + rc - overlap), 0, 0}, rc, 2.6e9, 1);
+    s.particles.add({rf + rc - overlap, 0, 0}, rc, 2.6e9, 1);
+    const double m = s.particles.mass[0], mstar = testing::reduced_mass(s, 0, 1);
+    s.dt = factor * stable_dt(2 * k, m, 2 * mat.cn * std::sqrt(mstar * k));
+    const Growth gr = track_growth(s, [&] {
+      const auto& x = s.particles.x;
+      return std::fabs(x[0].x - 0.5 * (x[1].x + x[2].x)) / p0;
+    });
+    if (factor < 1)
+      end_below = gr.end_rel;
+    else
+      max_above = gr.max_rel;
+  }
+  std::printf(
+      "fine between two coarse spheres: 0.95 limit -> %.3g at the end, 1.05 limit -> max "
+      "%.3g\n",
+      end_below, max_above);
+  EXPECT_LT(end_below, 1e-3);
+  EXPECT_GT(max_above, 1e3);
 }
 
 }  // namespace

@@ -674,6 +674,69 @@ PanObserver watch_wall_side(WallSide& w) {
   };
 }
 
+// A dense bed of the smallest spheres between the packed-bed limit and the single contact's
+// (core/timestep.hpp, kPackedModeContacts): 600 dry 2 mm spheres settled into a resting 24 mm
+// cup (about 12 layers). At dt = auto (t_c / 20, below dt_packed = t_c / 19.2) the bed comes to
+// rest by 0.32 s: measured rms speed (translation) 5e-5 m/s over 0.32-0.38 s, 1,210 contacts.
+// At t_c / 10 every contact on its own is stable (dt_stable = t_c / 5.3), but modes that
+// several contacts share are not, and the bed never settles: 1.2-1.8e-2 m/s from 0.12 s on
+// (a tenth of sqrt(g d)), 590-790 contacts. (A bed of 800 rested at t_c / 16 and rattled at
+// t_c / 14: the random packing's fastest mode is shared by 2.9-3.4 contacts.) Thresholds: rest
+// below 1e-3 m/s, boiling above 3e-3 m/s, each a factor of 4 or more from what was measured.
+TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
+  struct Bed {
+    double rms_speed = NAN;
+    int contacts = 0;
+  };
+  double dt_at[2] = {0, 0};
+  Bed bed[2];
+  TimestepReport ts;
+  for (int k = 0; k < 2; ++k) {
+    const double spc = k == 0 ? kDefaultSpc : 10;
+    const std::vector<std::string> o = {
+        "--pan.diameter=0.024",     "--pan.rim_height=0.05",
+        "--pan.segments=32",        "--pan.rpm=0",
+        "--pan.gradient_angle=0",   "--particles.diameters=0.002",
+        "--particles.counts=600",   "--particles.settle_time=0.32",
+        "--liquid.water_content=0", "--run.duration=0.06",
+        "--run.threads=1",          "--run.steps_per_contact=" + std::to_string(spc)};
+    {
+      const Scene sc = load_scene("", o);
+      const BuiltScene b = build_scene(sc, true);
+      ts = b.timestep;
+      dt_at[k] = b.system.dt;
+    }
+    Bed& out = bed[k];
+    // Over the last 0.06 s (sampled every 200 steps): the mean rms speed, and the contacts at
+    // the end.
+    int samples = 0;
+    double rms_sum = 0;
+    const PanRun r = run_pan(o, [&](const System& s, const BuiltScene& b) {
+      if (s.time < b.settle_end - 1e-12) return;
+      const ParticleStore& p = s.particles;
+      double v2 = 0;
+      for (size_t i = 0; i < p.size(); ++i) v2 += norm2(p.v[i]);
+      rms_sum += std::sqrt(v2 / double(p.size()));
+      out.rms_speed = rms_sum / ++samples;
+      out.contacts = 0;
+      for (uint8_t st : s.pairs.state) out.contacts += (st & kTouching) ? 1 : 0;
+    });
+    ASSERT_TRUE(r.guard.empty()) << "t_c / " << spc << ": " << r.guard;
+    ASSERT_TRUE(r.finite);
+  }
+  std::printf(
+      "dense bed: t_c / %g -> rms speed %.3g m/s, %d contacts; t_c / 10 -> %.3g m/s, %d "
+      "contacts (dt_packed = t_c / %.1f, dt_stable = t_c / %.1f)\n",
+      kDefaultSpc, bed[0].rms_speed, bed[0].contacts, bed[1].rms_speed, bed[1].contacts,
+      ts.tc_min / ts.dt_packed, ts.tc_min / ts.dt_stable);
+  EXPECT_LT(dt_at[0], ts.dt_packed);
+  EXPECT_GT(dt_at[1], ts.dt_packed);
+  EXPECT_LT(dt_at[1], ts.dt_stable);
+  EXPECT_LT(bed[0].rms_speed, 1e-3);
+  EXPECT_GT(bed[1].rms_speed, 3e-3);
+  EXPECT_LT(bed[1].contacts, bed[0].contacts);
+}
+
 // Gradient angle 0 (axis vertical: a turntable) and 90 deg (axis horizontal: a drum with one
 // closed end): no NaN, no instability, no guard; at 0 deg nothing spills either (at 90 deg a
 // sphere may roll out of the open end: GradientNinetyNothingEscapes).
@@ -980,6 +1043,13 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   EXPECT_NE(md.find("| cell speed |"), std::string::npos) << "order row";
   EXPECT_NE(md.find("cell-speed err"), std::string::npos) << "table column";
   EXPECT_TRUE(fs::exists(dir / "error_cell_speed.png"));
+  // e = 0.1: the packed-bed limit is t_c / 19.2, so only the t_c / 20 rung is within it, and
+  // the recommendation cannot be a coarser one.
+  EXPECT_NE(md.find("| dt within the packed-bed stability limit (a settled bed beyond it boils) "
+                    "| 20 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("**20**"), std::string::npos) << md;
   fs::remove_all(dir);
 }
 
