@@ -280,16 +280,33 @@ void WallMesh::triangles_near(const Vec3& p, double range, std::vector<uint32_t>
   for (size_t k = 0; k < out.size(); ++k) out[k] = by_distance[k].second;
 }
 
+bool WallMesh::face_contact(const Vec3& c, double radius, uint32_t t, WallContact* out) const {
+  const Impl& m = *impl_;
+  // planes[t].n is tri[t].n (one copy of it), so the whole contact comes from one 48-byte record.
+  const Impl::Plane& pl = m.planes[t];
+  const double s = dot(c - pl.v0, pl.n);
+  if (!(s >= 0 && s < radius - 1e-9)) return false;
+  out->point = c - s * pl.n;
+  out->normal = pl.n;
+  out->overlap = radius - std::abs(s);
+  out->triangle = t;
+  out->feature = kFeatureFace;
+  out->behind = false;
+  return true;
+}
+
 int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris, size_t n,
-                              WallContact* out, int max_out, double* clearance) const {
+                              WallContact* out, int max_out, double* clearance,
+                              SingleFaceBound* single_face) const {
   const Impl& m = *impl_;
   CandidateSlot slots[kMaxCandidates];
   int nbuf = 0;
   const double reach = radius + m.margin;
   // Smallest move of the centre that could let a rejected triangle pass the three distance
   // tests below (plane distance and point distance change by at most the move); 0 once one
-  // passed them.
-  double clear = INFINITY;
+  // passed them. clear_rejected: the same over the rejected ones only; passed: how many passed.
+  double clear = INFINITY, clear_rejected = INFINITY;
+  int passed = 0;
   uint32_t face_plane = UINT32_MAX;  // plane of a front face contact found so far
   for (size_t i = 0; i < n; ++i) {
     const uint32_t t = tris[i];
@@ -298,7 +315,8 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     // clear of the plane in front (s >= r) or beyond the back-side reach cannot touch it.
     const double s_plane = dot(c - m.planes[t].v0, m.planes[t].n);
     if (s_plane >= radius || s_plane < -reach) {
-      clear = std::min(clear, s_plane >= radius ? s_plane - radius : -reach - s_plane);
+      clear_rejected =
+          std::min(clear_rejected, s_plane >= radius ? s_plane - radius : -reach - s_plane);
       continue;
     }
     const TriData& d = m.tri[t];
@@ -312,17 +330,19 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     const Vec3 diff = c - cand.point;
     const double d2 = norm2(diff);
     if (d2 > reach * reach) {
-      clear = std::min(clear, std::sqrt(d2) - reach);
+      clear_rejected = std::min(clear_rejected, std::sqrt(d2) - reach);
       continue;
     }
     // In front of this triangle's plane, the centre is behind no feature of it (a back-side
     // edge or vertex contact needs the centre behind every face around it, this one included):
     // only a front contact is possible, and it needs distance < radius.
     if (s_plane >= 0 && d2 >= radius * radius) {
-      clear = std::min(clear, std::min(s_plane, std::sqrt(d2) - radius));  // to go behind, or in
+      // to go behind, or in
+      clear_rejected = std::min(clear_rejected, std::min(s_plane, std::sqrt(d2) - radius));
       continue;
     }
     clear = 0;
+    ++passed;
     cand.triangle = t;
     bool boundary = false, behind = true;
     double dist;
@@ -397,7 +417,25 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
     o.feature = cand.feature;
     o.behind = cand.behind;
   }
+  clear = std::min(clear, clear_rejected);
   if (clearance) *clearance = std::max(clear, 0.0);
+  if (single_face) {
+    single_face->triangle = SingleFaceBound::kNoTriangle;
+    if (passed == 1 && nout == 1 && out[0].feature == kFeatureFace && !out[0].behind) {
+      // The face region: the projection q of the centre stays inside the triangle while it
+      // moves less than q's distance to the nearest edge line (q moves no more than c).
+      const uint32_t t = out[0].triangle;
+      const TriData& d = m.tri[t];
+      const Vec3& q = out[0].point;
+      double inside = INFINITY;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 e = d.v[(k + 1) % 3] - d.v[k];
+        inside = std::min(inside, norm(cross(e, q - d.v[k])) / norm(e));
+      }
+      single_face->triangle = t;
+      single_face->margin = std::min(clear_rejected, inside);
+    }
+  }
   return nout;
 }
 

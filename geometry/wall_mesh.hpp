@@ -53,6 +53,17 @@ struct WallContact {
 
 enum : uint8_t { kFeatureFace = 0, kFeatureEdge0 = 1, kFeatureVertex0 = 4 };
 
+// What sphere_contacts can promise about the query's neighbourhood when its one contact is a
+// front face contact: while the centre stays within `margin` (m) of the query's centre (same
+// radius, same candidates), and face_contact finds it still in front of the face and touching
+// it, sphere_contacts would again give exactly one contact, that face contact, as face_contact
+// computes it alone. triangle = kNoTriangle: no such promise.
+struct SingleFaceBound {
+  static constexpr uint32_t kNoTriangle = UINT32_MAX;
+  uint32_t triangle = kNoTriangle;
+  double margin = 0;
+};
+
 // Closest point on triangle (a, b, c) to p, Ericson's region method. `feature` gets the region
 // with the numbering of WallContact::feature.
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
@@ -100,8 +111,18 @@ class WallMesh {
   // clearance (optional): 0 if some candidate came within the contact tests' range; else how
   // far (m) the centre may move, any direction, before one could: until then the same
   // candidates give no contact, whatever max_out.
+  // single_face (optional): see SingleFaceBound. It holds when no candidate but the contact's
+  // triangle came within the distance tests' range; the margin is the lesser of that clearance
+  // and the distance of the centre's projection from the triangle's edges (its face region).
   int sphere_contacts(const Vec3& centre, double radius, const uint32_t* tris, size_t n,
-                      WallContact* out, int max_out, double* clearance = nullptr) const;
+                      WallContact* out, int max_out, double* clearance = nullptr,
+                      SingleFaceBound* single_face = nullptr) const;
+  // The front face contact of the sphere with triangle t, computed as sphere_contacts computes
+  // it (the same operations, so bit for bit the same contact where single_face promised it).
+  // False, and nothing written, unless the centre's plane distance s is in [0, radius - 1 nm):
+  // in front, and touching with a nanometre to spare for the round-off of sphere_contacts' own
+  // distance test (its closest point is computed another way).
+  bool face_contact(const Vec3& centre, double radius, uint32_t t, WallContact* out) const;
 
   // Unsigned distance to the mesh and the closest point on it (CGAL accelerated).
   double distance(const Vec3& p) const;

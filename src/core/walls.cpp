@@ -171,15 +171,26 @@ int WallSet::hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, Wal
     if (b == e) continue;
     const PanPose& pose = poses_[m];
     const Vec3 xb = pose.to_body(x);
-    if (last && norm2(xb - last[m].x_body) < last[m].clear2) continue;
-    double clear = 0;
-    const int got = meshes[m].mesh->sphere_contacts(xb, range, cand_.data() + b, e - b, local,
-                                                    std::min(kMaxWallHits, max - count), &clear);
-    if (last) {
-      // 1 nm less than the clearance: round-off in the transformed centre and in the tests is
-      // some 1e-17 m, and the next query sees at most the clearance's worth of motion.
-      const double safe = clear - 1e-9;
-      last[m] = {xb, got == 0 && safe > 0 ? safe * safe : -1};
+    const WallMesh& mesh = *meshes[m].mesh;
+    int got = 0;
+    const bool recorded = last && norm2(xb - last[m].x_body) < last[m].clear2;
+    if (recorded && last[m].face == SingleFaceBound::kNoTriangle) continue;  // still no contact
+    if (recorded && mesh.face_contact(xb, range, last[m].face, local)) {
+      got = 1;  // still that face contact
+    } else {
+      double clear = 0;
+      SingleFaceBound face;
+      got =
+          mesh.sphere_contacts(xb, range, cand_.data() + b, e - b, local,
+                               std::min(kMaxWallHits, max - count), &clear, last ? &face : nullptr);
+      if (last) {
+        // 1 nm less than the bound: round-off in the transformed centre and in the tests is
+        // some 1e-17 m, and the next query sees at most the bound's worth of motion.
+        const double safe = (got == 0 ? clear : face.margin) - 1e-9;
+        const bool holds = safe > 0 && (got == 0 || face.triangle != SingleFaceBound::kNoTriangle);
+        last[m] = {xb, holds ? safe * safe : -1,
+                   got == 0 ? SingleFaceBound::kNoTriangle : face.triangle};
+      }
     }
     for (int c = 0; c < got; ++c) {
       WallHit& h = out[count++];
@@ -201,6 +212,7 @@ bool WallSet::quiet(const Vec3& x, int64_t near_slot) const {
   const QuietQuery* last = &quiet_[near_slot * nm];
   for (size_t m = 0; m < nm; ++m) {
     if (cand_start_[near_slot * nm + m] == cand_start_[near_slot * nm + m + 1]) continue;
+    if (last[m].face != SingleFaceBound::kNoTriangle) return false;  // a face contact
     if (!(norm2(poses_[m].to_body(x) - last[m].x_body) < last[m].clear2)) return false;
   }
   return true;

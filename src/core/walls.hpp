@@ -15,10 +15,9 @@
 
 #include "core/particles.hpp"
 #include "geometry/pan_motion.hpp"
+#include "geometry/wall_mesh.hpp"
 
 namespace pellet {
-
-class WallMesh;  // geometry/wall_mesh.hpp
 
 // Half-space wall: particles live where dot(x - point, normal) > 0.
 struct PlaneWall {
@@ -188,13 +187,16 @@ class WallSet {
   std::vector<uint32_t> cand_start_;  // CSR into cand_, one range per (near particle, mesh)
   std::vector<uint32_t> cand_;        // triangle indices
   std::vector<PanPose> poses_;        // per mesh, at the prepared time
-  // Per (near particle, mesh): where the stepper's last query found no contact, and the squared
-  // distance it may move from there before the next (-1: query). Written by hits() with
-  // use_record (each near slot by one thread, always with its own particle's radius and type);
-  // reset by every candidate build.
+  // Per (near particle, mesh): where the stepper's last full query was, and the squared
+  // distance it may move from there before the next (-1: query). Within it the query's result
+  // holds: no contact (face = kNoTriangle), or the one front face contact on triangle `face`
+  // (WallMesh::face_contact; SingleFaceBound). Written by hits() with use_record (each near
+  // slot by one thread, always with its own particle's radius and type); reset by every
+  // candidate build.
   struct QuietQuery {
     Vec3 x_body;
     double clear2 = -1;
+    uint32_t face = SingleFaceBound::kNoTriangle;
   };
   mutable std::vector<QuietQuery> quiet_;
 };

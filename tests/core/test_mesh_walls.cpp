@@ -779,25 +779,25 @@ TEST(MeshWallCandidates, SphereFlyingAtThePlateFindsItBeforeTouching) {
   EXPECT_GT(s.particles.v[0].z, 0.1) << "it bounced";
 }
 
-// The stepper's hits skip a particle whose last query found no contact until it has moved its
-// clearance: a sphere descending onto the spinning, tilted pan in small steps gets the same
-// hits as a query without the record, and is skipped while far (WallSet::quiet).
-TEST(MeshWallCandidates, QuietParticlesGetTheSameHitsAsAQuery) {
+// A sphere of radius kR moved along body-frame positions path(k), k = 0..steps, over the
+// spinning (4.08 rad/s), tilted (40 deg) pan of 48 segments, one step of 1e-5 s per k. At each
+// step its hits with the record (use_record: the stepper's) must equal those of a query without
+// it, bit for bit; observe(quiet, hits, count) sees each step. skin: deep enough to keep the
+// candidates for the whole way.
+template <class Path, class Observe>
+void expect_recorded_hits_equal_queries(double skin, int steps, Path path, Observe observe) {
   System s = make_scene(0.5, 0.3, 1e-5);
   PanMotion motion;
   motion.omega = 4.08;
   motion.tilt = 40 * kPi / 180;
   add_mesh(s, std::make_shared<const WallMesh>(make_pan(0.28, 0.07, 48, 6)), motion);
-  s.walls.configure(0.02, 0.0);  // a skin deep enough to keep the candidates for the whole way
-  const Vec3 body0{0.05, 0.03, 0.012};  // 12 mm above the pan bottom (body frame)
-  s.particles.add(pan_pose_at(motion, 0).to_world(body0), kR, kDensity, 0);
+  s.walls.configure(skin, 0.0);
+  s.particles.add(pan_pose_at(motion, 0).to_world(path(0)), kR, kDensity, 0);
   s.walls.build_candidates(s.particles, 0);
   ASSERT_GE(s.walls.near_slot(0), 0);
-  int quiet_steps = 0, touching_steps = 0;
-  for (int k = 0; k < 4000; ++k) {
+  for (int k = 0; k <= steps; ++k) {
     s.walls.prepare(k * 1e-5);
-    // Down to 1 mm into the bottom, turning with the pan.
-    const Vec3 x = s.walls.pose(0).to_world(body0 - Vec3{0, 0, 0.013 * k / 4000.0});
+    const Vec3 x = s.walls.pose(0).to_world(path(k));
     WallHit a[kMaxWallHits], b[kMaxWallHits];
     const bool quiet = s.walls.quiet(x, s.walls.near_slot(0));
     const int na =
@@ -805,15 +805,61 @@ TEST(MeshWallCandidates, QuietParticlesGetTheSameHitsAsAQuery) {
     const int nb = s.walls.hits(x, kR, 0, s.walls.near_slot(0), b, kMaxWallHits);
     ASSERT_EQ(na, nb) << k;
     for (int h = 0; h < na; ++h) {
-      EXPECT_EQ(a[h].overlap, b[h].overlap) << k;
-      EXPECT_EQ(a[h].normal, b[h].normal) << k;
+      ASSERT_EQ(a[h].overlap, b[h].overlap) << k;
+      ASSERT_EQ(a[h].normal, b[h].normal) << k;
+      ASSERT_EQ(a[h].point, b[h].point) << k;
+      ASSERT_EQ(a[h].wall_velocity, b[h].wall_velocity) << k;
+      ASSERT_EQ(a[h].behind, b[h].behind) << k;
     }
     EXPECT_TRUE(!quiet || na == 0) << k;
-    quiet_steps += quiet;
-    touching_steps += nb > 0 && b[0].overlap > 0;
+    observe(quiet, b, nb);
   }
+}
+
+// The stepper's hits skip a particle whose last query found no contact until it has moved its
+// clearance: a sphere descending onto the pan in small steps gets the same hits as a query
+// without the record, and is skipped while far (WallSet::quiet).
+TEST(MeshWallCandidates, QuietParticlesGetTheSameHitsAsAQuery) {
+  const Vec3 body0{0.05, 0.03, 0.012};  // 12 mm above the pan bottom (body frame)
+  int quiet_steps = 0, touching_steps = 0;
+  // Down to 1 mm into the bottom, turning with the pan.
+  expect_recorded_hits_equal_queries(
+      0.02, 4000,
+      [&](int k) {
+        return body0 - Vec3{0, 0, 0.013 * k / 4000.0};
+      },
+      [&](bool quiet, const WallHit* h, int n) {
+        quiet_steps += quiet;
+        touching_steps += n > 0 && h[0].overlap > 0;
+      });
   EXPECT_GT(quiet_steps, 2000);    // skipped for most of the 10 mm approach
   EXPECT_GT(touching_steps, 200);  // and queried again once within reach
+}
+
+// A particle whose last query gave one front face contact gets that contact from the face
+// alone until it has moved the query's margin (SingleFaceBound): a sphere pressed 0.1 mm into
+// the bottom of the pan, dragged across it (over many triangles) into the rim corner and then
+// along the rim (two contacts, over several rim facets), gets the same hits bit for bit as
+// queries without the record.
+TEST(MeshWallCandidates, FaceRecordsGetTheSameHitsAsAQuery) {
+  // Body frame (m): across the bottom to 1.5 mm inside the rim's facets, then 0.5 rad along it.
+  const double z = kR - 1e-4, rho = 0.1385, a0 = 0.3;
+  const Vec3 from{0.02, 0.01, z}, corner{rho * std::cos(a0), rho * std::sin(a0), z};
+  const int steps = 8000;
+  auto path = [&](int k) {
+    const double u = double(k) / steps;
+    if (u < 0.75) return from + (u / 0.75) * (corner - from);
+    const double a = a0 + 0.5 * (u - 0.75) / 0.25;
+    return Vec3{rho * std::cos(a), rho * std::sin(a), z};
+  };
+  int one_contact = 0, two_contacts = 0;
+  expect_recorded_hits_equal_queries(0.3, steps, path, [&](bool, const WallHit*, int n) {
+    one_contact += n == 1;
+    two_contacts += n == 2;
+  });
+  std::printf("face record: %d steps with one contact, %d with two\n", one_contact, two_contacts);
+  EXPECT_GT(one_contact, 5500);   // across the bottom
+  EXPECT_GT(two_contacts, 1500);  // and along the rim
 }
 
 // The candidate triangles are reused until a particle may have moved one wall skin relative to

@@ -382,6 +382,14 @@ TEST_F(PlateContacts, ClearanceIsTheGapOnAFlatFace) {
   EXPECT_EQ(clear, 0.0);
 }
 
+// The candidates the wall stage keeps for a sphere (c, r): within 2 r + skin (2 mm) + the
+// back-side margin, nearest first.
+std::vector<uint32_t> stage_candidates(const WallMesh& wall, const Vec3& c, double r) {
+  std::vector<uint32_t> near;
+  wall.triangles_near(c, 2 * r + 0.002 + wall.backside_margin(), near, true);
+  return near;
+}
+
 // Against the pan's curved rim, edges and vertices: every move shorter than the clearance
 // (random directions, also straight at the nearest point of the mesh) keeps the same candidates
 // free of contact, for the range the wall stage uses (candidates within 2 r + skin).
@@ -393,8 +401,7 @@ TEST(PanContacts, MovesWithinTheClearanceGiveNoContact) {
     const double r = 0.0005 + 0.0075 * rng.next();
     const double a = 2 * kPi * rng.next(), rho = 0.16 * std::sqrt(rng.next());
     const Vec3 c{rho * std::cos(a), rho * std::sin(a), -0.01 + 0.09 * rng.next()};
-    std::vector<uint32_t> near;
-    wall.triangles_near(c, 2 * r + 0.002 + wall.backside_margin(), near, true);
+    const std::vector<uint32_t> near = stage_candidates(wall, c, r);
     if (near.empty()) continue;
     WallContact out[8];
     double clear = -1;
@@ -416,6 +423,76 @@ TEST(PanContacts, MovesWithinTheClearanceGiveNoContact) {
   }
   std::printf("[ mesh ] %d clear spheres, %d moves within their clearance\n", sampled, moves);
   EXPECT_GT(sampled, 300);
+}
+
+// The single-face promise (SingleFaceBound): a sphere whose one contact is a front face contact
+// and whose other candidates stay out of reach gets, for every move shorter than the margin
+// that face_contact accepts (random directions, also straight into the face and in its plane),
+// exactly that contact again, bit for bit what face_contact computes; and face_contact refuses
+// where the sphere has let go of the face. Also checked at the touching threshold: a move out
+// along the normal to 2 nm short of letting go is accepted, 1 nm beyond refused.
+TEST(PanContacts, MovesWithinTheFaceMarginGiveTheSameFaceContact) {
+  const WallMesh wall(make_pan(0.28, 0.07, 48, 6));
+  Rng rng{12};
+  int promised = 0, moves = 0, refused = 0, thresholds = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const double r = 0.0005 + 0.0075 * rng.next();
+    const double a = 2 * kPi * rng.next(), rho = 0.145 * std::sqrt(rng.next());
+    // On the bottom (z = 0) or on the rim (rho = 0.14), overlapping by up to a fifth of r.
+    const bool rim = rng.next() < 0.3;
+    const double depth = 0.2 * r * rng.next();
+    const Vec3 c = rim ? Vec3{(0.14 - r + depth) * std::cos(a), (0.14 - r + depth) * std::sin(a),
+                              0.06 * rng.next()}
+                       : Vec3{rho * std::cos(a), rho * std::sin(a), r - depth};
+    const std::vector<uint32_t> near = stage_candidates(wall, c, r);
+    WallContact out[8];
+    SingleFaceBound face;
+    const int n = wall.sphere_contacts(c, r, near.data(), near.size(), out, 8, nullptr, &face);
+    if (face.triangle == SingleFaceBound::kNoTriangle) continue;
+    ASSERT_EQ(n, 1) << i;
+    ASSERT_EQ(out[0].feature, kFeatureFace) << i;
+    ASSERT_GT(face.margin, 0) << i;
+    ++promised;
+    const Vec3 nrm = wall.normal(face.triangle);
+    auto check = [&](const Vec3& moved, const char* what) {
+      WallContact again[8], alone;
+      const int got = wall.sphere_contacts(moved, r, near.data(), near.size(), again, 8);
+      if (!wall.face_contact(moved, r, face.triangle, &alone)) {
+        ++refused;
+        EXPECT_TRUE(got == 0 || again[0].feature != kFeatureFace || again[0].behind)
+            << what << ", sample " << i;
+        return false;
+      }
+      ++moves;
+      EXPECT_EQ(got, 1) << what << ", sample " << i << " margin " << face.margin;
+      EXPECT_EQ(again[0].triangle, face.triangle) << what;
+      EXPECT_EQ(again[0].feature, kFeatureFace) << what;
+      EXPECT_FALSE(again[0].behind) << what;
+      EXPECT_EQ(again[0].overlap, alone.overlap) << what;
+      EXPECT_EQ(again[0].point, alone.point) << what;
+      EXPECT_EQ(again[0].normal, alone.normal) << what;
+      return true;
+    };
+    for (int k = 0; k < 20; ++k) {
+      Vec3 dir = {rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5};
+      if (k == 0) dir = -nrm;                       // into the face
+      if (k == 1) dir = dir - dot(dir, nrm) * nrm;  // in its plane
+      dir = normalized(dir);
+      check(c + (0.999 * face.margin * (k < 2 ? 1.0 : rng.next())) * dir, "move");
+    }
+    if (out[0].overlap + 1e-9 < 0.999 * face.margin) {
+      ++thresholds;
+      EXPECT_TRUE(check(c + (out[0].overlap - 2e-9) * nrm, "2 nm short of letting go"));
+      EXPECT_FALSE(check(c + (out[0].overlap + 1e-9) * nrm, "1 nm beyond"));
+    }
+  }
+  std::printf(
+      "[ mesh ] %d single-face contacts: %d moves within their margin taken, %d refused; "
+      "%d threshold checks\n",
+      promised, moves, refused, thresholds);
+  EXPECT_GT(promised, 1000);
+  EXPECT_GT(moves, 10 * promised);
+  EXPECT_GT(thresholds, 500);
 }
 
 TEST(WallMeshErrors, EmptyMeshThrows) {
