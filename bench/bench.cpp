@@ -3,9 +3,10 @@
 //                [--measure-skin S1,S2] [--repeat R] [--state FILE | --bed FILE]
 // --state FILE: load the settled, spun-up bed from FILE (a checkpoint) when it exists and was
 // made from the same scene; otherwise prepare it and save it there.
-// --bed FILE: place the particles of another scene's checkpoint (the same particles: ids, types,
-// radii) in this one, without their contact history, e.g. the dry bed in the wet scene: the
-// cost of the bridge law on the same contacts.
+// --bed FILE: place the particles of another scene's checkpoint (the same size classes and
+// counts) in this one, without their contact history, e.g. the dry bed in the wet scene: the
+// cost of the bridge law on the same contacts. It is the scene's particles.bed with
+// particles.settle_time = 0 (scene/scene_build.cpp), timed from the first step.
 // Builds the scene, settles the charge (particles.settle_time, pan at rest), spins the pan for
 // run.duration (a warm-up), then times --steps steps for each thread count and prints
 // particle-steps/s, ms/step, the stage breakdown and peak memory per particle.
@@ -83,33 +84,6 @@ static std::string g_state;  // --state: checkpoint of the settled, spun-up bed 
 static std::string g_bed;    // --bed: another scene's bed to place in this one
 static int g_repeat = 1;     // --repeat: timed runs per setting, the fastest is reported
 
-// --bed: the positions, velocities and spins of the checkpoint at `path` in this scene's System
-// (its particles' liquid kept); the lists and wall history start empty, so the first steps find
-// the contacts afresh (a wet scene's bridges form at them).
-static void place_bed(System& s, const std::string& path) {
-  double t = 0;
-  ParticleStore bed = io::load_checkpoint_particles(path, &t);
-  const ParticleStore& p = s.particles;
-  auto fail = [&](const std::string& why) {
-    throw std::runtime_error("--bed " + path + ": " + why);
-  };
-  if (bed.size() != p.size())
-    fail(std::to_string(bed.size()) + " particles, the scene has " + std::to_string(p.size()));
-  std::vector<int64_t> at(p.size(), -1);  // scene index of each id
-  for (size_t i = 0; i < p.size(); ++i)
-    if (size_t(p.id[i]) < at.size()) at[size_t(p.id[i])] = int64_t(i);
-  for (size_t k = 0; k < bed.size(); ++k) {
-    const int64_t j = size_t(bed.id[k]) < at.size() ? at[size_t(bed.id[k])] : -1;
-    if (j < 0) fail("particle id " + std::to_string(bed.id[k]) + " is not in the scene");
-    if (bed.type[k] != p.type[j] || bed.radius[k] != p.radius[j])
-      fail("particle id " + std::to_string(bed.id[k]) + " has another type or radius here");
-    bed.liquid[k] = p.liquid[j];
-  }
-  s.particles = std::move(bed);
-  s.time = t;
-  s.primed = false;
-}
-
 template <class C>
 static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t steps,
                     const std::vector<int>& threads) {
@@ -120,11 +94,9 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t ste
   const GuardLimits limits = guard_limits(sc, b);
   const auto t0 = std::chrono::steady_clock::now();
   set_pan_motion(b, true);
-  if (!g_bed.empty()) {
-    place_bed(s, g_bed);
-    std::printf(
-        "scene: %zu particles, the bed of %s placed in it (t = %.3g s; no contact history)\n",
-        s.particles.size(), g_bed.c_str(), s.time);
+  if (!g_bed.empty()) {  // placed by build_scene (particles.bed)
+    std::printf("scene: %zu particles, the bed of %s placed in it (no contact history)\n",
+                s.particles.size(), g_bed.c_str());
   } else if (!g_state.empty() && std::ifstream(g_state).good()) {
     io::CheckpointMeta meta;
     io::load_checkpoint(g_state, s, meta);
@@ -388,9 +360,11 @@ int main(int argc, char** argv) {
         steps = uint64_t(v);
       } else if (a == "--state" && k + 1 < argc)
         g_state = argv[++k];
-      else if (a == "--bed" && k + 1 < argc)
+      else if (a == "--bed" && k + 1 < argc) {
         g_bed = argv[++k];
-      else if (a == "--repeat" && k + 1 < argc)
+        overrides.push_back("--particles.bed=" + g_bed);
+        overrides.push_back("--particles.settle_time=0");
+      } else if (a == "--repeat" && k + 1 < argc)
         g_repeat = int(std::max(1LL, parse_integer(a, argv[++k])));
       else if (a == "--measure-skin" && k + 1 < argc)
         g_measure_skin = parse_list(a, argv[++k], parse_positive);

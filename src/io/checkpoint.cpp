@@ -689,12 +689,6 @@ CheckpointBed load_checkpoint_bed(const std::string& path) {
   return bed;
 }
 
-ParticleStore load_checkpoint_particles(const std::string& path, double* time) {
-  CheckpointBed bed = load_checkpoint_bed(path);
-  if (time) *time = bed.time;
-  return std::move(bed.particles);
-}
-
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   Loaded L = read_checked(path, &s);
 

@@ -39,14 +39,11 @@ void save_checkpoint(const std::string& path, const System& s, const CheckpointM
 // meta.scene_text with the scene if that matters.
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta);
 
-// The particles and clock of a checkpoint alone, from any scene: its file and structure are
-// checked as load_checkpoint checks them, not its fit to a scene. For placing one scene's bed in
-// another (the bench times the wet law on the dry bed); the contact history is not kept.
-// Throws std::runtime_error naming `path` as load_checkpoint does.
-ParticleStore load_checkpoint_particles(const std::string& path, double* time);
-
 // A checkpoint's particles with its clock and the motion and triangle count of each mesh wall,
-// for starting another scene from its bed (scene key particles.bed), checked as above.
+// from any scene, for starting another scene from its bed (scene key particles.bed; the bench's
+// --bed). Its file and structure are checked as load_checkpoint checks them, not its fit to a
+// scene; the contact history is not kept. Throws std::runtime_error naming `path` as
+// load_checkpoint does.
 struct CheckpointBed {
   ParticleStore particles;
   double time = 0;  // s

@@ -280,7 +280,19 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
 
   // Time step.
   b.timestep = analyse_timestep(s.contacts, b.type_mass, true, damping);
+  // dt = auto: t_c / run.steps_per_contact, but within the packed-bed limit, which is the
+  // tighter one for restitutions below 0.1 (t_c / 24.7 at e = 0.05; core/timestep.hpp).
   s.dt = sc.run.dt > 0 ? sc.run.dt : b.timestep.tc_min / sc.run.steps_per_contact;
+  if (!(sc.run.dt > 0) && s.dt > b.timestep.dt_packed) {
+    char note[240];
+    std::snprintf(note, sizeof note,
+                  "dt = auto: t_c / %g = %.3e s would be beyond the packed-bed stability limit; "
+                  "dt = that limit, %.3e s = t_c / %.1f (%s)",
+                  sc.run.steps_per_contact, s.dt, b.timestep.dt_packed,
+                  b.timestep.tc_min / b.timestep.dt_packed, b.timestep.packed_pair.c_str());
+    b.notes.push_back(note);
+    s.dt = b.timestep.dt_packed;
+  }
   const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
   const double skin = sc.run.skin > 0 ? sc.run.skin : auto_skin(rmin, s.dt);
   s.pairs.configure(skin, 0);

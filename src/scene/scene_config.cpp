@@ -216,7 +216,9 @@ const std::vector<Key>& keys() {
     };
     dt.get = [](const Scene& s) { return s.run.dt == 0 ? std::string("auto") : fmt(s.run.dt); };
     k.push_back(dt);
-    k.push_back(dbl("run.steps_per_contact", "-", "steps per smallest contact time for dt = auto",
+    k.push_back(dbl("run.steps_per_contact", "-",
+                    "steps per smallest contact time for dt = auto (which also keeps within the "
+                    "packed-bed stability limit)",
                     [](Scene& s) -> double& { return s.run.steps_per_contact; }));
     k.push_back(boolean("run.force_dt", "run even if dt is beyond the stability limit",
                         [](Scene& s) -> bool& { return s.run.force_dt; }));

@@ -341,16 +341,17 @@ TEST_F(CheckpointErrors, SceneMismatch) {
   EXPECT_MESSAGE(load_error(*good_, meshes), "wall count mismatch");
 }
 
-// The particles alone load into no scene: every array as saved, with the clock; the file's own
-// checks still apply (the bench places one scene's bed in another this way).
+// The bed alone (particles, clock, pans) loads into no scene: every array as saved, with the
+// clock; the file's own checks still apply (particles.bed places one run's bed in another scene
+// this way).
 TEST_F(CheckpointErrors, ParticlesAloneIgnoreTheSceneButNotTheFile) {
   System s = plane_box(60);
   Stepper<NoCohesion>().run(s, 50);
   const fs::path file = scratch_dir() / "particles.ckpt";
   write_bytes(file, *good_);
-  double t = -1;
-  const ParticleStore p = io::load_checkpoint_particles(file.string(), &t);
-  EXPECT_EQ(t, s.time);
+  const io::CheckpointBed bed = io::load_checkpoint_bed(file.string());
+  const ParticleStore& p = bed.particles;
+  EXPECT_EQ(bed.time, s.time);
   ASSERT_EQ(p.size(), s.particles.size());
   for (size_t i = 0; i < p.size(); ++i) {
     EXPECT_EQ(p.x[i], s.particles.x[i]) << i;
@@ -363,7 +364,7 @@ TEST_F(CheckpointErrors, ParticlesAloneIgnoreTheSceneButNotTheFile) {
   b[good_->size() / 3] ^= 0x10;
   write_bytes(file, b);
   try {
-    io::load_checkpoint_particles(file.string(), nullptr);
+    io::load_checkpoint_bed(file.string());
     ADD_FAILURE() << "a corrupted file loaded";
   } catch (const std::runtime_error& e) {
     EXPECT_MESSAGE(std::string(e.what()), "checksum");

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -690,21 +691,30 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
   };
   double dt_at[2] = {0, 0};
   Bed bed[2];
+  const std::vector<std::string> scene = {
+      "--pan.diameter=0.024",     "--pan.rim_height=0.05",
+      "--pan.segments=32",        "--pan.rpm=0",
+      "--pan.gradient_angle=0",   "--particles.diameters=0.002",
+      "--particles.counts=600",   "--particles.settle_time=0.32",
+      "--liquid.water_content=0", "--run.duration=0.06",
+      "--run.threads=1"};
   TimestepReport ts;
+  {
+    const Scene sc = load_scene("", scene);
+    ts = build_scene(sc, false).timestep;
+  }
   for (int k = 0; k < 2; ++k) {
+    // dt = auto, then t_c / 10 given as run.dt (dt = auto would stop at the packed-bed limit).
     const double spc = k == 0 ? kDefaultSpc : 10;
-    const std::vector<std::string> o = {
-        "--pan.diameter=0.024",     "--pan.rim_height=0.05",
-        "--pan.segments=32",        "--pan.rpm=0",
-        "--pan.gradient_angle=0",   "--particles.diameters=0.002",
-        "--particles.counts=600",   "--particles.settle_time=0.32",
-        "--liquid.water_content=0", "--run.duration=0.06",
-        "--run.threads=1",          "--run.steps_per_contact=" + std::to_string(spc)};
+    std::vector<std::string> o = scene;
+    if (k == 1) {
+      char dt[40];
+      std::snprintf(dt, sizeof dt, "--run.dt=%.17g", ts.tc_min / 10);
+      o.push_back(dt);
+    }
     {
       const Scene sc = load_scene("", o);
-      const BuiltScene b = build_scene(sc, true);
-      ts = b.timestep;
-      dt_at[k] = b.system.dt;
+      dt_at[k] = build_scene(sc, false).system.dt;
     }
     Bed& out = bed[k];
     // Over the last 0.06 s (sampled every 200 steps): the mean rms speed, and the contacts at
@@ -735,6 +745,28 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
   EXPECT_LT(bed[0].rms_speed, 1e-3);
   EXPECT_GT(bed[1].rms_speed, 3e-3);
   EXPECT_LT(bed[1].contacts, bed[0].contacts);
+}
+
+// dt = auto keeps within the packed-bed limit: t_c / 20 for e = 0.1 (the limit is t_c / 19.2),
+// the limit itself for e = 0.05 (t_c / 24.7), with a note saying so; an explicit run.dt is
+// taken as given.
+TEST(Extreme, AutoDtStaysWithinThePackedBedLimit) {
+  for (double e : {0.1, 0.05}) {
+    const std::vector<std::string> o = {"--contact.restitution=" + std::to_string(e),
+                                        "--particles.diameters=0.002", "--particles.counts=10"};
+    const BuiltScene b = build_scene(load_scene("", o), false);
+    const TimestepReport& ts = b.timestep;
+    const bool limited = ts.tc_min / kDefaultSpc > ts.dt_packed;
+    EXPECT_EQ(limited, e < 0.1) << e;
+    EXPECT_EQ(b.system.dt, limited ? ts.dt_packed : ts.tc_min / kDefaultSpc) << e;
+    const bool noted = std::any_of(b.notes.begin(), b.notes.end(), [](const std::string& n) {
+      return n.find("packed-bed stability limit") != std::string::npos;
+    });
+    EXPECT_EQ(noted, limited) << e;
+    std::vector<std::string> given = o;
+    given.push_back("--run.dt=2e-5");
+    EXPECT_EQ(build_scene(load_scene("", given), false).system.dt, 2e-5) << e;
+  }
 }
 
 // Gradient angle 0 (axis vertical: a turntable) and 90 deg (axis horizontal: a drum with one
