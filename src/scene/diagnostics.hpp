@@ -53,8 +53,10 @@ std::string check_guards(const System& s, const GuardLimits& g);
 // The charge when the pan starts to spin: the rms speed of the particles in the pan (m/s)
 // against the rim speed |omega| R it is about to be spun at. Above a tenth of the rim speed the
 // charge is still falling or sliding from the fill: the settling did not finish, and the start
-// of the spinning run carries that motion (a settled charge in the resting pan is at rest: the
-// quick scene's creeps at 3-8 mm/s, against a rim speed of 0.57 m/s).
+// of the spinning run carries that motion. A settled charge in the resting pan is at rest: the
+// quick scene's bed at about 1e-6 m/s median; its rms speed of 3-8 mm/s, against a rim speed of
+// 0.57 m/s, is carried by a dozen fine doublets rolling in the pan's corner (the model has no
+// rolling resistance, model.md).
 struct SettleCheck {
   double rms_speed = 0, rim_speed = 0;  // m/s
   size_t particles = 0;                 // in the pan
