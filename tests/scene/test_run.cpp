@@ -232,6 +232,14 @@ TEST(RunEndToEnd, LogLinesCountFramesAndGiveTheEta) {
                       "0.05 s"),
             std::string::npos)
       << text;
+  // A pan that never spins (pan.rpm = 0) has no spin start: nothing is said of one.
+  const std::string resting = pelletizer_output("run " + tiny_scene(0.05) +
+                                                    " --liquid.water_content=0 --pan.rpm=0 "
+                                                    "--output.dir=" +
+                                                    (kDir / "resting").string(),
+                                                &rc);
+  ASSERT_EQ(rc, 0) << resting;
+  EXPECT_EQ(resting.find("starts to spin"), std::string::npos) << resting;
 }
 
 // The run's end falls between two frames (0.16 s at 40 frames/s): the series still ends with
