@@ -115,7 +115,9 @@ class WallSet {
   // use_record (the stepper's, which always passes each slot's own particle): a mesh whose
   // candidates gave no contact at the slot's last recorded query is not queried again until
   // the particle has moved (body frame) the clearance sphere_contacts reported, which gives the
-  // same count of 0; each query made is recorded.
+  // same count of 0; one whose query gave a lone front face contact gets it from the face alone
+  // (WallMesh::face_contact) until the particle has moved the query's SingleFaceBound margin,
+  // or has let go of the face. The result is the same bit for bit; each query made is recorded.
   int hits(const Vec3& x, double r, uint16_t type, int64_t near_slot, WallHit* out, int max,
            bool use_record = false) const;
   // True when hits(x, ..., near_slot, ..., use_record = true) would query no wall: the count is
