@@ -23,6 +23,8 @@ class ContactTable {
   int n_wall_materials() const { return n_walls_; }
 
   const law::PairMaterial& pair(int a, int b) const { return pp_[size_t(a) * n_types_ + b]; }
+  // The pair table as one array, row-major (pair(a, b) is [a * n_types() + b]); null if empty.
+  const law::PairMaterial* pair_materials() const { return pp_.empty() ? nullptr : pp_.data(); }
   const law::PairMaterial& wall(int wall_material, int type) const {
     return pw_[size_t(wall_material) * n_types_ + type];
   }

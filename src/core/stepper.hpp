@@ -390,116 +390,126 @@ class Stepper {
   // from the pair's own radii and masses; the same values either way.
   template <bool kTypeTable>
   void pair_forces_with(System& s) const {
-    ParticleStore& p = s.particles;
-    NeighborList& nl = s.pairs;
-    const double dt = s.dt;
-    const int64_t n = static_cast<int64_t>(p.size());
-    const ContactTable& table = s.contacts;
-    // Each pair's contribution to its partner goes to the slot where the partner's gather
-    // reads it contiguously (tpos): scattered writes here instead of scattered reads there.
-    PartnerShare* share = s.partner_share.data();
-    const uint32_t* tpos = nl.tpos.data();
-    const PartnerData* pd = s.partner_data.data();
-    const uint32_t* partner = nl.partner.data();
-    const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
-    const TypePairGeometry* type_pairs = s.type_pairs.data();
-    const size_t n_types = static_cast<size_t>(table.n_types());
     // In chunks (System::work): the wet bed's particles do not carry equal work (its first
     // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
-    parallel_chunks(s, n, [&](int64_t begin, int64_t end) {
-      for (int64_t ii = begin; ii < end; ++ii) {
-        const uint32_t i = static_cast<uint32_t>(ii);
-        const PartnerData& pi = pd[i];
-        // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
-        const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
-        const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
-        const double ri = pi.radius, mi = pi.mass;
-        const uint16_t ti = pi.type;
-        V4 fi, tqi;
-        for (uint32_t k = nl.start[i], e = nl.start[i + 1]; k < e; ++k) {
-          // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its
-          // line arrives while this pair computes (the list is contiguous across particles).
-          if (k + kPairPrefetchAhead < n_pairs) {
-            const char* ahead = reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
-            __builtin_prefetch(ahead);  // both lines of the 128-byte record
-            __builtin_prefetch(ahead + 64);
-          }
-          const uint32_t j = partner[k];
-          const PartnerData& pj = pd[j];
-          const V4 d = xi - V4::of(pj.x);
-          const double dist2 = norm2(d);
-          const double rj = pj.radius, rs = ri + rj;
-          uint8_t st = nl.state[k];
-          if (dist2 >= rs * rs) {
-            if constexpr (Cohesion::enabled) {
-              if (st & kBridgeAlive) {
-                const double dist = std::sqrt(dist2);
-                const double gap = dist - rs;
-                if (gap > coh_.pair_rupture_gap(ti, pj.type)) {
-                  nl.state[k] = 0;
-                  nl.spring[k] = {};
-                  share[tpos[k]] = {};
-                  continue;
+    parallel_chunks(
+        s, static_cast<int64_t>(s.particles.size()), [this, &s](int64_t begin, int64_t end) {
+          // Everything the loop reads is a local of this body, not a capture: the uint8_t state
+          // stores may alias any object (a char type), so values reached through the closure, the
+          // System or the vectors would be loaded again after each of them.
+          ParticleStore& p = s.particles;
+          NeighborList& nl = s.pairs;
+          const double dt = s.dt;
+          const uint32_t* const start = nl.start.data();
+          const uint32_t* const partner = nl.partner.data();
+          uint8_t* const state = nl.state.data();
+          Vec3* const springs = nl.spring.data();
+          const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
+          // Each pair's contribution to its partner goes to the slot where the partner's gather
+          // reads it contiguously (tpos): scattered writes here instead of scattered reads there.
+          PartnerShare* const share = s.partner_share.data();
+          const uint32_t* const tpos = nl.tpos.data();
+          const PartnerData* const pd = s.partner_data.data();
+          Vec3* const force = p.f.data();
+          Vec3* const torque = p.t.data();
+          const TypePairGeometry* const type_pairs = s.type_pairs.data();
+          const size_t n_types = static_cast<size_t>(s.contacts.n_types());
+          const law::PairMaterial* const materials = s.contacts.pair_materials();
+          const Cohesion& coh = coh_;
+          for (int64_t ii = begin; ii < end; ++ii) {
+            const uint32_t i = static_cast<uint32_t>(ii);
+            const PartnerData& pi = pd[i];
+            // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
+            const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
+            const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
+            const double ri = pi.radius, mi = pi.mass;
+            const uint16_t ti = pi.type;
+            V4 fi, tqi;
+            for (uint32_t k = start[i], e = start[i + 1]; k < e; ++k) {
+              // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its
+              // line arrives while this pair computes (the list is contiguous across particles).
+              if (k + kPairPrefetchAhead < n_pairs) {
+                const char* ahead =
+                    reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
+                __builtin_prefetch(ahead);  // both lines of the 128-byte record
+                __builtin_prefetch(ahead + 64);
+              }
+              const uint32_t j = partner[k];
+              const PartnerData& pj = pd[j];
+              const V4 d = xi - V4::of(pj.x);
+              const double dist2 = norm2(d);
+              const double rj = pj.radius, rs = ri + rj;
+              uint8_t st = state[k];
+              if (dist2 >= rs * rs) {
+                if constexpr (Cohesion::enabled) {
+                  if (st & kBridgeAlive) {
+                    const double dist = std::sqrt(dist2);
+                    const double gap = dist - rs;
+                    if (gap > coh.pair_rupture_gap(ti, pj.type)) {
+                      state[k] = 0;
+                      springs[k] = {};
+                      share[tpos[k]] = {};
+                      continue;
+                    }
+                    const V4 nrm = (1.0 / dist) * d;
+                    const V4 f = -coh.pair_force(ti, pj.type, gap) * nrm;
+                    fi += f;
+                    share[tpos[k]] = {(-f).vec3(), {}};
+                    state[k] = kBridgeAlive;
+                    springs[k] = {};
+                    continue;
+                  }
                 }
-                const V4 nrm = (1.0 / dist) * d;
-                const V4 f = -coh_.pair_force(ti, pj.type, gap) * nrm;
-                fi += f;
-                share[tpos[k]] = {(-f).vec3(), {}};
-                nl.state[k] = kBridgeAlive;
-                nl.spring[k] = {};
+                if (st) {
+                  state[k] = 0;
+                  springs[k] = {};
+                  share[tpos[k]] = {};
+                }
                 continue;
               }
+              // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
+              // not wait for the square root, and nothing before the law waits for the normal.
+              const double dist = std::sqrt(dist2);
+              const double inv_dist2 = 1.0 / dist2;
+              const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
+              const double delta = rs - dist;
+              // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
+              // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
+              double bi, bj, sqrt_mstar;
+              if constexpr (kTypeTable) {
+                const TypePairGeometry& g = type_pairs[ti * n_types + pj.type];
+                bi = g.b_a, bj = g.b_b, sqrt_mstar = g.sqrt_mstar;
+              } else {
+                const double inv_rs = 1.0 / rs, mj = pj.mass;
+                bi = ri * inv_rs, bj = rj * inv_rs;
+                sqrt_mstar = std::sqrt(mi * mj / (mi + mj));
+              }
+              // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
+              const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
+              const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
+                                                  whj + V4::of(pj.kick_w), bj, d);
+              const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
+              V4 spring = V4::of(springs[k]);
+              const law::ContactForceT<V4> c =
+                  law::spring_dashpot_sqrt_mass(materials[ti * n_types + pj.type], sqrt_mstar, nrm,
+                                                delta, vc, vc_half, dt, spring, !(st & kTouching));
+              springs[k] = spring.vec3();
+              V4 f = c.force;
+              st = kTouching;
+              if constexpr (Cohesion::enabled) {
+                f -= coh.pair_force(ti, pj.type, -delta) * nrm;
+                st |= kBridgeAlive;
+              }
+              const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
+              fi += f;
+              tqi -= bi * dxf;
+              share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
+              state[k] = st;
             }
-            if (st) {
-              nl.state[k] = 0;
-              nl.spring[k] = {};
-              share[tpos[k]] = {};
-            }
-            continue;
+            force[i] = fi.vec3();
+            torque[i] = tqi.vec3();
           }
-          // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
-          // not wait for the square root, and nothing before the law waits for the normal.
-          const double dist = std::sqrt(dist2);
-          const double inv_dist2 = 1.0 / dist2;
-          const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
-          const double delta = rs - dist;
-          // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
-          // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
-          double bi, bj, sqrt_mstar;
-          if constexpr (kTypeTable) {
-            const TypePairGeometry& g = type_pairs[ti * n_types + pj.type];
-            bi = g.b_a, bj = g.b_b, sqrt_mstar = g.sqrt_mstar;
-          } else {
-            const double inv_rs = 1.0 / rs, mj = pj.mass;
-            bi = ri * inv_rs, bj = rj * inv_rs;
-            sqrt_mstar = std::sqrt(mi * mj / (mi + mj));
-          }
-          // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
-          const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
-          const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
-                                              whj + V4::of(pj.kick_w), bj, d);
-          const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
-          V4 spring = V4::of(nl.spring[k]);
-          const law::ContactForceT<V4> c =
-              law::spring_dashpot_sqrt_mass(table.pair(ti, pj.type), sqrt_mstar, nrm, delta, vc,
-                                            vc_half, dt, spring, !(st & kTouching));
-          nl.spring[k] = spring.vec3();
-          V4 f = c.force;
-          st = kTouching;
-          if constexpr (Cohesion::enabled) {
-            f -= coh_.pair_force(ti, pj.type, -delta) * nrm;
-            st |= kBridgeAlive;
-          }
-          const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
-          fi += f;
-          tqi -= bi * dxf;
-          share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
-          nl.state[k] = st;
-        }
-        p.f[i] = fi.vec3();
-        p.t[i] = tqi.vec3();
-      }
-    });
+        });
   }
 
   void wall_forces(System& s, bool half_step) const {
