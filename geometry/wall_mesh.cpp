@@ -443,6 +443,21 @@ double WallMesh::distance(const Vec3& p) const {
   return std::sqrt(impl_->tree.squared_distance(to_cgal(p)));
 }
 
+double WallMesh::distance(const Vec3& p, uint32_t* closest) const {
+  const K::Point_3 q = to_cgal(p);
+  const Tree& tree = impl_->tree;
+  const CgalTriangles& tris = impl_->cgal_tris;
+  // The hint seeds the traversal's bound only; the result is the same exact minimum. A
+  // triangle's corner is what CGAL's own k-d tree hint would give (its reference point).
+  const Tree::Point_and_primitive_id hit =
+      *closest < tris.size()
+          ? tree.closest_point_and_primitive(
+                q, Tree::Point_and_primitive_id(tris[*closest].vertex(0), tris.cbegin() + *closest))
+          : tree.closest_point_and_primitive(q);
+  *closest = static_cast<uint32_t>(hit.second - tris.cbegin());
+  return std::sqrt(CGAL::squared_distance(q, hit.first));
+}
+
 Vec3 WallMesh::closest_point(const Vec3& p) const {
   return from_cgal(impl_->tree.closest_point(to_cgal(p)));
 }

@@ -126,6 +126,11 @@ class WallMesh {
 
   // Unsigned distance to the mesh and the closest point on it (CGAL accelerated).
   double distance(const Vec3& p) const;
+  // The same distance (bit for bit, up to ties between closest points), seeded with the corner
+  // of triangle *closest (a triangle index; an index >= the triangle count asks CGAL for a hint
+  // from its k-d tree, which allocates); returns the triangle of the closest point in *closest.
+  // For repeated queries of one moving point: no allocation, and the bound starts tight.
+  double distance(const Vec3& p, uint32_t* closest) const;
   Vec3 closest_point(const Vec3& p) const;
   Vec3 closest_point(const Vec3& p, uint32_t* triangle) const;
 

@@ -64,6 +64,7 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
     clearance_.assign(n * nm, -1.0);  // negative: query now
     xq_body_.assign(n * nm, Vec3{});
   }
+  if (closest_tri_.size() != n * nm) closest_tri_.assign(n * nm, kNoHint);
   // Per particle and mesh: query the tree only when the particle may be within range, judged
   // from its clearance at its last query and its body-frame displacement since then.
   const int nthreads = omp_get_max_threads();
@@ -93,10 +94,11 @@ void WallSet::build_candidates(const ParticleStore& p, double t) {
         tris.clear();
         meshes[m].mesh->triangles_near(xb, range, tris, /*nearest_first=*/true);
         if (tris.empty()) {
-          clear = meshes[m].mesh->distance(xb);
+          clear = meshes[m].mesh->distance(xb, &closest_tri_[i * nm + m]);
           xq = xb;
         } else {
-          clear = 0;  // query again at the next build
+          clear = 0;                                // query again at the next build
+          closest_tri_[i * nm + m] = tris.front();  // the nearest: the hint once it leaves
           counts[m] = static_cast<uint32_t>(tris.size());
           tri_buf[tid].insert(tri_buf[tid].end(), tris.begin(), tris.end());
           any = true;
@@ -128,6 +130,7 @@ void WallSet::permute(const std::vector<uint32_t>& order) {
   auto reorder = [&](auto& a, size_t per) { permute_rows_in_place(a, per, order, done); };
   reorder(clearance_, nm);
   reorder(xq_body_, nm);
+  reorder(closest_tri_, nm);
   // near_slot_ is kept, permuted: until the next build it names each particle's previous
   // candidate slot (the stepper carries per-candidate wall history over with it).
   reorder(near_slot_, 1);
@@ -220,8 +223,8 @@ bool WallSet::quiet(const Vec3& x, int64_t near_slot) const {
 
 size_t WallSet::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(x_build_) + bytes(clearance_) + bytes(xq_body_) + bytes(near_) + bytes(near_slot_) +
-         bytes(cand_start_) + bytes(cand_) + bytes(quiet_);
+  return bytes(x_build_) + bytes(clearance_) + bytes(xq_body_) + bytes(closest_tri_) +
+         bytes(near_) + bytes(near_slot_) + bytes(cand_start_) + bytes(cand_) + bytes(quiet_);
 }
 
 }  // namespace pellet

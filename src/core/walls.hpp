@@ -167,6 +167,7 @@ class WallSet {
     x_build_ = std::move(s.x_build);
     clearance_ = std::move(s.clearance);
     xq_body_ = std::move(s.xq_body);
+    closest_tri_.assign(clearance_.size(), kNoHint);
     near_ = std::move(s.near);
     near_slot_.assign(s.near_slot.begin(), s.near_slot.end());
     cand_start_ = std::move(s.cand_start);
@@ -182,9 +183,14 @@ class WallSet {
   double rho_max_ = 0;         // largest |x - origin| at build (m)
   std::vector<Vec3> x_build_;  // world positions at the last build
   std::vector<double>
-      clearance_;               // per particle & mesh: centre-mesh distance at its last query (m)
-  std::vector<Vec3> xq_body_;   // per particle & mesh: body position at that query
-  std::vector<uint32_t> near_;  // particles with candidates
+      clearance_;              // per particle & mesh: centre-mesh distance at its last query (m)
+  std::vector<Vec3> xq_body_;  // per particle & mesh: body position at that query
+  // Per particle & mesh: the triangle of the closest point at that query, the next distance
+  // query's hint (WallMesh::distance; kNoHint before the first). A cache, not state: not in
+  // the snapshot, and a restored set starts without hints (the distances are the same).
+  static constexpr uint32_t kNoHint = 0xffffffffu;
+  std::vector<uint32_t> closest_tri_;
+  std::vector<uint32_t> near_;        // particles with candidates
   std::vector<int32_t> near_slot_;    // per particle: index into near_, or -1
   std::vector<uint32_t> cand_start_;  // CSR into cand_, one range per (near particle, mesh)
   std::vector<uint32_t> cand_;        // triangle indices

@@ -84,6 +84,41 @@ TEST(WallMeshDistance, PanAgreesWithAnalyticWithinSagitta) {
   }
 }
 
+// The hinted distance (no k-d tree search, no allocation) against the plain one and against
+// brute force over every triangle: the same minimum whatever the hint (none, a random triangle,
+// the last point's), and the triangle it names realises it.
+TEST(WallMeshDistance, HintedQueryGivesThePlainDistanceAndItsTriangle) {
+  const WallMesh wall(make_pan(0.28, 0.07, 64, 8));
+  const TriangleMesh& m = wall.mesh();
+  const uint32_t nt = static_cast<uint32_t>(wall.triangle_count());
+  auto triangle_distance = [&](const Vec3& p, uint32_t t) {
+    const auto& tri = m.triangles[t];
+    uint8_t f;
+    return norm(p - closest_point_on_triangle(p, m.vertices[tri[0]], m.vertices[tri[1]],
+                                              m.vertices[tri[2]], &f));
+  };
+  Rng rng{11};
+  int stale = 0;
+  uint32_t previous = 0xffffffffu;  // the last point's closest triangle
+  for (int i = 0; i < 600; ++i) {
+    const Vec3 p{0.34 * (rng.next() - 0.5), 0.34 * (rng.next() - 0.5), 0.12 * rng.next() - 0.02};
+    const double plain = wall.distance(p);
+    double brute = INFINITY;
+    for (uint32_t t = 0; t < nt; ++t) brute = std::min(brute, triangle_distance(p, t));
+    for (uint32_t hint : {0xffffffffu, static_cast<uint32_t>(rng.next() * nt), previous}) {
+      uint32_t t = hint;
+      const double d = wall.distance(p, &t);
+      ASSERT_LT(t, nt) << i;
+      EXPECT_EQ(d, plain) << i << " hint " << hint;
+      EXPECT_NEAR(d, brute, 1e-15) << i;
+      EXPECT_NEAR(triangle_distance(p, t), d, 1e-15) << i << " triangle " << t;
+      stale += hint != 0xffffffffu && hint != t;
+    }
+    wall.distance(p, &previous);
+  }
+  EXPECT_GT(stale, 500);  // most hints were not the answer, so the traversal had to improve on them
+}
+
 TEST(WallMeshDistance, TrianglesNearMatchesBruteForce) {
   const WallMesh wall(make_pan(0.28, 0.07, 64, 8));
   const TriangleMesh& m = wall.mesh();
