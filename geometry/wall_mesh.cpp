@@ -440,7 +440,8 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
 }
 
 double WallMesh::distance(const Vec3& p) const {
-  return std::sqrt(impl_->tree.squared_distance(to_cgal(p)));
+  uint32_t no_hint = UINT32_MAX;  // CGAL's k-d tree gives the hint
+  return distance(p, &no_hint);
 }
 
 double WallMesh::distance(const Vec3& p, uint32_t* closest) const {
