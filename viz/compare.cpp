@@ -46,13 +46,6 @@ bool parse_number(const std::string& s, double& v) {
   }
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return o + "\"";
-}
-
 double mean_of(const std::vector<double>& v, size_t a, size_t b) {
   double s = 0;
   for (size_t k = a; k < b; ++k) s += v[k];
@@ -225,20 +218,52 @@ Comparison compare_runs(const std::vector<std::string>& run_dirs,
   return c;
 }
 
+PlotLayout plot_layout(const Comparison& c) {
+  const size_t n = c.runs.size();
+  PlotLayout l;
+  l.x.resize(n);
+  std::iota(l.x.begin(), l.x.end(), 1.0);
+  size_t most = 0;
+  for (const std::string& k : c.varied) {
+    std::vector<double> v(n);
+    bool numeric = true;
+    for (size_t r = 0; r < n && numeric; ++r) {
+      const auto it = c.runs[r].conditions.find(k);
+      numeric = it != c.runs[r].conditions.end() && parse_number(it->second, v[r]);
+    }
+    const size_t distinct = std::set<double>(v.begin(), v.end()).size();
+    if (numeric && distinct > most) l.x_key = k, l.x = v, most = distinct;
+  }
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return l.x[a] < l.x[b]; });
+  std::vector<std::string> label_of(n);
+  for (size_t r = 0; r < n; ++r)
+    if (!l.x_key.empty())
+      for (const std::string& k : c.varied) {
+        if (k == l.x_key) continue;
+        const auto it = c.runs[r].conditions.find(k);
+        label_of[r] += (label_of[r].empty() ? "" : ", ") + k + " = " +
+                       (it == c.runs[r].conditions.end() ? std::string("?") : it->second);
+      }
+  for (size_t r = 0; r < n; ++r) {  // lines in the order of their first run
+    const bool seen =
+        std::any_of(l.lines.begin(), l.lines.end(),
+                    [&](const PlotLayout::Line& line) { return line.label == label_of[r]; });
+    if (!seen) l.lines.push_back({label_of[r], {}});
+  }
+  for (size_t r : order)
+    for (PlotLayout::Line& line : l.lines)
+      if (line.label == label_of[r]) line.runs.push_back(r);
+  return l;
+}
+
 void write_comparison(const Comparison& c, const std::string& out_dir) {
   const fs::path out(out_dir);
   fs::create_directories(out);
   const size_t n = c.runs.size();
-
-  // The x axis of the plots: the one varied key when it is numeric in every run.
-  std::vector<double> x(n);
-  bool numeric = c.varied.size() == 1;
-  for (size_t r = 0; r < n && numeric; ++r)
-    numeric = parse_number(c.runs[r].conditions.at(c.varied[0]), x[r]);
-  if (!numeric) std::iota(x.begin(), x.end(), 1.0);
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), size_t(0));
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[a] < x[b]; });
+  const PlotLayout layout = plot_layout(c);
+  const bool numeric = !layout.x_key.empty();
 
   std::set<double> diameters;
   for (const auto& r : c.runs)
@@ -278,7 +303,7 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
   std::vector<std::string> notes = c.notes;
   struct Figure {
     std::string file, title, ylabel;
-    std::vector<double> y, e;
+    std::vector<double> y, e;  // per run
   };
   std::vector<Figure> figs = {
       {"compare_height.png",
@@ -296,25 +321,28 @@ void write_comparison(const Comparison& c, const std::string& out_dir) {
        "S_downslope (mm)",
        {},
        {}}};
-  for (size_t r : order) {
-    const RunSummary& s = c.runs[r];
+  for (const RunSummary& s : c.runs) {
     figs[0].y.push_back(1e3 * s.max_height.mean), figs[0].e.push_back(1e3 * s.max_height.error);
     figs[1].y.push_back(s.s_depth.mean), figs[1].e.push_back(s.s_depth.spread);
     figs[2].y.push_back(1e3 * s.s_downslope.mean), figs[2].e.push_back(1e3 * s.s_downslope.spread);
   }
-  const std::string xlabel = numeric ? c.varied[0] : "run";
+  const std::string xlabel = numeric ? layout.x_key : "run";
   std::vector<std::string> drawn;
   for (const Figure& f : figs) {
     PlotSpec p;
     p.title = f.title;
     p.xlabel = xlabel;
     p.ylabel = f.ylabel;
-    PlotSeries ser{"", {}, f.y, numeric ? "yerrorlines pt 7" : "yerrorbars pt 7"};
-    ser.yerr = f.e;
-    for (size_t r : order) ser.x.push_back(x[r]);
-    if (!numeric)
-      for (size_t r : order) p.xtic_labels.push_back({x[r], c.runs[r].label});
-    p.series.push_back(ser);
+    for (const PlotLayout::Line& line : layout.lines) {
+      PlotSeries ser{line.label, {}, {}, numeric ? "yerrorlines pt 7" : "yerrorbars pt 7"};
+      for (size_t r : line.runs) {
+        ser.x.push_back(layout.x[r]);
+        ser.y.push_back(f.y[r]);
+        ser.yerr.push_back(f.e[r]);
+        if (!numeric) p.xtic_labels.push_back({layout.x[r], c.runs[r].label});
+      }
+      p.series.push_back(ser);
+    }
     try {
       plot_to_png(p, (out / f.file).string());
       drawn.push_back(f.file);

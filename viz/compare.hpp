@@ -70,11 +70,25 @@ Comparison compare_runs(const std::vector<std::string>& run_dirs,
                         const std::vector<std::string>& labels, const AnalysisOptions& opt = {},
                         int stride = 1);
 
+// How the comparison's plots lay the runs out: against the varied key that is numeric in every
+// run and takes the most values (x_key; the first such key in c.varied on a tie; empty: against
+// the run's number), with one line per combination of the other varied keys' values. A sweep of
+// water content x speed thus plots each measure against one key, a line per value of the other.
+struct PlotLayout {
+  std::string x_key;      // empty: x is the run's number, 1, 2, ...
+  std::vector<double> x;  // per run (same order as c.runs)
+  struct Line {
+    std::string label;         // "key = value, ..." of the other varied keys ("" if none)
+    std::vector<size_t> runs;  // indices into c.runs, by increasing x
+  };
+  std::vector<Line> lines;  // in the order of their first run in c.runs
+};
+PlotLayout plot_layout(const Comparison& c);
+
 // Writes into out_dir (created): compare.csv (one row per run), compare.md and compare.html
 // (the table, what the errors mean, the runs that have not settled), and compare_height.png,
-// compare_s_depth.png, compare_s_downslope.png: each measure against the varied key when one
-// numeric key varies, else against the run's number. PNGs are skipped, with a note, without
-// gnuplot.
+// compare_s_depth.png, compare_s_downslope.png: each measure as plot_layout lays it out. PNGs are
+// skipped, with a note, without gnuplot.
 void write_comparison(const Comparison& c, const std::string& out_dir);
 
 }  // namespace pellet::viz

@@ -1,4 +1,5 @@
-// Small helpers shared by the writers of tables and reports (analysis_io.cpp, compare.cpp).
+// Small helpers shared by the writers of tables and reports (analysis_io.cpp, compare.cpp,
+// and the CLI's sweep index).
 #pragma once
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,14 @@ inline std::string class_name(double diameter) {
   char b[32];
   std::snprintf(b, sizeof b, "%g mm", std::round(diameter * 1e4) / 10);
   return b;
+}
+
+// A CSV field: quoted (with quotes doubled) when it holds a comma, a quote or a newline.
+inline std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
 }
 
 // Text for HTML element content.

@@ -2,6 +2,7 @@
 //   run SCENE.cfg [--section.key=value ...] [--resume] [--quiet]   simulate a scene
 //   bridge --radius-a R --radius-b R|wall --volume V --gap S,...    probe the liquid-bridge model
 //   accuracy [SCENE.cfg]                                             error against run time report
+//   sweep SCENE.cfg --vary section.key=v1,v2,... [...]               one charge, several conditions
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "cli/bridge_probe.hpp"
+#include "cli/sweep.hpp"
 #include "geometry/stl.hpp"
 #include "scene/accuracy.hpp"
 #include "scene/run.hpp"
@@ -27,6 +29,9 @@ const char* kUsage =
     "  accuracy [SCENE.cfg] [--out DIR] [--section.key=value ...]\n"
     "        error against run time report (dt ladder, restitution, bridges, mesh); --help for "
     "options\n"
+    "  sweep SCENE.cfg --vary section.key=v1,v2,... [--vary ...] [--out DIR] [--resume]\n"
+    "        settle the charge once, run it under every combination of the values and compare "
+    "the\n        runs; --help for options\n"
     "\n"
     "pelletizer run --help lists every scene key with its unit and default.\n";
 
@@ -76,6 +81,7 @@ int main(int argc, char** argv) {
     if (cmd == "run") return run_command(argc, argv);
     if (cmd == "bridge") return bridge_probe_main(argc - 1, argv + 1);
     if (cmd == "accuracy") return pellet::accuracy_main(argc - 1, argv + 1);
+    if (cmd == "sweep") return pellet::sweep_main(argc - 1, argv + 1);
     std::fprintf(stderr, "pelletizer: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const pellet::SceneError& e) {

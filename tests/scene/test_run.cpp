@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "cli_helpers.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 #include "io/checkpoint.hpp"
@@ -47,16 +48,7 @@ int pelletizer(const std::string& args) {
                            : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1);
 }
 
-std::string pelletizer_output(const std::string& args, int* rc) {
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  const int status = pclose(p);
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
+using test::pelletizer_output;
 
 io::VtuContents last_frame(const fs::path& dir) {
   const auto entries = io::PvdSeries::read(dir / "particles.pvd");

@@ -167,3 +167,41 @@ TEST(Compare, RefusesTooFewRunsAndMismatchedLabels) {
   EXPECT_EQ(c.runs[0].bridges.frames, 0u);
   EXPECT_THROW(compare_runs({a, dir + "/missing"}, {}), std::runtime_error);
 }
+
+// Plots of a two-key sweep: against the numeric key with the most values, a line per value of
+// the other; a key that is not numeric in every run is never the x axis.
+TEST(Compare, PlotLayoutOneLinePerValueOfTheOtherKeys) {
+  Comparison c;
+  c.varied = {"liquid.water_content", "pan.rpm"};
+  for (const char* w : {"0", "0.08"})
+    for (const char* rpm : {"39", "20", "30"}) {
+      RunSummary r;
+      r.conditions = {{"liquid.water_content", w}, {"pan.rpm", rpm}};
+      c.runs.push_back(r);
+    }
+  const PlotLayout l = plot_layout(c);
+  EXPECT_EQ(l.x_key, "pan.rpm");  // 3 values against 2
+  EXPECT_EQ(l.x, (std::vector<double>{39, 20, 30, 39, 20, 30}));
+  ASSERT_EQ(l.lines.size(), 2u);
+  EXPECT_EQ(l.lines[0].label, "liquid.water_content = 0");
+  EXPECT_EQ(l.lines[0].runs, (std::vector<size_t>{1, 2, 0}));  // by increasing rpm
+  EXPECT_EQ(l.lines[1].label, "liquid.water_content = 0.08");
+  EXPECT_EQ(l.lines[1].runs, (std::vector<size_t>{4, 5, 3}));
+  // A text value in one run: that key cannot be the axis; the other one is.
+  c.runs[4].conditions["pan.rpm"] = "fast";
+  const PlotLayout t = plot_layout(c);
+  EXPECT_EQ(t.x_key, "liquid.water_content");
+  ASSERT_EQ(t.lines.size(), 4u);  // pan.rpm = 39, 20, 30, fast
+  EXPECT_EQ(t.lines[0].label, "pan.rpm = 39");
+  EXPECT_EQ(t.lines[0].runs, (std::vector<size_t>{0, 3}));
+  EXPECT_EQ(t.lines[3].runs, (std::vector<size_t>{4}));
+  // No numeric key: one line against the run's number.
+  c.varied = {"pan.mesh"};
+  for (size_t r = 0; r < c.runs.size(); ++r) c.runs[r].conditions = {{"pan.mesh", "p.stl"}};
+  c.runs[1].conditions["pan.mesh"] = "q.stl";
+  const PlotLayout m = plot_layout(c);
+  EXPECT_TRUE(m.x_key.empty());
+  EXPECT_EQ(m.x, (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  ASSERT_EQ(m.lines.size(), 1u);
+  EXPECT_EQ(m.lines[0].runs, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
+}
