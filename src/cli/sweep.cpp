@@ -13,6 +13,8 @@
 #include "scene/scene_config.hpp"
 #include "scene/sweep_plan.hpp"
 #include "viz/compare.hpp"
+#include "viz/display.hpp"
+#include "viz/render_run.hpp"
 #include "viz/text_out.hpp"
 
 namespace pellet {
@@ -25,7 +27,8 @@ const char* kSweepUsage =
     "\n"
     "Settles the scene's charge once, without water (DIR/bed), then runs the scene from that bed\n"
     "for every combination of the --vary values (DIR/<key>-<value>_...), each for run.duration,\n"
-    "and compares the completed runs (DIR/compare: compare.md, compare.html, compare.csv, plots).\n"
+    "and compares the completed runs (DIR/compare: compare.md, compare.html, compare.csv, plots);\n"
+    "DIR/sweep.html shows each run's last frame with its settings.\n"
     "--section.key=value applies to the bed and every run; the varied keys to the runs only.\n"
     "\n"
     "options:\n"
@@ -40,13 +43,15 @@ const char* kSweepUsage =
     "  --resume         continue an interrupted sweep in DIR: finished runs are kept, an\n"
     "                   interrupted one resumes from its checkpoint\n"
     "  --no-compare     leave out the comparison\n"
+    "  --no-snapshots   leave out the runs' last frames in DIR/sweep.html (rendered on Xvfb\n"
+    "                   when there is no display)\n"
     "  --quiet          no progress\n";
 
 struct Options {
   std::string scene_file, out_dir = "out/sweep", bed, t_min;
   std::vector<std::string> overrides;
   std::vector<SweepAxis> axes;
-  bool resume = false, quiet = false, compare = true;
+  bool resume = false, quiet = false, compare = true, render = true;
 };
 
 Options parse(int argc, char** argv) {
@@ -76,6 +81,8 @@ Options parse(int argc, char** argv) {
       o.quiet = true;
     else if (a == "--no-compare")
       o.compare = false;
+    else if (a == "--no-snapshots")
+      o.render = false;
     else if (a.rfind("--", 0) == 0 && a.find('.') != std::string::npos && a.find('.') < a.find('='))
       o.overrides.push_back(a);
     else if (a.rfind("--", 0) == 0)
@@ -127,6 +134,44 @@ void write_index(const fs::path& dir, const std::vector<SweepAxis>& axes,
     csv << "\n";
   }
   io::write_text_atomically(dir / "sweep.csv", csv.str());
+}
+
+std::string seconds(double s);
+
+// DIR/sweep.html: a card per run (its last frame from the pan's axis, its settings, status
+// and wall time), with a link to the comparison.
+void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
+                    const std::vector<SweepRun>& runs, const std::vector<RunRecord>& records,
+                    const std::vector<std::string>& snapshots, bool compared) {
+  using viz::html_escape;
+  std::ostringstream h;
+  h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>sweep</title><style>"
+       "body{font-family:sans-serif}div.run{display:inline-block;vertical-align:top;margin:6px;"
+       "padding:6px;border:1px solid #bbb}img{width:320px;height:320px}</style></head><body>\n"
+       "<h1>Sweep of "
+    << runs.size() << " runs</h1>\n<p>varied:";
+  for (const SweepAxis& a : axes) {
+    h << " <b>" << html_escape(a.key) << "</b> =";
+    for (const std::string& v : a.values) h << " " << html_escape(v);
+    h << ";";
+  }
+  h << " every run starts from the bed in <code>bed/</code> (or the one given).";
+  if (compared) h << " Measures with their errors: <a href=\"compare/compare.html\">compare</a>.";
+  h << "</p>\n";
+  for (size_t k = 0; k < runs.size(); ++k) {
+    h << "<div class=\"run\">";
+    if (!snapshots[k].empty())
+      h << "<a href=\"" << html_escape(snapshots[k]) << "\"><img src=\""
+        << html_escape(snapshots[k]) << "\" alt=\"last frame\"></a><br>";
+    h << "<b>" << html_escape(runs[k].name) << "</b><br>";
+    for (const auto& [key, v] : runs[k].settings)
+      h << html_escape(key) << " = " << html_escape(v) << "<br>";
+    h << html_escape(records[k].status);
+    if (std::isfinite(records[k].wall_s)) h << ", " << seconds(records[k].wall_s);
+    h << "</div>\n";
+  }
+  h << "</body></html>\n";
+  io::write_text_atomically(dir / "sweep.html", h.str());
 }
 
 std::string seconds(double s) {
@@ -270,15 +315,35 @@ int sweep_main(int argc, char** argv) {
       std::fprintf(stderr, "sweep: run %s done in %s\n", r.name.c_str(),
                    seconds(records[k].wall_s).c_str());
   }
+  bool compared = false;
   if (o.compare && done_dirs.size() >= 2) {
     viz::AnalysisOptions ao;
     if (!o.t_min.empty()) ao.t_min = std::stod(o.t_min);
     const viz::Comparison c = viz::compare_runs(done_dirs, done_names, ao);
     viz::write_comparison(c, (dir / "compare").string());
-    std::printf("%s\n", (dir / "compare" / "compare.html").c_str());
+    compared = true;
   } else if (o.compare) {
     std::fprintf(stderr, "sweep: fewer than two runs completed; no comparison\n");
   }
+  std::vector<std::string> snapshots(runs.size());  // per run, relative to dir; "" = none
+  if (o.render && !done_dirs.empty()) {
+    try {
+      const auto display = viz::ensure_display();  // our own Xvfb when there is no X server
+      if (display) display->detach();              // VTK may talk to X until exit
+      for (size_t k = 0; k < runs.size(); ++k) {
+        if (records[k].status != "done") continue;
+        viz::RenderRunOptions ro;
+        ro.render.width = ro.render.height = 480;
+        ro.out_dir = (dir / "snapshots" / runs[k].name).string();
+        const std::vector<std::string> png = viz::render_run((dir / runs[k].name).string(), ro);
+        if (!png.empty()) snapshots[k] = fs::relative(png.back(), dir).string();
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sweep: no snapshots (%s)\n", e.what());
+    }
+  }
+  write_overview(dir, o.axes, runs, records, snapshots, compared);
+  std::printf("%s\n", (dir / "sweep.html").c_str());
   if (!o.quiet)
     std::fprintf(stderr, "sweep: %zu runs in %s (index: sweep.csv)\n", runs.size(), dir.c_str());
   return guard_stopped ? 3 : 0;

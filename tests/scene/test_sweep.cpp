@@ -17,6 +17,7 @@
 #include "io/vtu_reader.hpp"
 #include "scene/scene_config.hpp"
 #include "scene/sweep_plan.hpp"
+#include "viz/display.hpp"
 
 namespace pellet {
 namespace {
@@ -148,6 +149,16 @@ TEST(SweepEndToEnd, OneDryBedEveryRunFromItTheIndexAndTheComparison) {
   EXPECT_NE(compare.find("liquid.water_content"), std::string::npos) << compare;
   EXPECT_NE(compare.find("water_content-0.08"), std::string::npos) << compare;
   EXPECT_TRUE(fs::exists(out / "compare" / "compare.md"));
+  // The overview: a card per run, with its last frame (frame 2) when a display can be had.
+  const std::string html = read_file(out / "sweep.html");
+  EXPECT_NE(html.find("liquid.water_content = 0.08"), std::string::npos) << html;
+  EXPECT_NE(html.find("compare/compare.html"), std::string::npos) << html;
+  if (viz::xvfb_available() || viz::display_usable())
+    for (const char* run : {"water_content-0", "water_content-0.08"}) {
+      const std::string png = std::string("snapshots/") + run + "/axis_000002.png";
+      EXPECT_TRUE(fs::exists(out / png)) << png;
+      EXPECT_NE(html.find("src=\"" + png + "\""), std::string::npos) << png;
+    }
 
   // Again into the same folder: refused unless --resume, which keeps the finished runs.
   const std::string again = pelletizer_output(
