@@ -42,6 +42,8 @@ const char* kSweepUsage =
     "                   a bed, so the spin-up is in the means)\n"
     "  --resume         continue an interrupted sweep in DIR: finished runs are kept, an\n"
     "                   interrupted one resumes from its checkpoint\n"
+    "  --plan           print the runs the sweep would make (after checking every scene) and\n"
+    "                   stop; nothing is written\n"
     "  --no-compare     leave out the comparison\n"
     "  --no-snapshots   leave out the runs' last frames in DIR/sweep.html (rendered on Xvfb\n"
     "                   when there is no display)\n"
@@ -51,7 +53,7 @@ struct Options {
   std::string scene_file, out_dir = "out/sweep", bed, t_min;
   std::vector<std::string> overrides;
   std::vector<SweepAxis> axes;
-  bool resume = false, quiet = false, compare = true, render = true;
+  bool resume = false, quiet = false, compare = true, render = true, plan_only = false;
 };
 
 Options parse(int argc, char** argv) {
@@ -81,6 +83,8 @@ Options parse(int argc, char** argv) {
       o.quiet = true;
     else if (a == "--no-compare")
       o.compare = false;
+    else if (a == "--plan")
+      o.plan_only = true;
     else if (a == "--no-snapshots")
       o.render = false;
     else if (a.rfind("--", 0) == 0 && a.find('.') != std::string::npos && a.find('.') < a.find('='))
@@ -209,7 +213,7 @@ int sweep_main(int argc, char** argv) {
   const fs::path dir = o.out_dir;
   if (fs::exists(dir) && !fs::is_directory(dir))
     throw SceneError("--out " + o.out_dir + ": exists and is not a folder");
-  if (!o.resume && fs::exists(dir) && !fs::is_empty(dir))
+  if (!o.resume && !o.plan_only && fs::exists(dir) && !fs::is_empty(dir))
     throw SceneError("--out " + o.out_dir +
                      ": exists and is not empty; continue that sweep with --resume, or give "
                      "another --out");
@@ -237,6 +241,17 @@ int sweep_main(int argc, char** argv) {
     }
   }
 
+  if (o.plan_only) {  // what the sweep would run; nothing is written
+    std::printf("bed: %s\n", bed_each  ? "none (each run fills and settles its charge)"
+                             : own_bed ? (bed_dir.string() + " (settled without water)").c_str()
+                                       : o.bed.c_str());
+    for (const SweepRun& r : runs) {
+      std::printf("%s:", (dir / r.name).c_str());
+      for (const auto& [key, v] : r.settings) std::printf(" --%s=%s", key.c_str(), v.c_str());
+      std::printf("\n");
+    }
+    return 0;
+  }
   fs::create_directories(dir);
   std::vector<RunRecord> records(runs.size());
   write_index(dir, o.axes, runs, records);

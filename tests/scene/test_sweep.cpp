@@ -177,6 +177,26 @@ TEST(SweepEndToEnd, OneDryBedEveryRunFromItTheIndexAndTheComparison) {
   fs::remove_all(kDir);
 }
 
+TEST(SweepEndToEnd, PlanPrintsTheRunsAndWritesNothing) {
+  const fs::path out = kDir / "plan";
+  int rc = 0;
+  const std::string said = pelletizer_output(
+      "sweep " + tiny_scene() +
+          " --vary pan.rpm=20,39 --vary liquid.water_content=0,0.04 --plan --out " + out.string(),
+      &rc);
+  EXPECT_EQ(rc, 0) << said;
+  EXPECT_NE(said.find("bed: " + (out / "bed").string() + " (settled without water)"),
+            std::string::npos)
+      << said;
+  EXPECT_NE(said.find((out / "rpm-20_water_content-0.04").string() +
+                      ": --pan.rpm=20 --liquid.water_content=0.04"),
+            std::string::npos)
+      << said;
+  EXPECT_NE(said.find("rpm-39_water_content-0:"), std::string::npos) << said;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(kDir);
+}
+
 TEST(SweepEndToEnd, BadInputStopsItBeforeItWritesAnything) {
   const std::string cfg = tiny_scene();
   const fs::path out = kDir / "refused";
