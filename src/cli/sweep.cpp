@@ -341,12 +341,18 @@ int sweep_main(int argc, char** argv) {
     std::fprintf(stderr, "sweep: fewer than two runs completed; no comparison\n");
   }
   std::vector<std::string> snapshots(runs.size());  // per run, relative to dir; "" = none
-  if (o.render && !done_dirs.empty()) {
+  // Snapshots of the runs that ran to their end or to a guard (the state it stopped at).
+  auto shown = [&](size_t k) {
+    return records[k].status == "done" || records[k].status == "stopped by a guard";
+  };
+  bool any_shown = false;
+  for (size_t k = 0; k < runs.size(); ++k) any_shown |= shown(k);
+  if (o.render && any_shown) {
     try {
       const auto display = viz::ensure_display();  // our own Xvfb when there is no X server
       if (display) display->detach();              // VTK may talk to X until exit
       for (size_t k = 0; k < runs.size(); ++k) {
-        if (records[k].status != "done") continue;
+        if (!shown(k)) continue;
         viz::RenderRunOptions ro;
         ro.render.width = ro.render.height = 480;
         ro.out_dir = (dir / "snapshots" / runs[k].name).string();

@@ -5,7 +5,8 @@
 //   <run>/        one run per combination, named by its settings (scene/sweep_plan.hpp)
 //   sweep.csv     one row per run: its settings, status and wall time (rewritten after each)
 //   compare/      compare.md, compare.html, compare.csv and plots of the completed runs
-//   snapshots/    each completed run's last frame (480 x 480, from the pan's axis)
+//   snapshots/    the last frame of each run that completed or a guard stopped (480 x 480,
+//                 from the pan's axis)
 //   sweep.html    a card per run: its snapshot, settings, status and wall time
 // Exit codes as `pelletizer run`: 0 done, 2 bad input (before any run, where it can be told),
 // 3 a guard stopped a run (the others still ran), 130 interrupted (continue with --resume).
