@@ -177,6 +177,34 @@ TEST(SweepEndToEnd, OneDryBedEveryRunFromItTheIndexAndTheComparison) {
   fs::remove_all(kDir);
 }
 
+// --bed none: every run fills and settles its own charge, so keys that change the charge may
+// vary; a value with commas is quoted in the index.
+TEST(SweepEndToEnd, WithoutASharedBedEachRunSettlesItsOwnCharge) {
+  const fs::path out = kDir / "own_beds";
+  int rc = 0;
+  const std::string said =
+      pelletizer_output("sweep " + tiny_scene() +
+                            " --quiet --no-snapshots --run.duration=0.025 --bed none"
+                            " --vary 'particles.counts=10,300;5,100' --out " +
+                            out.string(),
+                        &rc);
+  ASSERT_EQ(rc, 0) << said;
+  EXPECT_FALSE(fs::exists(out / "bed"));
+  const Scene a = load_scene((out / "counts-10_300" / "scene.cfg").string(), {});
+  const Scene b = load_scene((out / "counts-5_100" / "scene.cfg").string(), {});
+  EXPECT_EQ(a.particles.counts, (std::vector<int64_t>{10, 300}));
+  EXPECT_EQ(b.particles.counts, (std::vector<int64_t>{5, 100}));
+  EXPECT_TRUE(b.particles.bed.empty());
+  EXPECT_EQ(b.particles.settle_time, 0.05);  // the scene's own settling
+  const auto frames = io::PvdSeries::read(out / "counts-5_100" / "particles.pvd");
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(io::read_vtu(out / "counts-5_100" / frames.front().file).points.size(), 105u);
+  const std::string index = read_file(out / "sweep.csv");
+  EXPECT_NE(index.find("counts-10_300,\"10,300\",done,"), std::string::npos) << index;
+  EXPECT_FALSE(fs::exists(out / "snapshots"));
+  fs::remove_all(kDir);
+}
+
 TEST(SweepEndToEnd, PlanPrintsTheRunsAndWritesNothing) {
   const fs::path out = kDir / "plan";
   int rc = 0;
