@@ -70,27 +70,6 @@ std::vector<double> finite(const std::vector<double>& v) {
 // A log measure's value, "nan" when the run had no log rows.
 std::string log_num(const SeriesStats& st, double v) { return st.frames ? num(v) : "nan"; }
 
-// Decimals that show an error e to two significant digits (-1: e is not a usable error).
-int decimals_for(double e) {
-  if (!(std::isfinite(e) && e > 0)) return -1;
-  return std::max(0, 1 - int(std::floor(std::log10(e))));
-}
-
-// v times scale, rounded to the decimals of the error e times scale.
-std::string rounded_like(double v, double e, double scale) {
-  const int d = decimals_for(e * scale);
-  if (d < 0 || !std::isfinite(v)) return num(v * scale);
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", d, v * scale);
-  return b;
-}
-
-// "mean ± e" (both times scale), the mean rounded to the error's second significant digit.
-std::string with_error(double mean, double e, double scale) {
-  if (decimals_for(e * scale) < 0) return num(mean * scale);
-  return rounded_like(mean, e, scale) + " ± " + rounded_like(e, e, scale);
-}
-
 }  // namespace
 
 std::map<std::string, std::string> read_scene_keys(const std::string& run_dir) {

@@ -1,6 +1,7 @@
 // Small helpers shared by the writers of tables and reports (analysis_io.cpp, compare.cpp,
 // and the CLI's sweep index).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +30,27 @@ inline std::string class_name(double diameter) {
   char b[32];
   std::snprintf(b, sizeof b, "%g mm", std::round(diameter * 1e4) / 10);
   return b;
+}
+
+// Decimals that show an error e to two significant digits (-1: e is not a usable error).
+inline int decimals_for(double e) {
+  if (!(std::isfinite(e) && e > 0)) return -1;
+  return std::max(0, 1 - int(std::floor(std::log10(e))));
+}
+
+// v times scale, rounded to the decimals of the error e times scale.
+inline std::string rounded_like(double v, double e, double scale) {
+  const int d = decimals_for(e * scale);
+  if (d < 0 || !std::isfinite(v)) return num(v * scale);
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", d, v * scale);
+  return b;
+}
+
+// "mean ± e" (both times scale), the mean rounded to the error's second significant digit.
+inline std::string with_error(double mean, double e, double scale) {
+  if (decimals_for(e * scale) < 0) return num(mean * scale);
+  return rounded_like(mean, e, scale) + " ± " + rounded_like(e, e, scale);
 }
 
 // A CSV field: quoted (with quotes doubled) when it holds a comma, a quote or a newline.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -142,11 +143,11 @@ void write_index(const fs::path& dir, const std::vector<SweepAxis>& axes,
 
 std::string seconds(double s);
 
-// DIR/sweep.html: a card per run (its last frame from the pan's axis, its settings, status
-// and wall time), with a link to the comparison.
+// DIR/sweep.html: a card per run (its last frame from the pan's axis, its settings, status,
+// wall time and headline measures), with a link to the comparison (null: none).
 void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
                     const std::vector<SweepRun>& runs, const std::vector<RunRecord>& records,
-                    const std::vector<std::string>& snapshots, bool compared) {
+                    const std::vector<std::string>& snapshots, const viz::Comparison* compared) {
   using viz::html_escape;
   std::ostringstream h;
   h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>sweep</title><style>"
@@ -172,6 +173,14 @@ void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
       h << html_escape(key) << " = " << html_escape(v) << "<br>";
     h << html_escape(records[k].status);
     if (std::isfinite(records[k].wall_s)) h << ", " << seconds(records[k].wall_s);
+    // The run's headline measures from the comparison (its table has them all, with notes).
+    if (compared)
+      for (const viz::RunSummary& m : compared->runs) {
+        if (m.label != runs[k].name) continue;
+        h << "<br>coarse max height " << viz::with_error(m.max_height.mean, m.max_height.error, 1e3)
+          << " mm<br>S_depth " << viz::with_error(m.s_depth.mean, m.s_depth.spread, 1) << " (drift "
+          << viz::rounded_like(m.s_depth.drift, m.s_depth.spread, 1) << ")";
+      }
     h << "</div>\n";
   }
   h << "</body></html>\n";
@@ -330,13 +339,12 @@ int sweep_main(int argc, char** argv) {
       std::fprintf(stderr, "sweep: run %s done in %s\n", r.name.c_str(),
                    seconds(records[k].wall_s).c_str());
   }
-  bool compared = false;
+  std::optional<viz::Comparison> compared;
   if (o.compare && done_dirs.size() >= 2) {
     viz::AnalysisOptions ao;
     if (!o.t_min.empty()) ao.t_min = std::stod(o.t_min);
-    const viz::Comparison c = viz::compare_runs(done_dirs, done_names, ao);
-    viz::write_comparison(c, (dir / "compare").string());
-    compared = true;
+    compared = viz::compare_runs(done_dirs, done_names, ao);
+    viz::write_comparison(*compared, (dir / "compare").string());
   } else if (o.compare) {
     std::fprintf(stderr, "sweep: fewer than two runs completed; no comparison\n");
   }
@@ -363,7 +371,7 @@ int sweep_main(int argc, char** argv) {
       std::fprintf(stderr, "sweep: no snapshots (%s)\n", e.what());
     }
   }
-  write_overview(dir, o.axes, runs, records, snapshots, compared);
+  write_overview(dir, o.axes, runs, records, snapshots, compared ? &*compared : nullptr);
   std::printf("%s\n", (dir / "sweep.html").c_str());
   if (!o.quiet)
     std::fprintf(stderr, "sweep: %zu runs in %s (index: sweep.csv)\n", runs.size(), dir.c_str());

@@ -153,6 +153,11 @@ TEST(SweepEndToEnd, OneDryBedEveryRunFromItTheIndexAndTheComparison) {
   const std::string html = read_file(out / "sweep.html");
   EXPECT_NE(html.find("liquid.water_content = 0.08"), std::string::npos) << html;
   EXPECT_NE(html.find("compare/compare.html"), std::string::npos) << html;
+  // Each card has its run's headline measures from the comparison.
+  const size_t first = html.find("coarse max height ");
+  ASSERT_NE(first, std::string::npos) << html;
+  EXPECT_NE(html.find("coarse max height ", first + 1), std::string::npos) << html;
+  EXPECT_NE(html.find("S_depth "), std::string::npos) << html;
   if (viz::xvfb_available() || viz::display_usable())
     for (const char* run : {"water_content-0", "water_content-0.08"}) {
       const std::string png = std::string("snapshots/") + run + "/axis_000002.png";
