@@ -197,6 +197,48 @@ Comparison compare_runs(const std::vector<std::string>& run_dirs,
   return c;
 }
 
+namespace {
+// The fields of one CSV line: quoted fields may hold commas and doubled quotes.
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (quoted && c == '"' && k + 1 < line.size() && line[k + 1] == '"')
+      f.back() += '"', ++k;
+    else if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      f.emplace_back();
+    else if (c != '\r')
+      f.back() += c;
+  }
+  return f;
+}
+}  // namespace
+
+std::vector<std::string> completed_sweep_runs(const std::string& sweep_dir) {
+  const fs::path index = fs::path(sweep_dir) / "sweep.csv";
+  std::ifstream in(index);
+  if (!in) throw std::runtime_error(index.string() + ": no sweep index (not a sweep folder?)");
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> head = csv_fields(line);
+  if (head.size() < 3 || head.front() != "run" || head[head.size() - 2] != "status")
+    throw std::runtime_error(index.string() + ": header is not run,...,status,wall_s");
+  std::vector<std::string> runs;
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    const std::vector<std::string> f = csv_fields(line);
+    if (f.size() != head.size())
+      throw std::runtime_error(index.string() + ":" + std::to_string(row) + ": " +
+                               std::to_string(f.size()) + " fields, the header has " +
+                               std::to_string(head.size()));
+    if (f[f.size() - 2] == "done") runs.push_back((fs::path(sweep_dir) / f[0]).string());
+  }
+  return runs;
+}
+
 PlotLayout plot_layout(const Comparison& c) {
   const size_t n = c.runs.size();
   PlotLayout l;

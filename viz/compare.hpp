@@ -63,6 +63,11 @@ struct Comparison {
   std::vector<std::string> notes;  // e.g. a run without scene.cfg
 };
 
+// The runs of a `pelletizer sweep` folder that completed: DIR/<run> for each row of
+// DIR/sweep.csv whose status is "done", in the sweep's order. Throws std::runtime_error naming
+// the file when it is missing or malformed.
+std::vector<std::string> completed_sweep_runs(const std::string& sweep_dir);
+
 // Analyses each run (analyze_run). labels: one per run, or empty for the run folders' names.
 // Throws naming the run on unreadable input, and std::invalid_argument for fewer than two runs
 // or a label count that does not match.

@@ -42,6 +42,7 @@ const char* kUsage =
     "  pelletizer-viz report  RUN_A RUN_B --out DIR [--label-a NAME] [--label-b NAME] [options]\n"
     "  pelletizer-viz compare RUN RUN [RUN...] --out DIR [--labels A,B,...] [options]\n"
     "                         (the scene keys that differ, each run's measures with their errors)\n"
+    "  pelletizer-viz compare SWEEP_DIR --out DIR [options]   (the completed runs of a sweep)\n"
     "options: --cell M (2 cm velocity cells: 0.02)  --coarse-radius M (0.0035)\n"
     "         --extent M (half width of the velocity map: 0.16)  --bed-cell M (0.02)\n"
     "         --t-min S (skip frames before; default: the run's particles.settle_time)\n"
@@ -241,8 +242,14 @@ int cmd_report(int argc, char** argv) {
 }
 
 int cmd_compare(int argc, char** argv) {
-  const Args a = parse(argc, argv, {});
-  if (a.positional.size() < 2) throw UsageError("compare takes two run directories or more");
+  Args a = parse(argc, argv, {});
+  // A sweep's folder: its completed runs.
+  if (a.positional.size() == 1 && fs::exists(fs::path(a.positional[0]) / "sweep.csv"))
+    a.positional = completed_sweep_runs(a.positional[0]);
+  if (a.positional.size() < 2)
+    throw UsageError(
+        "compare takes two run directories or more (or a sweep folder with two "
+        "completed runs)");
   AnalysisOptions o;
   int stride = 1;
   std::string out;

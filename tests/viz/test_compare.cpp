@@ -205,3 +205,20 @@ TEST(Compare, PlotLayoutOneLinePerValueOfTheOtherKeys) {
   ASSERT_EQ(m.lines.size(), 1u);
   EXPECT_EQ(m.lines[0].runs, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
 }
+
+// A sweep folder's completed runs, from its index (quoted values with commas included).
+TEST(Compare, CompletedSweepRunsFromTheIndex) {
+  const std::string dir = scratch_dir("compare_sweep");
+  std::ofstream(dir + "/sweep.csv") << "run,particles.counts,pan.rpm,status,wall_s\n"
+                                       "counts-10_300_rpm-20,\"10,300\",20,done,1.5\n"
+                                       "counts-10_300_rpm-39,\"10,300\",39,stopped by a guard,0.4\n"
+                                       "counts-5_100_rpm-20,\"5,100\",20,done,1.1\n"
+                                       "counts-5_100_rpm-39,\"5,100\",39,not run,\n";
+  EXPECT_EQ(completed_sweep_runs(dir), (std::vector<std::string>{dir + "/counts-10_300_rpm-20",
+                                                                 dir + "/counts-5_100_rpm-20"}));
+  std::ofstream(dir + "/sweep.csv") << "run,pan.rpm,status,wall_s\nrpm-20,20,done\n";
+  EXPECT_THROW(completed_sweep_runs(dir), std::runtime_error);  // a field short
+  std::ofstream(dir + "/sweep.csv") << "name,pan.rpm\n";
+  EXPECT_THROW(completed_sweep_runs(dir), std::runtime_error);  // not a sweep's header
+  EXPECT_THROW(completed_sweep_runs(dir + "/nowhere"), std::runtime_error);
+}
