@@ -236,7 +236,10 @@ int sweep_main(int argc, char** argv) {
     std::vector<std::string> v = joined(o.overrides, r.overrides());
     if (!bed_each) {
       v.push_back("--particles.settle_time=0");
-      if (with_bed) v.push_back("--particles.bed=" + (own_bed ? bed_dir.string() : o.bed));
+      // Absolute: a relative particles.bed is looked for beside the scene file first.
+      if (with_bed)
+        v.push_back("--particles.bed=" +
+                    fs::absolute(own_bed ? bed_dir : fs::path(o.bed)).string());
     }
     v.push_back("--output.dir=" + (dir / r.name).string());
     return v;
@@ -289,7 +292,7 @@ int sweep_main(int argc, char** argv) {
       std::string what;
       for (const auto& [key, v] : r.settings) what += (what.empty() ? "" : ", ") + key + " = " + v;
       // The sweep's ETA: the mean wall time of the runs done so far in this call, times the
-      // runs left (resumed runs that were already done take no time, so it errs high).
+      // runs left (runs that a resume finds done take no time, so it errs low).
       std::string eta;
       if (timed_runs > 0)
         eta = ", sweep ETA " + seconds(timed_wall / timed_runs * double(runs.size() - k));
