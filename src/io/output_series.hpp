@@ -16,11 +16,17 @@ namespace pellet::io {
 
 class OutputSeries {
  public:
-  // Creates `dir` if needed and starts fresh series (old .pvd files are replaced).
+  // Creates `dir` if needed and starts fresh series: old .pvd files are replaced, and the frame
+  // files of an earlier run in `dir` (particles_NNNNNN.vtu, pan_..., bridges_..., and
+  // bridges.pvd when this run writes no bridges) are removed, so the folder never mixes two
+  // runs' frames (a file series opened by pattern in ParaView would show both). Other files
+  // are left alone.
   OutputSeries(std::filesystem::path dir, bool with_bridges);
+  // How many files of an earlier run the constructor removed.
+  std::size_t stale_files_removed() const { return stale_removed_; }
 
   // Reopens the series in `dir` after a restart from t_resume (s): frames with time > t_resume
-  // are dropped from the .pvd files and their numbers reused. A missing bridges.pvd (bridges
+  // are dropped from the .pvd files, their files removed and their numbers reused. A missing bridges.pvd (bridges
   // newly enabled) starts empty; a missing particles.pvd or pan.pvd throws std::runtime_error.
   static OutputSeries resume(std::filesystem::path dir, bool with_bridges, double t_resume);
 
@@ -53,6 +59,7 @@ class OutputSeries {
   std::optional<PvdSeries> bridges_;
   std::vector<Vec3> pan_vertices_;
   std::vector<TriangleIndices> pan_triangles_;
+  std::size_t stale_removed_ = 0;
 };
 
 }  // namespace pellet::io

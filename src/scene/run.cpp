@@ -184,8 +184,17 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
                    (unsigned long long)s.step);
   } else {
     fs::create_directories(dir);
+    // A fresh run replaces an earlier one in its folder: frames (OutputSeries), log and the
+    // checkpoint, which --resume would otherwise take up under this run's frames.
+    const bool had_checkpoint = fs::remove(ckpt);
     out.emplace(dir, wet && sc.output.bridges);
     log.emplace(dir / "log.csv", log_columns);
+    if (!opt.quiet && (had_checkpoint || out->stale_files_removed() > 0))
+      std::fprintf(stderr,
+                   "note: %s held an earlier run; this run replaces it (%zu files of its series%s "
+                   "removed)\n",
+                   dir.c_str(), out->stale_files_removed(),
+                   had_checkpoint ? " and its checkpoint" : "");
   }
   {
     const TriangleMesh& m = b.mesh->mesh();

@@ -191,6 +191,34 @@ TEST(OutputSeries, BridgesOnlyWhenAsked) {
   EXPECT_THROW(out.write_bridges(s.pos, s.pairs, {}, {}), std::logic_error);
 }
 
+// A fresh series in a folder that holds an earlier run's: its frames go (and its bridges.pvd
+// when this run writes no bridges), so the folder never mixes two runs; other files stay.
+TEST(OutputSeries, FreshSeriesRemoveAnEarlierRunsFrames) {
+  const fs::path dir = fresh_dir();
+  const Scene scene(5);
+  {
+    OutputSeries out(dir, true);
+    out.set_pan_mesh(kPanVertices, kPanTriangles);
+    write_frames(out, scene, {0.0, 0.5, 1.0, 1.5});
+  }
+  std::ofstream(dir / "notes.txt") << "mine";
+  std::ofstream(dir / "particles_best.vtu") << "not a frame of ours";
+  std::ofstream(dir / "particles_12.vtu") << "too few digits";
+  OutputSeries out(dir, /*with_bridges=*/false);
+  EXPECT_EQ(out.stale_files_removed(), 13u);  // 4 frames x 3 series + bridges.pvd
+  out.set_pan_mesh(kPanVertices, kPanTriangles);
+  write_frames(out, scene, {0.0});
+  EXPECT_TRUE(fs::exists(dir / "particles_000000.vtu"));
+  EXPECT_FALSE(fs::exists(dir / "particles_000001.vtu"));
+  EXPECT_FALSE(fs::exists(dir / "pan_000003.vtu"));
+  EXPECT_FALSE(fs::exists(dir / "bridges_000000.vtu"));
+  EXPECT_FALSE(fs::exists(dir / "bridges.pvd"));
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  EXPECT_TRUE(fs::exists(dir / "particles_best.vtu"));
+  EXPECT_TRUE(fs::exists(dir / "particles_12.vtu"));
+  EXPECT_EQ(PvdSeries::read(dir / "particles.pvd").size(), 1u);
+}
+
 TEST(OutputSeries, ResumeContinuesNumbering) {
   const fs::path dir = fresh_dir();
   const Scene scene(5);
@@ -210,6 +238,8 @@ TEST(OutputSeries, ResumeContinuesNumbering) {
   EXPECT_EQ(e[2].time, 0.75);
   EXPECT_EQ(e[2].file, "particles_000002.vtu");  // the old frame 2 (t = 1) is overwritten
   EXPECT_EQ(read_vtu(dir / "particles_000002.vtu").field_array("TIME")->value(0), 0.75);
+  EXPECT_FALSE(fs::exists(dir / "particles_000003.vtu"));  // the old t = 1.5: removed
+  EXPECT_FALSE(fs::exists(dir / "pan_000003.vtu"));
   EXPECT_EQ(PvdSeries::read(dir / "pan.pvd").size(), 3u);
   EXPECT_EQ(PvdSeries::read(dir / "bridges.pvd")[0].file, "bridges_000000.vtu");
   EXPECT_THROW(OutputSeries::resume(fresh_dir(), false, 1.0), std::runtime_error);

@@ -254,6 +254,40 @@ TEST(RunEndToEnd, SeriesEndsWithTheLastState) {
   EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), 8u);
 }
 
+// A fresh run into a folder that holds an earlier, longer and wet run replaces it: none of the
+// earlier frames, its bridges or its checkpoint are left to mix with this run's.
+TEST(RunEndToEnd, AFreshRunReplacesAnEarlierOneInItsFolder) {
+  const fs::path out = kDir / "replaced";
+  ASSERT_EQ(pelletizer("run " + tiny_scene(0.05) + " --quiet --output.dir=" + out.string()), 0);
+  ASSERT_TRUE(fs::exists(out / "bridges.pvd"));
+  ASSERT_TRUE(fs::exists(out / "particles_000004.vtu"));  // 0, 0.025, ..., 0.1
+  std::ofstream(out / "notes.txt") << "the user's own";
+  int rc = -1;
+  const std::string text =
+      pelletizer_output("run " + tiny_scene(0.0) +
+                            " --liquid.water_content=0 --particles.settle_time=0.025 "
+                            "--output.dir=" +
+                            out.string(),
+                        &rc);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("held an earlier run; this run replaces it"), std::string::npos) << text;
+  EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), 2u);  // t = 0 and 0.025
+  EXPECT_TRUE(fs::exists(out / "particles_000001.vtu"));
+  EXPECT_FALSE(fs::exists(out / "particles_000002.vtu"));
+  EXPECT_FALSE(fs::exists(out / "pan_000004.vtu"));
+  EXPECT_FALSE(fs::exists(out / "bridges.pvd"));
+  EXPECT_FALSE(fs::exists(out / "bridges_000000.vtu"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+  // The checkpoint is this run's: resuming it ends at once, at its own time.
+  ASSERT_EQ(pelletizer("run " + tiny_scene(0.0) +
+                       " --liquid.water_content=0 --particles.settle_time=0.025 --quiet --resume "
+                       "--output.dir=" +
+                       out.string()),
+            0);
+  EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), 2u);
+  fs::remove_all(out);
+}
+
 // A pan spun at 300 rpm flings particles over its rim; each is parked 100 m below the pan and
 // must leave the frames (particles and bridges), which count it in their field data instead.
 TEST(RunEndToEnd, ParticlesOverTheRimLeaveTheFrames) {
