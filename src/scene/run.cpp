@@ -250,7 +250,9 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
       set_pan_motion(b, true);
       // Did the charge come to rest? (A run started from a bed with no settling is not asked,
       // nor one whose pan never spins: pan.rpm = 0 has no spin start to settle for.)
-      if (settle_step > 0 && b.spinning.omega != 0) {
+      // (Nor a finished run resumed: it said so when it ran.)
+      const bool finished_before = opt.resume && int64_t(step0) >= end_step;
+      if (settle_step > 0 && b.spinning.omega != 0 && !finished_before) {
         const SettleCheck c = settle_check(s, limits, b.spinning.omega);
         if (!c.settled() || !opt.quiet)
           std::fprintf(stderr, "%s%s\n", tty ? "\n" : "", settle_report(c, s.time).c_str());

@@ -177,6 +177,9 @@ TEST(SweepEndToEnd, OneDryBedEveryRunFromItTheIndexAndTheComparison) {
           out.string(),
       &rc);
   EXPECT_EQ(rc, 0) << resumed;
+  // The bed, finished, is not asked again whether it settled (the first call said it had not).
+  EXPECT_NE(said.find("still moving"), std::string::npos) << said;
+  EXPECT_EQ(resumed.find("still moving"), std::string::npos) << resumed;
   EXPECT_EQ(fs::last_write_time(out / "water_content-0" / "particles_000001.vtu"), before);
   EXPECT_EQ(io::PvdSeries::read(out / "water_content-0" / "particles.pvd").size(), 3u);
   fs::remove_all(kDir);
