@@ -308,8 +308,14 @@ int sweep_main(int argc, char** argv) {
     try {
       rc = run_scene(load_scene(o.scene_file, run_overrides(r, true)), ro);
     } catch (const SceneError& e) {
+      records[k].status = "failed";
       write_index(dir, o.axes, runs, records);
-      throw SceneError("sweep run " + r.name + ": " + e.what());
+      // The shared bed does not fit this run's pan (or charge): say how to settle each run.
+      const bool bed_misfit =
+          !bed_each && std::string(e.what()).find("particles.bed") != std::string::npos;
+      throw SceneError(
+          "sweep run " + r.name + ": " + e.what() +
+          (bed_misfit ? " (give --bed none to fill and settle each run in its own pan)" : ""));
     }
     records[k].wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -213,6 +213,28 @@ TEST(SweepEndToEnd, WithoutASharedBedEachRunSettlesItsOwnCharge) {
   fs::remove_all(kDir);
 }
 
+// The shared bed does not fit the second pan: that run fails with the way out, the first one
+// stays done in the index.
+TEST(SweepEndToEnd, ABedThatDoesNotFitARunsPanStopsItWithTheWayOut) {
+  const fs::path out = kDir / "misfit";
+  const std::string meshes = std::string(PELLET_SOURCE_DIR) + "/geometry/meshes/";
+  int rc = 0;
+  const std::string said = pelletizer_output(
+      "sweep " + tiny_scene() + " --quiet --no-snapshots --run.duration=0.025 --vary 'pan.mesh=" +
+          meshes + "pan_280x70_coarse.stl;" + meshes + "box_100_div4.stl' --out " + out.string(),
+      &rc);
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find("sweep run mesh-box_100_div4: particles.bed"), std::string::npos) << said;
+  EXPECT_NE(said.find("give --bed none"), std::string::npos) << said;
+  const std::string index = read_file(out / "sweep.csv");
+  EXPECT_NE(index.find("mesh-pan_280x70_coarse," + meshes + "pan_280x70_coarse.stl,done,"),
+            std::string::npos)
+      << index;
+  EXPECT_NE(index.find("box_100_div4.stl,failed,"), std::string::npos) << index;
+  EXPECT_FALSE(fs::exists(out / "mesh-box_100_div4" / "particles.pvd"));
+  fs::remove_all(kDir);
+}
+
 TEST(SweepEndToEnd, PlanPrintsTheRunsAndWritesNothing) {
   const fs::path out = kDir / "plan";
   int rc = 0;
