@@ -51,7 +51,8 @@ const char* kSweepUsage =
     "  --quiet          no progress\n";
 
 struct Options {
-  std::string scene_file, out_dir = "out/sweep", bed, t_min;
+  std::string scene_file, out_dir = "out/sweep", bed;
+  double t_min = NAN;  // s; NaN: compare's default (the runs' settle time)
   std::vector<std::string> overrides;
   std::vector<SweepAxis> axes;
   bool resume = false, quiet = false, compare = true, render = true, plan_only = false;
@@ -76,9 +77,16 @@ Options parse(int argc, char** argv) {
       o.out_dir = value(k, a, "--out");
     else if (is(a, "--bed"))
       o.bed = value(k, a, "--bed");
-    else if (is(a, "--t-min"))
-      o.t_min = value(k, a, "--t-min");
-    else if (a == "--resume")
+    else if (is(a, "--t-min")) {
+      const std::string v = value(k, a, "--t-min");
+      size_t used = 0;
+      try {
+        o.t_min = std::stod(v, &used);
+      } catch (const std::exception&) {
+      }
+      if (used != v.size() || !(o.t_min >= 0))
+        throw SceneError("--t-min " + v + ": not a time >= 0 (s)");
+    } else if (a == "--resume")
       o.resume = true;
     else if (a == "--quiet")
       o.quiet = true;
@@ -101,16 +109,6 @@ Options parse(int argc, char** argv) {
   if (o.scene_file.empty())
     throw SceneError("pelletizer sweep: no scene file given (see pelletizer sweep --help)");
   if (o.out_dir.empty()) throw SceneError("--out: an empty folder name");
-  if (!o.t_min.empty()) {
-    size_t used = 0;
-    double t = NAN;
-    try {
-      t = std::stod(o.t_min, &used);
-    } catch (const std::exception&) {
-    }
-    if (used != o.t_min.size() || !(t >= 0))
-      throw SceneError("--t-min " + o.t_min + ": not a time >= 0 (s)");
-  }
   return o;
 }
 
@@ -141,13 +139,12 @@ void write_index(const fs::path& dir, const std::vector<SweepAxis>& axes,
   io::write_text_atomically(dir / "sweep.csv", csv.str());
 }
 
-std::string seconds(double s);
-
 // DIR/sweep.html: a card per run (its last frame from the pan's axis, its settings, status,
 // wall time and headline measures), with a link to the comparison (null: none).
 void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
                     const std::vector<SweepRun>& runs, const std::vector<RunRecord>& records,
-                    const std::vector<std::string>& snapshots, const viz::Comparison* compared) {
+                    const std::vector<std::string>& snapshots, const std::string& bed_note,
+                    const viz::Comparison* compared) {
   using viz::html_escape;
   std::ostringstream h;
   h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>sweep</title><style>"
@@ -160,7 +157,7 @@ void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
     for (const std::string& v : a.values) h << " " << html_escape(v);
     h << ";";
   }
-  h << " every run starts from the bed in <code>bed/</code> (or the one given).";
+  h << " " << html_escape(bed_note) << ".";
   if (compared) h << " Measures with their errors: <a href=\"compare/compare.html\">compare</a>.";
   h << "</p>\n";
   for (size_t k = 0; k < runs.size(); ++k) {
@@ -172,7 +169,7 @@ void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
     for (const auto& [key, v] : runs[k].settings)
       h << html_escape(key) << " = " << html_escape(v) << "<br>";
     h << html_escape(records[k].status);
-    if (std::isfinite(records[k].wall_s)) h << ", " << seconds(records[k].wall_s);
+    if (std::isfinite(records[k].wall_s)) h << ", " << human_time(records[k].wall_s);
     // The run's headline measures from the comparison (its table has them all, with notes).
     if (compared)
       for (const viz::RunSummary& m : compared->runs) {
@@ -185,17 +182,6 @@ void write_overview(const fs::path& dir, const std::vector<SweepAxis>& axes,
   }
   h << "</body></html>\n";
   io::write_text_atomically(dir / "sweep.html", h.str());
-}
-
-std::string seconds(double s) {
-  char b[32];
-  if (s < 120)
-    std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 7200)
-    std::snprintf(b, sizeof b, "%.0f min", s / 60);
-  else
-    std::snprintf(b, sizeof b, "%.1f h", s / 3600);
-  return b;
 }
 
 }  // namespace
@@ -281,10 +267,8 @@ int sweep_main(int argc, char** argv) {
       return rc;
     }
   }
-  bool guard_stopped = false;
   double timed_wall = 0;  // s, over timed_runs runs
   int timed_runs = 0;
-  std::vector<std::string> done_dirs, done_names;
   for (size_t k = 0; k < runs.size(); ++k) {
     const SweepRun& r = runs[k];
     const fs::path run_dir = dir / r.name;
@@ -295,7 +279,7 @@ int sweep_main(int argc, char** argv) {
       // runs left (runs that a resume finds done take no time, so it errs low).
       std::string eta;
       if (timed_runs > 0)
-        eta = ", sweep ETA " + seconds(timed_wall / timed_runs * double(runs.size() - k));
+        eta = ", sweep ETA " + human_time(timed_wall / timed_runs * double(runs.size() - k));
       std::fprintf(stderr, "\nsweep: run %zu/%zu %s (%s%s)\n", k + 1, runs.size(), r.name.c_str(),
                    what.c_str(), eta.c_str());
     }
@@ -333,43 +317,41 @@ int sweep_main(int argc, char** argv) {
       return 130;
     }
     if (rc == 3) {
-      guard_stopped = true;
       std::fprintf(stderr, "sweep: a guard stopped run %s; it is left out of the comparison\n",
                    r.name.c_str());
     } else if (rc != 0) {
       std::fprintf(stderr, "sweep: run %s failed (exit %d)\n", r.name.c_str(), rc);
       return rc;
     }
-    if (rc == 0) {
-      done_dirs.push_back(run_dir.string());
-      done_names.push_back(r.name);
-    }
     if (!o.quiet)
-      std::fprintf(stderr, "sweep: run %s done in %s\n", r.name.c_str(),
-                   seconds(records[k].wall_s).c_str());
+      std::fprintf(stderr, "sweep: run %s took %s\n", r.name.c_str(),
+                   human_time(records[k].wall_s).c_str());
+  }
+  // From here on every run is done or was stopped by a guard.
+  std::vector<std::string> done_dirs, done_names;
+  bool guard_stopped = false;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    guard_stopped |= records[k].status != "done";
+    if (records[k].status != "done") continue;
+    done_dirs.push_back((dir / runs[k].name).string());
+    done_names.push_back(runs[k].name);
   }
   std::optional<viz::Comparison> compared;
   if (o.compare && done_dirs.size() >= 2) {
     viz::AnalysisOptions ao;
-    if (!o.t_min.empty()) ao.t_min = std::stod(o.t_min);
+    ao.t_min = o.t_min;
     compared = viz::compare_runs(done_dirs, done_names, ao);
     viz::write_comparison(*compared, (dir / "compare").string());
   } else if (o.compare) {
     std::fprintf(stderr, "sweep: fewer than two runs completed; no comparison\n");
   }
   std::vector<std::string> snapshots(runs.size());  // per run, relative to dir; "" = none
-  // Snapshots of the runs that ran to their end or to a guard (the state it stopped at).
-  auto shown = [&](size_t k) {
-    return records[k].status == "done" || records[k].status == "stopped by a guard";
-  };
-  bool any_shown = false;
-  for (size_t k = 0; k < runs.size(); ++k) any_shown |= shown(k);
-  if (o.render && any_shown) {
+  // Snapshots of every run: each ran to its end or to a guard (the state it stopped at).
+  if (o.render) {
     try {
       const auto display = viz::ensure_display();  // our own Xvfb when there is no X server
       if (display) display->detach();              // VTK may talk to X until exit
       for (size_t k = 0; k < runs.size(); ++k) {
-        if (!shown(k)) continue;
         viz::RenderRunOptions ro;
         ro.render.width = ro.render.height = 480;
         ro.out_dir = (dir / "snapshots" / runs[k].name).string();
@@ -380,7 +362,10 @@ int sweep_main(int argc, char** argv) {
       std::fprintf(stderr, "sweep: no snapshots (%s)\n", e.what());
     }
   }
-  write_overview(dir, o.axes, runs, records, snapshots, compared ? &*compared : nullptr);
+  const std::string bed_note = bed_each  ? "every run filled and settled its own charge"
+                               : own_bed ? "every run started from the bed in bed/"
+                                         : "every run started from the bed " + o.bed;
+  write_overview(dir, o.axes, runs, records, snapshots, bed_note, compared ? &*compared : nullptr);
   std::printf("%s\n", (dir / "sweep.html").c_str());
   if (!o.quiet)
     std::fprintf(stderr, "sweep: %zu runs in %s (index: sweep.csv)\n", runs.size(), dir.c_str());

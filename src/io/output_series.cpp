@@ -41,61 +41,51 @@ std::string OutputSeries::frame_file_name(const std::string& series, std::size_t
   return series + buf;
 }
 
-// True for "<series>_<6 or more digits>.vtu", the name of a frame file of one of our series.
-bool is_frame_file(const std::string& name) {
-  for (const char* series : {"particles_", "pan_", "bridges_"}) {
-    const std::string pre = series;
+namespace {
+
+// The frame number of a frame file of one of our series, "<series>_<6 or more digits>.vtu"
+// (frame_file_name), with the series in *series; -1 for any other name.
+int64_t frame_number(const std::string& name, std::string* series) {
+  for (const char* s : {"particles", "pan", "bridges"}) {
+    const std::string pre = std::string(s) + "_";
     if (name.size() < pre.size() + 6 + 4 || name.compare(0, pre.size(), pre) != 0 ||
         name.compare(name.size() - 4, 4, ".vtu") != 0)
       continue;
     const std::string digits = name.substr(pre.size(), name.size() - pre.size() - 4);
-    if (std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      return true;
+    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    *series = s;
+    return std::stoll(digits);
   }
-  return false;
+  return -1;
 }
 
-// The frame index of "<series>_<digits>.vtu" for one of our series, or -1.
-int64_t frame_index(const std::string& name, const std::string& series) {
-  const std::string pre = series + "_";
-  if (!is_frame_file(name) || name.compare(0, pre.size(), pre) != 0) return -1;
-  return std::stoll(name.substr(pre.size(), name.size() - pre.size() - 4));
-}
-
-// Removes the frame files of `series` numbered `first` and on: after a resume they belong to
-// times the run will write again, or, if it now ends sooner, to none.
-void remove_frames_from(const fs::path& dir, const std::string& series, size_t first) {
-  std::vector<fs::path> stale;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-    const int64_t k = frame_index(e.path().filename().string(), series);
-    if (e.is_regular_file() && k >= 0 && size_t(k) >= first) stale.push_back(e.path());
-  }
-  for (const fs::path& p : stale) fs::remove(p);
-}
-
-// Removes an earlier run's frame files (and its bridges.pvd unless this run writes bridges);
-// returns how many.
-size_t remove_stale_series(const fs::path& dir, bool with_bridges) {
-  std::vector<fs::path> stale;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && (is_frame_file(name) || (!with_bridges && name == "bridges.pvd")))
-      stale.push_back(e.path());
-  }
-  for (const fs::path& p : stale) {
+// Removes the regular files of `dir` whose names `stale(name)` accepts; returns how many.
+template <class Stale>
+size_t remove_files(const fs::path& dir, Stale stale) {
+  std::vector<fs::path> doomed;  // collected first: no removal while the directory is iterated
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && stale(e.path().filename().string())) doomed.push_back(e.path());
+  for (const fs::path& p : doomed) {
     std::error_code ec;
     if (!fs::remove(p, ec) && ec)
       throw std::runtime_error("cannot remove '" + p.string() +
                                "' of an earlier run: " + ec.message());
   }
-  return stale.size();
+  return doomed.size();
 }
+
+}  // namespace
 
 OutputSeries::OutputSeries(fs::path dir, bool with_bridges)
     : dir_(make_dir(std::move(dir))),
       particles_(dir_, "particles"),
       pan_(dir_, "pan"),
-      stale_removed_(remove_stale_series(dir_, with_bridges)) {
+      // An earlier run's frames, and its bridges.pvd unless this run writes bridges.
+      stale_removed_(remove_files(dir_, [with_bridges](const std::string& name) {
+        std::string series;
+        return frame_number(name, &series) >= 0 || (!with_bridges && name == "bridges.pvd");
+      })) {
   if (with_bridges) bridges_.emplace(dir_, "bridges");
 }
 
@@ -114,9 +104,16 @@ OutputSeries OutputSeries::resume(fs::path dir, bool with_bridges, double t_resu
     bridges = fs::exists(dir / "bridges.pvd") ? PvdSeries::resume(dir, "bridges", t_resume)
                                               : PvdSeries(dir, "bridges");
   }
-  remove_frames_from(dir, "particles", particles.entries().size());
-  remove_frames_from(dir, "pan", pan.entries().size());
-  if (bridges) remove_frames_from(dir, "bridges", bridges->entries().size());
+  // The frames past t_resume: the run writes them again, or, if it now ends sooner, none.
+  remove_files(dir, [&](const std::string& name) {
+    std::string series;
+    const int64_t k = frame_number(name, &series);
+    if (k < 0) return false;
+    const PvdSeries* kept = series == "particles" ? &particles
+                            : series == "pan"     ? &pan
+                                                  : (bridges ? &*bridges : nullptr);
+    return kept && size_t(k) >= kept->entries().size();
+  });
   return OutputSeries(std::move(dir), std::move(particles), std::move(pan), std::move(bridges));
 }
 

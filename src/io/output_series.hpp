@@ -26,8 +26,9 @@ class OutputSeries {
   std::size_t stale_files_removed() const { return stale_removed_; }
 
   // Reopens the series in `dir` after a restart from t_resume (s): frames with time > t_resume
-  // are dropped from the .pvd files, their files removed and their numbers reused. A missing bridges.pvd (bridges
-  // newly enabled) starts empty; a missing particles.pvd or pan.pvd throws std::runtime_error.
+  // are dropped from the .pvd files, their files removed and their numbers reused. A missing
+  // bridges.pvd (bridges newly enabled) starts empty; a missing particles.pvd or pan.pvd throws
+  // std::runtime_error.
   static OutputSeries resume(std::filesystem::path dir, bool with_bridges, double t_resume);
 
   // The pan mesh in its body frame (m), copied once; needed before write_pan.

@@ -33,18 +33,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
 
-std::string human_time(double s) {
-  char buf[64];
-  if (!std::isfinite(s)) return "?";
-  if (s < 60)
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600)
-    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
-  return buf;
-}
-
 struct FrameArrays {
   std::vector<int32_t> size_class, coordination, bridges;
 };
@@ -353,6 +341,18 @@ liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {
 }  // namespace
 
 void request_stop() { g_stop = true; }
+
+std::string human_time(double s) {
+  char buf[64];
+  if (!std::isfinite(s)) return "?";
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  return buf;
+}
 
 BridgeSetup bridge_setup(const Scene& sc, const BuiltScene& b) {
   BridgeSetup bs;

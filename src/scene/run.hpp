@@ -27,4 +27,7 @@ BridgeSetup bridge_setup(const Scene& scene, const BuiltScene& built);
 // Set by SIGINT/SIGTERM; the run checkpoints and stops at the next chunk boundary.
 void request_stop();
 
+// A wall-clock time as the progress lines print it: "42s", "3m05s", "2h10m", "?" if not finite.
+std::string human_time(double seconds);
+
 }  // namespace pellet

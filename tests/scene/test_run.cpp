@@ -29,15 +29,7 @@ namespace fs = std::filesystem;
 const fs::path kDir = fs::temp_directory_path() / ("pellet_run_" + std::to_string(::getpid()));
 
 std::string tiny_scene(double duration = 0.6) {
-  fs::create_directories(kDir);
-  const fs::path cfg = kDir / "tiny.cfg";
-  std::ofstream(cfg)
-      << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
-      << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
-      << "[liquid]\nwater_content = 0.08\n"
-      << "[run]\nduration = " << duration
-      << "\nthreads = 2\n[output]\nfps = 40\ncheckpoint_every = 0.3\n";
-  return cfg.string();
+  return test::tiny_scene_file(kDir, duration, "checkpoint_every = 0.3\n");
 }
 
 int pelletizer(const std::string& args) {
@@ -271,6 +263,9 @@ TEST(RunEndToEnd, AFreshRunReplacesAnEarlierOneInItsFolder) {
                         &rc);
   ASSERT_EQ(rc, 0) << text;
   EXPECT_NE(text.find("held an earlier run; this run replaces it"), std::string::npos) << text;
+  // Removed at the start: the run saves its own checkpoint only at its end (or every
+  // output.checkpoint_every), and one killed before that would resume the earlier run's.
+  EXPECT_NE(text.find("and its checkpoint removed"), std::string::npos) << text;
   EXPECT_EQ(io::PvdSeries::read(out / "particles.pvd").size(), 2u);  // t = 0 and 0.025
   EXPECT_TRUE(fs::exists(out / "particles_000001.vtu"));
   EXPECT_FALSE(fs::exists(out / "particles_000002.vtu"));
@@ -278,7 +273,7 @@ TEST(RunEndToEnd, AFreshRunReplacesAnEarlierOneInItsFolder) {
   EXPECT_FALSE(fs::exists(out / "bridges.pvd"));
   EXPECT_FALSE(fs::exists(out / "bridges_000000.vtu"));
   EXPECT_TRUE(fs::exists(out / "notes.txt"));
-  // The checkpoint is this run's: resuming it ends at once, at its own time.
+  // Its checkpoint, at its end: resuming it ends at once and writes no frame again.
   ASSERT_EQ(pelletizer("run " + tiny_scene(0.0) +
                        " --liquid.water_content=0 --particles.settle_time=0.025 --quiet --resume "
                        "--output.dir=" +

@@ -88,16 +88,7 @@ TEST(SweepPlan, RefusesNoAxesTwiceTheKeyAndTheKeysItSets) {
 
 const fs::path kDir = fs::temp_directory_path() / ("pellet_sweep_" + std::to_string(::getpid()));
 
-std::string tiny_scene() {
-  fs::create_directories(kDir);
-  const fs::path cfg = kDir / "tiny.cfg";
-  std::ofstream(cfg)
-      << "[pan]\nmesh = " << PELLET_SOURCE_DIR << "/geometry/meshes/pan_280x70_coarse.stl\n"
-      << "[particles]\ndiameters = 0.008,0.004\ncounts = 10,300\nsettle_time = 0.05\n"
-      << "[liquid]\nwater_content = 0.08\n"
-      << "[run]\nduration = 0.05\nthreads = 2\n[output]\nfps = 40\n";
-  return cfg.string();
-}
+std::string tiny_scene() { return test::tiny_scene_file(kDir, 0.05); }
 
 using test::pelletizer_output;
 
