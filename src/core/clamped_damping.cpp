@@ -49,7 +49,7 @@ PairMaterial make_material(double kn, double kt, double restitution, double mu,
     if (!clamp_attractive)
       throw std::invalid_argument(
           "damping exact_clamped needs the clamped normal force (clamp_attractive)");
-    m.cn = clamped_damping_factor(restitution);
+    m.cn = m.cn_law = clamped_damping_factor(restitution);
     m.cn_sqrt_kn = m.cn * std::sqrt(kn);
   }
   return m;

@@ -26,11 +26,21 @@ inline double contact_duration(double k, double mstar, double eta) {
   return w2 > 0 ? kPi / std::sqrt(w2) : INFINITY;
 }
 
+// Which velocity the stepper's normal dashpot sees at x(t + dt) (core/stepper.hpp; the limits
+// of each in core/timestep.hpp):
+//  half_step: v(t + dt/2), the velocity that moved the particles (the central-difference
+//             scheme of LAMMPS and LIGGGHTS): stable for h^2 + 4 h z < 4 (h = w0 dt);
+//  predicted: v(t + dt/2) + dt/2 a(t), an estimate of v(t + dt): h^2 + 8 h z < 4.
+enum class DashpotVelocity { half_step, predicted };
+
 // Material of one contact (one pair of particle types, or a particle type and a wall).
 struct PairMaterial {
-  double kn = 1000;              // normal spring (N/m)
-  double kt = 2000.0 / 7.0;      // tangential spring (N/m), default (2/7) kn
-  double cn = 0;                 // normal damping factor c(e_n); eta_n = cn sqrt(m* kn)
+  double kn = 1000;          // normal spring (N/m)
+  double kt = 2000.0 / 7.0;  // tangential spring (N/m), default (2/7) kn
+  // Normal damping factor the stepper uses: eta_n = cn sqrt(m* kn). cn_law is the continuous
+  // law's (from e; t_c and the restitution to reach are that law's); cn equals it unless it was
+  // re-derived for the discrete scheme at the run's dt (core/discrete_restitution.hpp).
+  double cn = 0, cn_law = 0;
   double ct = 0;                 // tangential damping factor; eta_t = ct sqrt(m* kt)
   double mu = 0.5;               // Coulomb friction coefficient
   bool clamp_attractive = true;  // clamp k delta - eta v_n at >= 0 (no dashpot suction)
@@ -45,7 +55,7 @@ inline PairMaterial make_material(double kn, double kt, double restitution, doub
   PairMaterial m;
   m.kn = kn;
   m.kt = kt;
-  m.cn = damping_factor(restitution);
+  m.cn = m.cn_law = damping_factor(restitution);
   m.ct = m.cn;  // eta_t from the same formula with k_t (model.md section 2)
   m.mu = mu;
   m.clamp_attractive = clamp_attractive;
@@ -69,7 +79,7 @@ using ContactForce = ContactForceT<Vec3>;
 // slip (model.md section 2).
 //  n: unit normal from j to i; delta: overlap (m, > 0); vc: velocity of i relative to j at the
 //  contact point (m/s), for the normal dashpot; vc_t: the same for the tangential spring and
-//  dashpot (the stepper passes the predicted and the half-step velocity, core/stepper.hpp);
+//  dashpot (the stepper passes its DashpotVelocity's and the half-step velocity, core/stepper.hpp);
 //  xi: tangential spring (m), updated in place: rotated into the current tangent plane (length
 //  kept), advanced by v_t dt, and reset on slip to the length that gives the Coulomb force:
 //  xi = -(F_t + eta_t v_t) / k_t.

@@ -9,23 +9,23 @@
 // run() fuses each corrector with the next predictor (one pass over the particles, the same
 // arithmetic); step() runs the stages one by one.
 // Forces are evaluated at x(t+dt), each velocity-dependent term with the velocity it needs:
-//  - normal dashpot: the predicted full-step velocity v(t) + dt a(t), instead of the half-step
-//    velocity LIGGGHTS uses: the half-step lag alone biases the restitution by O(dt/t_c) (6 % for
-//    e = 0.1 at 100 steps per contact). The contact's first step weights the dashpot by the part
-//    of the step the contact existed (law::spring_dashpot), so where in a step a contact begins
-//    no longer matters: with the clamped normal force the restitution at t_c/20 spreads over
-//    0.2449-0.2460 (e = 0.1 input) across onset phases, against 0.08-0.10 without. The unclamped
-//    law still ends with a force jump between steps (O(dt/t_c), +-2 % of e at t_c/100).
+//  - normal dashpot: System::dashpot picks it (law::DashpotVelocity). half_step (the default):
+//    v(t+dt/2), the velocity that moved the particles, as LAMMPS and LIGGGHTS; its packed-bed
+//    limit is n (h^2 + 4 h z) < 4 (core/timestep.hpp), t_c/10.6 at e = 0.1 for n = 4.
+//    predicted: v(t+dt/2) + dt/2 a(t), an estimate of v(t+dt) whose restitution error is
+//    O(dt^2) instead of O(dt), but whose limit is n (h^2 + 8 h z) < 4 (t_c/19.2). Either way
+//    the discrete scheme's restitution is below the law's at a coarse dt; scenes re-derive
+//    the damping for it (core/discrete_restitution.hpp, contact.discrete_damping). The
+//    contact's first step weights the dashpot by the part of the step the contact existed
+//    (law::spring_dashpot), so where in a step a contact begins matters less (the spread over
+//    onset phases is O(dt/t_c): +-3 % of e at t_c/10).
 //  - tangential spring increment and tangential dashpot: the half-step velocity
-//    v(t+dt/2) (PartnerData::v_half, w_half), the one that moved the particles. The spring then
-//    follows the positions exactly (xi += dt v(t+dt/2) is the contact point's displacement; the
-//    predicted velocity added dt^2/2 a per step), and the sticking contact is the central
-//    difference scheme, stable for w0 dt < 2 (sqrt(1 + z^2) - z) (timestep.hpp,
-//    stable_dt_spring), twice the predicted-velocity dashpot's ~1 / (2 z) when damped. That
-//    matters where a sphere's spin couples to n contacts (w0 and z grow as sqrt(n)): dense
-//    frictional beds at dt = t_c/20 went into a spin/slip limit cycle from round-off. The cost
-//    is an O(dt/t_c) lag of the tangential dashpot (dt/2: it stiffens the spring by z w0 dt,
-//    relative). prime() has no half step: there both use v(t).
+//    v(t+dt/2) (PartnerData::v_half, w_half). The spring then follows the positions exactly
+//    (xi += dt v(t+dt/2) is the contact point's displacement), and the sticking contact is the
+//    central difference scheme, stable for w0 dt < 2 (sqrt(1 + z^2) - z) (timestep.hpp,
+//    stable_dt_spring). That matters where a sphere's spin couples to n contacts (w0 and z grow
+//    as sqrt(n)): with the predicted velocity, dense frictional beds at dt = t_c/20 went into a
+//    spin/slip limit cycle from round-off. prime() has no half step: there both use v(t).
 // Determinism: every particle's force is summed in one fixed order (own pairs, walls, then the
 // pairs it is partner of, by pair index), so 1 and N threads give bit-identical results, and
 // the threads may share out the particles in any way (System::work, core/chunk_queue.hpp).
@@ -378,17 +378,19 @@ class Stepper {
   }
 
   // Both sides from System::partner_data: the tangential terms use the half-step velocities,
-  // the normal dashpot the predicted ones (equal at prime, where the kicks are zero).
+  // the normal dashpot those of System::dashpot (equal at prime, where the kicks are zero).
   void pair_forces(System& s) const {
+    const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
     if (s.types_uniform)
-      pair_forces_with<true>(s);
+      predicted ? pair_forces_with<true, true>(s) : pair_forces_with<true, false>(s);
     else
-      pair_forces_with<false>(s);
+      predicted ? pair_forces_with<false, true>(s) : pair_forces_with<false, false>(s);
   }
   // kTypeTable: the lever arms and the reduced mass of a touching pair from
   // System::type_pairs (every particle of a type has its type's radius and mass), else computed
-  // from the pair's own radii and masses; the same values either way.
-  template <bool kTypeTable>
+  // from the pair's own radii and masses; the same values either way. kPredicted: the normal
+  // dashpot sees the predicted velocities (DashpotVelocity::predicted), else the half-step ones.
+  template <bool kTypeTable, bool kPredicted>
   void pair_forces_with(System& s) const {
     // In chunks (System::work): the wet bed's particles do not carry equal work (its first
     // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
@@ -421,7 +423,6 @@ class Stepper {
             const PartnerData& pi = pd[i];
             // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
             const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
-            const V4 vi = vhi + V4::of(pi.kick_v), wi = whi + V4::of(pi.kick_w);  // predicted
             const double ri = pi.radius, mi = pi.mass;
             const uint16_t ti = pi.type;
             V4 fi, tqi;
@@ -484,11 +485,14 @@ class Stepper {
                 bi = ri * inv_rs, bj = rj * inv_rs;
                 sqrt_mstar = std::sqrt(mi * mj / (mi + mj));
               }
-              // Predicted and half-step contact velocities (equal at prime, where the kicks are 0).
+              // Half-step contact velocity, and the one the normal dashpot sees (the predicted
+              // one or the same; equal at prime, where the kicks are 0).
               const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
-              const V4 vc = law::contact_velocity(vi, wi, bi, vhj + V4::of(pj.kick_v),
-                                                  whj + V4::of(pj.kick_w), bj, d);
               const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
+              V4 vc = vc_half;
+              if constexpr (kPredicted)
+                vc = law::contact_velocity(vhi + V4::of(pi.kick_v), whi + V4::of(pi.kick_w), bi,
+                                           vhj + V4::of(pj.kick_v), whj + V4::of(pj.kick_w), bj, d);
               V4 spring = V4::of(springs[k]);
               const law::ContactForceT<V4> c =
                   law::spring_dashpot_sqrt_mass(materials[ti * n_types + pj.type], sqrt_mstar, nrm,
@@ -601,7 +605,7 @@ class Stepper {
     for (int k = 0; k < kWallSlots; ++k)
       if (!used[k] && slots[k].state) slots[k] = WallSlot{};
     Vec3 f{}, tq{};
-    const Vec3 vi = pi.v_predicted(), wi = pi.w_predicted();
+    const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
     const double mi = pi.mass;
     for (int h = 0; h < nh; ++h) {
       const WallHit& hit = hits[h];
@@ -632,8 +636,8 @@ class Stepper {
         sl = WallSlot{};
         continue;
       }
-      const Vec3 vc = vi - ri * cross(wi, hit.normal) - hit.wall_velocity;
-      // Particle at t + dt/2 (its half-step velocities; at prime the kicks are 0 and this is vc).
+      // Particle at t + dt/2 (its half-step velocities; at prime the kicks are 0 and this is the
+      // predicted velocity too).
       const Vec3 vh = pi.v_half;
       Vec3 vc_half = vh - ri * cross(pi.w_half, hit.normal) - hit.wall_velocity;
       if (half.on && hit.wall >= half.n_planes) {
@@ -646,6 +650,11 @@ class Stepper {
         const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
         vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
       }
+      // The normal dashpot's velocity: the half-step one, or the predicted v(t+dt) against the
+      // wall's velocity under the contact point now.
+      const Vec3 vc = predicted ? pi.v_predicted() - ri * cross(pi.w_predicted(), hit.normal) -
+                                      hit.wall_velocity
+                                : vc_half;
       const law::ContactForce c =
           law::spring_dashpot(s.contacts.wall(hit.material, pi.type), mi, hit.normal, hit.overlap,
                               vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching));

@@ -83,7 +83,9 @@ struct System {
   WallHistory wall_history;
   Vec3 gravity{0, 0, -9.81};  // (m/s^2)
   double dt = 1e-6;           // time step (s)
-  double time = 0;            // simulated time (s)
+  // The velocity the normal dashpot sees (core/stepper.hpp, law::DashpotVelocity).
+  law::DashpotVelocity dashpot = law::DashpotVelocity::half_step;
+  double time = 0;  // simulated time (s)
   uint64_t step = 0;
   int reorder_every =
       16;  // reorder particles along a space-filling curve every k list builds (0: never)

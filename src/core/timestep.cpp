@@ -8,16 +8,17 @@
 
 namespace pellet {
 
-double stable_dt(double k, double mstar, double eta) {
+double stable_dt(double k, double mstar, double eta, law::DashpotVelocity velocity) {
   const double w0 = std::sqrt(k / mstar);
-  const double z = eta / (2 * std::sqrt(k * mstar));
-  return 2.0 / w0 * (std::sqrt(1 + 4 * z * z) - 2 * z);
+  // z_eff: z, or 2 z for the predicted velocity; h^2 + 4 h z_eff = 4 at h = 2 (sqrt(1 + z_eff^2)
+  // - z_eff).
+  const double z =
+      eta / (2 * std::sqrt(k * mstar)) * (velocity == law::DashpotVelocity::predicted ? 2.0 : 1.0);
+  return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
 }
 
 double stable_dt_spring(double k, double mstar, double eta) {
-  const double w0 = std::sqrt(k / mstar);
-  const double z = eta / (2 * std::sqrt(k * mstar));
-  return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
+  return stable_dt(k, mstar, eta, law::DashpotVelocity::half_step);
 }
 
 double clamped_restitution(double restitution) {
@@ -25,25 +26,30 @@ double clamped_restitution(double restitution) {
 }
 
 double material_contact_duration(const law::PairMaterial& m, double mstar, law::Damping damping) {
-  const double eta = m.cn * std::sqrt(mstar * m.kn);
+  const double eta = m.cn_law * std::sqrt(mstar * m.kn);
   return damping == law::Damping::exact_clamped && m.clamp_attractive
              ? law::clamped_contact_duration(m.kn, mstar, eta)
              : law::contact_duration(m.kn, mstar, eta);
 }
 
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
-                                bool with_walls, law::Damping damping) {
+                                bool with_walls, law::Damping damping,
+                                law::DashpotVelocity velocity) {
   TimestepReport r;
-  r.tc_min = r.dt_stable = r.dt_tangential = r.dt_packed = std::numeric_limits<double>::infinity();
+  r.tc_min = r.dt_stable = r.dt_tangential = r.dt_packed = r.dt_packed_spin =
+      std::numeric_limits<double>::infinity();
   auto consider = [&](const law::PairMaterial& m, double mstar, const std::string& name) {
     const double eta_n = m.cn * std::sqrt(mstar * m.kn);
     const double tc = material_contact_duration(m, mstar, damping);
     // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
     const double mt = 2.0 / 7.0 * mstar;
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);
-    const double st = stable_dt(m.kn, mstar, eta_n);
+    const double st = stable_dt(m.kn, mstar, eta_n, velocity);
     const double stt = m.kt > 0 ? stable_dt_spring(m.kt, mt, eta_t) : INFINITY;
-    const double stp = stable_dt(kPackedModeContacts * m.kn, mstar, kPackedModeContacts * eta_n);
+    const double n_spin = 2.5 * kPackedModeContacts;
+    const double sts = m.kt > 0 ? stable_dt_spring(n_spin * m.kt, mstar, n_spin * eta_t) : INFINITY;
+    const double stp =
+        stable_dt(kPackedModeContacts * m.kn, mstar, kPackedModeContacts * eta_n, velocity);
     char line[240];
     std::snprintf(line, sizeof line,
                   "%-22s t_c = %.3e s, stable dt < %.3e s (packed bed < %.3e s, tangential "
@@ -61,6 +67,10 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     if (stp < r.dt_packed) {
       r.dt_packed = stp;
       r.packed_pair = name;
+    }
+    if (sts < r.dt_packed_spin) {
+      r.dt_packed_spin = sts;
+      r.packed_spin_pair = name;
     }
     if (stt < r.dt_tangential) {
       r.dt_tangential = stt;
@@ -80,6 +90,30 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
         consider(table.wall(w, a), type_mass[a],
                  "type " + std::to_string(a) + " - wall " + std::to_string(w));
   return r;
+}
+
+TimestepChoice choose_timestep(ContactTable& table, const std::vector<double>& type_mass,
+                               bool with_walls, double dt_given, double steps_per_contact,
+                               law::Damping damping, law::DashpotVelocity velocity, bool discrete) {
+  const ContactTable law_table = table;
+  TimestepChoice c;
+  auto analyse_at = [&](double dt) {
+    table = law_table;
+    c.damping.clear();
+    if (discrete) c.damping = derive_discrete_damping(table, type_mass, with_walls, dt, velocity);
+    c.report = analyse_timestep(table, type_mass, with_walls, damping, velocity);
+  };
+  const double tc = analyse_timestep(law_table, type_mass, with_walls, damping, velocity).tc_min;
+  c.dt = dt_given > 0 ? dt_given : tc / steps_per_contact;
+  analyse_at(c.dt);
+  auto limit = [&] { return std::min(c.report.dt_packed, c.report.dt_packed_spin); };
+  if (dt_given > 0 || c.dt <= limit()) return c;
+  c.limited = true;
+  for (int it = 0; it < 100 && c.dt > kPackedMargin * limit(); ++it) {
+    c.dt = std::min(kPackedMargin * limit(), c.dt * (1 - 1e-9));
+    analyse_at(c.dt);
+  }
+  return c;
 }
 
 }  // namespace pellet

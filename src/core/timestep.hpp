@@ -6,6 +6,7 @@
 
 #include "core/clamped_damping.hpp"
 #include "core/contact_table.hpp"
+#include "core/discrete_restitution.hpp"
 
 namespace pellet {
 
@@ -29,40 +30,53 @@ struct TimestepReport {
   // (tests/scene/test_extreme.cpp, Extreme.DenseBedRestsAtAutoDtBoilsAtHalfIt).
   double dt_packed = 0;
   std::string packed_pair;
+  // The same for the spin of a sphere held by kPackedModeContacts sticking contacts: stiffness
+  // n k_t R^2 and damping n eta_t R^2 on I = 0.4 m R^2 (solid sphere), i.e.
+  // stable_dt_spring(2.5 n k_t, m*, 2.5 n eta_t) (tests/core/test_clamped_damping.cpp,
+  // FourContactSpinMatchesTangentialLimit): z = c_t / sqrt(0.4), overdamped (1.87 at e = 0.1),
+  // so the dashpot sets it. e = 0.1: t_c / 13.1; e = 0.01: t_c / 18.5. Beyond it the spins of a
+  // packed bed go into a slip limit cycle: a dense bed of 2 mm spheres rested at t_c / 13.8 and
+  // rattled at t_c / 13 (rms speed 3e-4 m/s, the rotational energy 4 times the translational)
+  // and t_c / 10 (2e-3 m/s).
+  double dt_packed_spin = 0;
+  std::string packed_spin_pair;
   std::vector<std::string> lines;  // one per pair: t_c and the stability limits
 };
 
-// Stability limit of the stepper's scheme for a damped linear normal contact (s): velocity
-// Verlet whose dashpot sees the predicted velocity v* = v + dt a (core/stepper.hpp):
-// dt < (2 / w0) (sqrt(1 + 4 z^2) - 2 z), w0 = sqrt(k / m*), z = eta / (2 sqrt(k m*)).
-// Derived here: the step map on (x, v, a) has the characteristic polynomial
-// l^3 - (2 - h^2 - 3 h z) l^2 + (1 - 4 h z) l + h z (h = w0 dt), whose root l = -1 is at
-// h^2 + 8 h z = 4. It is Belytschko & Hughes' central-difference limit with 2 z for z: the
-// predicted velocity doubles the dashpot's effect (e = 0.1, model.md's z = 0.59: 0.73 / w0,
-// where the central-difference formula would say 1.14 / w0).
-double stable_dt(double k, double mstar, double eta);
+// Stability limit of the stepper's scheme for a damped linear normal contact (s), with
+// w0 = sqrt(k / m*), z = eta / (2 sqrt(k m*)), h = w0 dt. Derived here from the step map; the
+// contact's force at x(t+dt) enters the half kicks on both sides of it, so the velocity Verlet
+// step is the leapfrog u' = u + dt a(x', v_d) on the half-step velocity u = v(t+dt/2).
+//  - velocity = half_step (v_d = u): x' = x + dt u, u' = (1 - 2 h z) u - h^2 x'/dt (scaled), a
+//    2 x 2 map of trace 2 - h^2 - 2 h z and determinant 1 - 2 h z; the Jury conditions reduce
+//    to h^2 + 4 h z < 4 (the root l = -1): dt < (2 / w0) (sqrt(1 + z^2) - z). It is Belytschko
+//    & Hughes' central-difference limit (e = 0.1, model.md's z = 0.59: 1.14 / w0).
+//  - velocity = predicted (v_d = u + dt/2 a(t)): the map on (x, v, a) has the characteristic
+//    polynomial l^3 - (2 - h^2 - 3 h z) l^2 + (1 - 4 h z) l + h z, whose root l = -1 is at
+//    h^2 + 8 h z = 4: dt < (2 / w0) (sqrt(1 + 4 z^2) - 2 z), the same with 2 z for z: the
+//    extrapolated velocity doubles the dashpot's effect (0.73 / w0 at z = 0.59).
+double stable_dt(double k, double mstar, double eta,
+                 law::DashpotVelocity velocity = law::DashpotVelocity::half_step);
 
 // A mode that n contacts share (a sphere pressed by n contacts along one axis, or a lattice
 // mode) has stiffness n k and damping n eta on the same mass: w0 and z sqrt(n) times one
 // contact's, so its limit is stable_dt(n k, m*, n eta), the condition n (h^2 + 8 h z) < 4 in one
-// contact's h and z (tests/core/test_clamped_damping.cpp checks n = 2 and 4 against the
+// contact's h and z: n (h^2 + 4 h z) < 4 with the half-step dashpot, n (h^2 + 8 h z) < 4 with
+// the predicted one (tests/core/test_clamped_damping.cpp checks n = 2 and 4 against the
 // Stepper). The fastest mode of a face-centred cubic packing with central springs (12
 // contacts per sphere) has w^2 = 8 k / m, 4 times a pair's 2 k / m (the longitudinal mode at
 // the zone boundary X); a random dense packing's fastest mode is slower (a monodisperse bed
-// rested at t_c / 16 and boiled at t_c / 14, i.e. n between 2.9 and 3.4). e = 0.1: 0.52 times
-// dt_stable, t_c / 19.2.
+// rested at t_c / 16 and boiled at t_c / 14 with the predicted dashpot, i.e. n between 2.9 and
+// 3.4). e = 0.1, model.md's damping: t_c / 10.6 with the half-step dashpot (t_c / 10.1 with the
+// damping re-derived for the discrete scheme at t_c / 10: t_c / 9.9), t_c / 19.2 with the
+// predicted one.
 constexpr double kPackedModeContacts = 4;
 
-// The same for the sticking tangential spring-dashpot, whose elongation and dashpot use the
-// half-step velocity v(t+dt/2) (core/stepper.hpp): dt < (2 / w0) (sqrt(1 + z^2) - z), 2 / w0
-// undamped, ~1 / (z w0) for z >> 1. Derived here: with u = dt v(t+dt/2), h = w0 dt, the step
-// is x' = x + u', u' = (1 - 2 h z) u - h^2 x (the dashpot lags half a step), whose matrix has
-// trace 2 - h^2 - 2 h z and determinant 1 - 2 h z; the Jury conditions reduce to
-// h^2 + 4 h z < 4 (root l = -1; h z < 1 follows). It is Belytschko & Hughes' central-difference
-// limit. The predicted velocity v + dt a gave (sqrt(2 + 4 z^2) - 2 z) / w0, half of it for
-// z >> 1. mstar: the tangential mass (2/7 m* for solid spheres). One contact: a sphere's spin
-// couples to all its n contacts, whose mode has w0 and z sqrt(n) times larger, so a bed's limit
-// falls ~1 / n for z >> 1.
+// The same for the sticking tangential spring-dashpot, whose elongation and dashpot always use
+// the half-step velocity v(t+dt/2) (core/stepper.hpp): stable_dt's half-step limit,
+// dt < (2 / w0) (sqrt(1 + z^2) - z), 2 / w0 undamped, ~1 / (z w0) for z >> 1. mstar: the tangential
+// mass (2/7 m* for solid spheres). One contact: a sphere's spin couples to all its n contacts,
+// whose mode has w0 and z sqrt(n) times larger, so a bed's limit falls ~1 / n for z >> 1.
 double stable_dt_spring(double k, double mstar, double eta);
 
 // Restitution the clamped law (normal force max(k delta - eta v_n, 0)) actually gives when eta
@@ -80,7 +94,29 @@ double material_contact_duration(const law::PairMaterial& m, double mstar, law::
 // (the unclamped law's half period, infinite when overdamped). Damping::exact_clamped (with a
 // clamped law): the clamped contact's duration, up to the force reaching zero
 // (law::clamped_contact_duration), finite for any damping.
+// velocity: the stepper's dashpot velocity (System::dashpot), for the stability limits. The
+// tables' cn gives the limits (the damping the stepper uses), their cn_law the contact durations.
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
-                                bool with_walls, law::Damping damping = law::Damping::model);
+                                bool with_walls, law::Damping damping = law::Damping::model,
+                                law::DashpotVelocity velocity = law::DashpotVelocity::half_step);
+
+// The time step a scene runs with and the damping it uses. dt_given > 0: that dt; else dt = auto:
+// t_c / steps_per_contact, but within the packed-bed limits (dt_packed, dt_packed_spin), which
+// bind for restitutions below 0.1. discrete: the table's normal damping is re-derived for the
+// scheme at that dt (derive_discrete_damping); it grows as dt shrinks and the limit shrinks with
+// it, so dt = limit(dt) is met from above by a falling sequence. t_c is the continuous law's
+// (cn_law), so dt = auto does not depend on the derived damping. Stopped at a limit, dt = auto
+// keeps kPackedMargin below it: at the limit itself a mode that matches it neither grows nor
+// decays.
+constexpr double kPackedMargin = 0.95;
+struct TimestepChoice {
+  double dt = 0;
+  bool limited = false;   // dt = auto stopped at a packed-bed limit
+  TimestepReport report;  // of the table as derived (limits with the damping the stepper uses)
+  std::vector<DiscreteDampingLine> damping;  // per material, when discrete
+};
+TimestepChoice choose_timestep(ContactTable& table, const std::vector<double>& type_mass,
+                               bool with_walls, double dt_given, double steps_per_contact,
+                               law::Damping damping, law::DashpotVelocity velocity, bool discrete);
 
 }  // namespace pellet

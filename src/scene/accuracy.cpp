@@ -17,6 +17,7 @@
 
 #include "core/bridge_cohesion.hpp"
 #include "core/clamped_damping.hpp"
+#include "core/discrete_restitution.hpp"
 #include "core/stepper.hpp"
 #include "core/timestep.hpp"
 #include "geometry/wall_mesh.hpp"
@@ -149,7 +150,15 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
                                  uint64_t seed = kFloorSeed) {
   SceneResult r;
   r.steps_per_contact = spc;
-  BuiltScene b = build_scene(sc, true);
+  // dt = t_c / spc, given to the build so that it derives the damping at that dt
+  // (contact.discrete_damping); t_c does not depend on dt.
+  const double tc = build_scene(sc, false).timestep.tc_min;
+  const double dt0 = tc / spc;
+  const double span = sc.particles.settle_time > 0 ? sc.particles.settle_time
+                                                   : sc.particles.settle_time + sc.run.duration;
+  Scene pinned = sc;
+  pinned.run.dt = span > 0 ? span / std::ceil(span / dt0 - 1e-9) : dt0;
+  BuiltScene b = build_scene(pinned, true);
   System& s = b.system;
   // Cell-speed grid: viz's +-0.16 m, or the pan's radius (body frame) rounded up to a cell.
   double rim = 0;
@@ -157,12 +166,9 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   r.pan_radius = rim;
   r.cells = CellSpeedField(
       kSpeedCell, std::max(kSpeedHalfExtent, std::ceil(rim / kSpeedCell - 1e-6) * kSpeedCell));
-  const double dt0 = b.timestep.tc_min / spc;
-  const double span = b.settle_end > 0 ? b.settle_end : b.end_time;
-  s.dt = span > 0 ? span / std::ceil(span / dt0 - 1e-9) : dt0;
   r.dt = s.dt;
   r.tc_min = b.timestep.tc_min;
-  r.dt_packed = b.timestep.dt_packed;
+  r.dt_packed = std::min(b.timestep.dt_packed, b.timestep.dt_packed_spin);
   r.particles = s.particles.size();
   if (perturb > 0) {
     s.reorder_every = 0;
@@ -207,25 +213,18 @@ struct RestitutionResult {
 // more than the bias of the mean that the dt ladder is to show; so each rung averages phases.
 constexpr int kOnsetPhases = 16;
 
-// Analytic restitution of the linear spring-dashpot material m (core/clamped_damping.hpp):
-// unclamped, exp(-pi z / sqrt(1 - z^2)) with z = c / 2 (exactly the input e with model.md's
-// damping factor); clamped, exp(-2 z G(z)).
-double law_restitution(const law::PairMaterial& m) {
-  const double z = 0.5 * m.cn;
-  if (m.clamp_attractive) return law::clamped_restitution_of_ratio(z);
-  return z < 1 ? std::exp(-law::kPi * z / std::sqrt(1 - z * z)) : 0.0;
-}
-
 // Two spheres of radius r (the scene's smallest class) approach head-on at 0.5 m/s with the
-// scene's normal law (clamped or not, its damping rule) and restitution e; the error is against
-// that law's analytic restitution (law_restitution). Run once per onset phase (the start gap
-// grows by (k + 1/2) / kOnsetPhases of the closing in one step).
+// scene's normal law (clamped or not, its damping rule) and restitution e, the dashpot seeing
+// `velocity`, the damping derived for that scheme at dt when `discrete` (as the scene would);
+// the error is against the law's analytic restitution (law_restitution). Run once per onset
+// phase (the start gap grows by (k + 1/2) / kOnsetPhases of the closing in one step; with the
+// 2e-6 m start gap these are not the phases the damping was derived on).
 RestitutionResult head_on(double r, double density, double kn, double e, double spc, bool clamp,
-                          law::Damping damping) {
+                          law::Damping damping, law::DashpotVelocity velocity, bool discrete) {
   const double v0 = 0.5;
   const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, clamp, damping);
   RestitutionResult res;
-  res.analytic = law_restitution(mat);
+  res.analytic = law::law_restitution(mat);
   double sum = 0;
   res.lo = INFINITY, res.hi = -INFINITY;
   const auto t0 = Clock::now();
@@ -233,11 +232,13 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
     System s;
     s.contacts = ContactTable(1, 1, mat);
     s.gravity = {0, 0, 0};
+    s.dashpot = velocity;
     s.pairs.configure(0.2 * r, 0.0);
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
     const double mstar = s.particles.mass[0] / 2;
-    s.dt = material_contact_duration(mat, mstar, damping) / spc;          // as dt = auto
+    s.dt = material_contact_duration(mat, mstar, damping) / spc;  // as dt = auto
+    if (discrete) derive_discrete_damping(s.contacts, {s.particles.mass[0]}, false, s.dt, velocity);
     const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
     s.particles.x[0].x -= shift;
     s.particles.x[1].x += shift;
@@ -507,15 +508,13 @@ int run_accuracy(const AccuracyOptions& opt) {
   const SceneResult& ref = res.back();
   if (!ref.ok)
     throw SceneError("pelletizer accuracy: the reference run (finest dt) failed: " + ref.failure);
-  std::vector<double> e_com, e_h, e_en, e_cell, spcs;
-  for (size_t k = 0; k < res.size(); ++k) {
-    const SceneResult& r = res[k];
+  // A time-step rung's row: its errors against the reference.
+  auto ladder_row = [&](const std::string& knob, const SceneResult& r) {
     Row row;
-    row.knob = "time step";
+    row.knob = knob;
     row.setting = "dt = t_c/" + num(r.steps_per_contact, "%g") + " = " + num(r.dt, "%.3e") + " s";
     row.spc = r.steps_per_contact;
     row.wall_s = r.wall_s;
-    if (k + 1 == res.size()) row.status = "reference";
     row.escaped = r.escaped;
     if (r.ok) {
       row.com_err = norm(r.com - ref.com);
@@ -525,6 +524,13 @@ int run_accuracy(const AccuracyOptions& opt) {
     } else {
       row.status = "unstable";
     }
+    return row;
+  };
+  std::vector<double> e_com, e_h, e_en, e_cell, spcs;
+  for (size_t k = 0; k < res.size(); ++k) {
+    const SceneResult& r = res[k];
+    Row row = ladder_row("time step", r);
+    if (k + 1 == res.size()) row.status = "reference";
     if (k + 1 < res.size() && r.ok) {
       e_com.push_back(row.com_err);
       e_h.push_back(row.height_err);
@@ -533,6 +539,25 @@ int run_accuracy(const AccuracyOptions& opt) {
       spcs.push_back(r.steps_per_contact);
     }
     rows.push_back(row);
+  }
+
+  // ---- the same ladder with the predicted-velocity dashpot and the law's damping ----
+  // Errors against the same reference (the scene's scheme at the finest dt): both schemes
+  // converge to the same solution.
+  const bool old_scheme = opt.old_scheme && !(base.run.dashpot_velocity == "predicted" &&
+                                              !base.contact.discrete_damping);
+  std::vector<Row> old_rows;
+  if (old_scheme) {
+    std::vector<std::string> o = ov;
+    o.insert(o.end(), {"--run.dashpot_velocity=predicted", "--contact.discrete_damping=false"});
+    const Scene old = load_scene(file, o);
+    for (double spc : ladder) {
+      if (spc == ladder.back()) continue;
+      say("time step, predicted dashpot, law's damping: dt = t_c / " + num(spc, "%g") + " ...");
+      const Row row = ladder_row("time step, predicted dashpot", run_scene_in_process(old, spc));
+      old_rows.push_back(row);
+      rows.push_back(row);
+    }
   }
 
   {
@@ -612,12 +637,29 @@ int run_accuracy(const AccuracyOptions& opt) {
   const double e_scene = base.contact.restitution;
   const bool clamp = base.contact.clamp_attractive;
   const law::Damping damping = contact_damping(base);
+  const law::DashpotVelocity velocity = dashpot_velocity(base);
+  const bool discrete = base.contact.discrete_damping;
   std::vector<double> es{0.1, 0.5};
   if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
-  for (double e : es) {
+  std::vector<std::pair<double, double>> rest_curve_old;  // the scene's e, old scheme
+  if (old_scheme)
     for (double spc : ladder) {
       const RestitutionResult r =
-          head_on(rmin, base.particles.density, base.contact.kn, e, spc, clamp, damping);
+          head_on(rmin, base.particles.density, base.contact.kn, e_scene, spc, clamp, damping,
+                  law::DashpotVelocity::predicted, false);
+      Row row;
+      row.knob = "restitution e=" + num(e_scene, "%g") + ", predicted dashpot";
+      row.setting = "dt = t_c/" + num(spc, "%g");
+      row.spc = spc;
+      row.wall_s = r.wall_s;
+      row.rel_err = std::fabs(r.restitution - r.analytic) / r.analytic;
+      rows.push_back(row);
+      rest_curve_old.push_back({r.wall_s, row.rel_err});
+    }
+  for (double e : es) {
+    for (double spc : ladder) {
+      const RestitutionResult r = head_on(rmin, base.particles.density, base.contact.kn, e, spc,
+                                          clamp, damping, velocity, discrete);
       rest_analytic[e] = r.analytic;
       Row row;
       row.knob = "restitution e=" + num(e, "%g");
@@ -707,13 +749,12 @@ int run_accuracy(const AccuracyOptions& opt) {
   // Per criterion, the smallest steps per contact that meets it: the scene errors (centre of
   // mass, coarse max height) within twice the chaos floor (or, without a floor, within the
   // coarse-vs-fine mesh difference: finer steps buy nothing that a round-off perturbation or
-  // the mesh would not change anyway), and the head-on restitution of the scene's law within
-  // kRestitutionTolerance and within 1 %, and dt within the packed-bed stability limit (beyond
-  // it a settled bed boils, whatever this scene's errors show). The recommendation meets the
-  // first two and the last.
-  constexpr double kRestitutionTolerance = 0.05;
-  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, rest_1pc_spc = kNaN,
-         packed_spc = kNaN;
+  // the mesh would not change anyway), the head-on restitution of the scene's law (mean over
+  // onset phases) within kRestitutionTolerance, and dt within the packed-bed stability limits
+  // (beyond them a settled bed boils, whatever this scene's errors show). The recommendation
+  // meets all three.
+  constexpr double kRestitutionTolerance = 0.01;
+  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, packed_spc = kNaN;
   std::string why, bulk_why;
   {
     double tol_com = kNaN, tol_h = kNaN;
@@ -738,7 +779,6 @@ int run_accuracy(const AccuracyOptions& opt) {
       const double re = rest_err[e_scene][k];
       if (bulk_ok) first(bulk_spc, ladder[k]);
       if (re < kRestitutionTolerance) first(rest_tol_spc, ladder[k]);
-      if (re < 0.01) first(rest_1pc_spc, ladder[k]);
       const bool packed_ok = res[k].dt <= res[k].dt_packed;
       if (packed_ok) first(packed_spc, ladder[k]);
       if (bulk_ok && re < kRestitutionTolerance && packed_ok) first(recommended, ladder[k]);
@@ -753,7 +793,7 @@ int run_accuracy(const AccuracyOptions& opt) {
     o << "head-on restitution of the scene's law (e = " << num(e_scene, "%g") << ", "
       << (clamp ? "clamped" : "unclamped") << ": exactly " << num(rest_analytic[e_scene], "%.4g")
       << ", mean over onset phases) within " << num(100 * kRestitutionTolerance, "%g")
-      << " % and dt within the packed-bed limit (t_c / " << num(ref.tc_min / ref.dt_packed, "%.1f")
+      << " % and dt within the packed-bed limits (t_c / " << num(ref.tc_min / ref.dt_packed, "%.1f")
       << ")";
     why = o.str();
   }
@@ -788,6 +828,11 @@ int run_accuracy(const AccuracyOptions& opt) {
     for (size_t k = 0; k + 1 < res.size(); ++k)
       dt.x.push_back(rows[k].wall_s), dt.y.push_back(rows[k].*field);
     p.series.push_back(dt);
+    if (!old_rows.empty()) {
+      viz::PlotSeries old{"predicted dashpot, law's damping (same rungs)", {}, {}};
+      for (const Row& r : old_rows) old.x.push_back(r.wall_s), old.y.push_back(r.*field);
+      p.series.push_back(old);
+    }
     if (mesh_rows.size() == 2)
       p.series.push_back(
           {"coarse mesh vs fine", {mesh_rows[0].wall_s}, {mesh_rows[0].*field}, "points"});
@@ -814,6 +859,11 @@ int run_accuracy(const AccuracyOptions& opt) {
     for (auto& [e, pts] : rest_curves) {
       viz::PlotSeries s{"e = " + num(e, "%g"), {}, {}};
       for (auto& [x, y] : pts) s.x.push_back(x), s.y.push_back(y);
+      p.series.push_back(s);
+    }
+    if (!rest_curve_old.empty()) {
+      viz::PlotSeries s{"e = " + num(e_scene, "%g") + ", predicted dashpot, law's damping", {}, {}};
+      for (auto& [x, y] : rest_curve_old) s.x.push_back(x), s.y.push_back(y);
       p.series.push_back(s);
     }
     plot(p, dir / "error_restitution.png", notes);
@@ -944,8 +994,8 @@ int run_accuracy(const AccuracyOptions& opt) {
   if (!bulk_why.empty()) md << "| " << bulk_why << " | " << rung(bulk_spc) << " |\n";
   md << "| head-on restitution within " << num(100 * kRestitutionTolerance, "%g") << " % | "
      << rung(rest_tol_spc) << " |\n"
-     << "| head-on restitution within 1 % | " << rung(rest_1pc_spc) << " |\n"
-     << "| dt within the packed-bed stability limit (a settled bed beyond it boils) | "
+     << "| dt within the packed-bed stability limits (a settled bed beyond them rattles or boils) "
+        "| "
      << rung(packed_spc) << " |\n";
   md << "\nPlots: error_com.png, error_max_height.png, error_energy.png, error_cell_speed.png "
         "(error against wall-clock time of the run), error_restitution.png (per collision), "
@@ -971,17 +1021,21 @@ int accuracy_main(int argc, char** argv) {
     auto is = [&](const std::string& name) { return a == name || a.rfind(name + "=", 0) == 0; };
     if (a == "--help" || a == "-h") {
       std::printf(
-          "usage: pelletizer accuracy [SCENE.cfg] [--out DIR] [--steps 5,10,20,40,80] [--no-mesh] "
-          "[--no-floor]\n"
-          "                           [--no-bridges] [--quiet] [--section.key=value ...]\n\n"
+          "usage: pelletizer accuracy [SCENE.cfg] [--out DIR] [--steps 5,10,14,20,40,80] "
+          "[--no-mesh] [--no-floor]\n"
+          "                           [--no-bridges] [--no-old-scheme] [--quiet] "
+          "[--section.key=value ...]\n\n"
           "Error against run time: runs the scene (default cases/quick.cfg, shortened to\n"
           "--particles.settle_time=0.3 --run.duration=0.2 --run.threads=1; override as usual) over "
           "a ladder of time steps\n"
-          "dt = t_c / steps (the finest the reference), the coarse and fine pan meshes, head-on "
-          "restitution\n"
-          "and the liquid-bridge closures, and writes DIR/accuracy.csv, DIR/accuracy.md and PNG "
-          "plots\n"
-          "(default DIR: out/accuracy).\n");
+          "dt = t_c / steps (the finest the reference), the same ladder with the "
+          "predicted-velocity "
+          "dashpot and the\n"
+          "law's damping (the scheme before the half-step dashpot; --no-old-scheme leaves it out), "
+          "the coarse and\n"
+          "fine pan meshes, head-on restitution and the liquid-bridge closures, and writes "
+          "DIR/accuracy.csv,\n"
+          "DIR/accuracy.md and PNG plots (default DIR: out/accuracy).\n");
       return 0;
     }
     if (is("--out"))
@@ -1005,6 +1059,8 @@ int accuracy_main(int argc, char** argv) {
       opt.chaos_floor = false;
     else if (a == "--no-bridges")
       opt.bridges = false;
+    else if (a == "--no-old-scheme")
+      opt.old_scheme = false;
     else if (a == "--quiet")
       opt.quiet = true;
     else if (a.rfind("--", 0) == 0)

@@ -5,12 +5,13 @@
 // recommended steps per contact).
 //
 // Knobs:
-//  - time step: dt = t_c / {5, 10, 20, 40, 80}, the finest the reference; errors of the bed's
+//  - time step: dt = t_c / {5, 10, 14, 20, 40, 80}, the finest the reference; errors of the bed's
 //    centre of mass (m), the mean over the coarse particles of their maximum height during the
 //    spin (m) and the total energy (J) at the end, and of the cell-speed field (model.md sec. 6,
 //    scene/cell_speed.hpp: mean speed per 2 cm pan-plane cell over the spin, relative L2 over
 //    the cells occupied in both runs); the chaos floor is the same errors between two runs at
-//    the default dt that differ only in round-off (particle reordering on/off);
+//    the default dt that differ only in round-off (particle reordering on/off); the same ladder
+//    with the predicted-velocity dashpot and the law's damping, side by side;
 //  - analytic join: head-on restitution of two of the scene's smallest spheres with the scene's
 //    normal law (clamped or not, its damping rule) against that law's exact restitution, for
 //    e = 0.1, 0.5 and the scene's e, against dt;
@@ -28,10 +29,13 @@ struct AccuracyOptions {
   std::string scene_file;  // "" = cases/quick.cfg (found from cwd or the binary)
   std::string out_dir = "out/accuracy";
   std::vector<std::string> overrides;  // --section.key=value, applied after the shortening
-  std::vector<double> steps_per_contact{5, 10, 20, 40, 80};  // time-step ladder (finest = ref)
-  bool mesh = true;                                          // run the coarse/fine mesh knob
+  std::vector<double> steps_per_contact{5, 10, 14, 20, 40, 80};  // time-step ladder (finest = ref)
+  bool mesh = true;                                              // run the coarse/fine mesh knob
   bool chaos_floor = true;  // run the round-off perturbation at the default dt
   bool bridges = true;      // liquid-bridge closure knob
+  // The ladder again with the predicted-velocity dashpot and the law's damping (the scheme
+  // before the half-step dashpot and the discrete damping), against the same reference.
+  bool old_scheme = true;
   bool quiet = false;
 };
 

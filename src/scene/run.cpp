@@ -385,6 +385,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  "limit %.3e s (packed bed %.3e s = t_c / %.1f, tangential spring %.3e s)\n",
                  ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable,
                  ts.dt_packed, ts.tc_min / ts.dt_packed, ts.dt_tangential);
+    std::fprintf(stderr, "  normal dashpot velocity: %s\n", sc.run.dashpot_velocity.c_str());
+    for (const DiscreteDampingLine& l : b.discrete_damping)
+      if (l.derived && l.name == ts.tc_min_pair)
+        std::fprintf(stderr,
+                     "  damping for the discrete scheme (%s, w0 dt = %.3f): c = %.4f instead of "
+                     "the law's %.4f, restitution %.4f (%.4f-%.4f over where in a step a contact "
+                     "begins; the law's %.4f)\n",
+                     l.name.c_str(), l.h, l.cn, l.cn_law, l.e.mean, l.e.lo, l.e.hi, l.target);
   }
   for (const auto& w : b.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (sc.contact.clamp_attractive && sc.contact.restitution < 1 && !opt.quiet) {

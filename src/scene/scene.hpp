@@ -42,6 +42,9 @@ struct ContactSpec {
   // model: eta_n from model.md's formula (exact for the unclamped law; clamped, e = 0.1 gives
   // 0.253); exact_clamped: eta_n such that the clamped law gives exactly e (core/clamped_damping).
   std::string damping = "model";
+  // Re-derive the normal damping for the discrete scheme at the run's dt, so that an isolated
+  // head-on collision gives the law's restitution (core/discrete_restitution.hpp).
+  bool discrete_damping = true;
 };
 
 struct LiquidSpec {
@@ -59,13 +62,14 @@ struct LiquidSpec {
 struct RunSpec {
   double duration = 1.54;  // s of simulated time after settling
   double dt = 0;           // s; 0 = auto from the contact time
-  // For dt = auto. 20 is what `pelletizer accuracy` recommends on cases/quick.cfg (0.3 s settle
-  // + 0.2 s spin, 2026-12-18): the smallest rung whose centre-of-mass and coarse max-height
-  // errors against t_c/80 (2.2 mm, 0.24 mm at t_c/20) are within twice the chaos floor (3.4 mm,
-  // 1.9 mm) and whose head-on restitution with the scene's clamped law is within 5 % of its
-  // exact value (3.0 % low at t_c/20; 12 % at t_c/10; within 1 % from t_c/40: 0.74 %).
-  // t_c/5 lets 101 spheres escape.
-  double steps_per_contact = 20;
+  // For dt = auto: t_c / steps_per_contact, within the packed-bed stability limits. 14: just
+  // inside the limit of a packed bed's spins at e = 0.1 (t_c / 13.1; the normal modes' is
+  // t_c / 9.9 with the half-step dashpot), and what `pelletizer accuracy` recommends on
+  // cases/quick.cfg (README.md, "Time step").
+  double steps_per_contact = 14;
+  // The velocity the normal dashpot sees: half_step (v(t+dt/2), LAMMPS' and LIGGGHTS' scheme)
+  // or predicted (v(t+dt/2) + dt/2 a(t)); core/stepper.hpp, core/timestep.hpp.
+  std::string dashpot_velocity = "half_step";
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores
   double skin = 0;        // neighbour skin (m); 0 = auto (auto_skin: max(r_min / 2, 50 m/s dt))

@@ -193,6 +193,11 @@ law::Damping contact_damping(const Scene& sc) {
   return sc.contact.damping == "exact_clamped" ? law::Damping::exact_clamped : law::Damping::model;
 }
 
+law::DashpotVelocity dashpot_velocity(const Scene& sc) {
+  return sc.run.dashpot_velocity == "predicted" ? law::DashpotVelocity::predicted
+                                                : law::DashpotVelocity::half_step;
+}
+
 void set_pan_motion(BuiltScene& b, bool spinning) {
   PanMotion m = b.spinning;
   if (!spinning) {  // at rest in the pose it starts to spin from, at settle_end
@@ -278,21 +283,36 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   }
   s.gravity = {0, 0, -sc.run.gravity};
 
-  // Time step.
-  b.timestep = analyse_timestep(s.contacts, b.type_mass, true, damping);
-  // dt = auto: t_c / run.steps_per_contact, but within the packed-bed limit, which is the
-  // tighter one for restitutions below 0.1 (t_c / 24.7 at e = 0.05; core/timestep.hpp).
-  s.dt = sc.run.dt > 0 ? sc.run.dt : b.timestep.tc_min / sc.run.steps_per_contact;
-  if (!(sc.run.dt > 0) && s.dt > b.timestep.dt_packed) {
-    char note[240];
+  // Time step (core/timestep.hpp, choose_timestep) and the damping for it.
+  s.dashpot = dashpot_velocity(sc);
+  const TimestepChoice choice =
+      choose_timestep(s.contacts, b.type_mass, true, sc.run.dt, sc.run.steps_per_contact, damping,
+                      s.dashpot, sc.contact.discrete_damping);
+  s.dt = choice.dt;
+  b.timestep = choice.report;
+  b.discrete_damping = choice.damping;
+  if (choice.limited) {
+    const TimestepReport& ts = b.timestep;
+    const bool spin = ts.dt_packed_spin < ts.dt_packed;
+    char note[300];
     std::snprintf(note, sizeof note,
-                  "dt = auto: t_c / %g = %.3e s would be beyond the packed-bed stability limit; "
+                  "dt = auto: t_c / %g = %.3e s would be beyond the packed-bed stability limit%s; "
                   "dt = that limit, %.3e s = t_c / %.1f (%s)",
-                  sc.run.steps_per_contact, s.dt, b.timestep.dt_packed,
-                  b.timestep.tc_min / b.timestep.dt_packed, b.timestep.packed_pair.c_str());
+                  sc.run.steps_per_contact, ts.tc_min / sc.run.steps_per_contact,
+                  spin ? " of the spins" : "", s.dt, ts.tc_min / s.dt,
+                  (spin ? ts.packed_spin_pair : ts.packed_pair).c_str());
     b.notes.push_back(note);
-    s.dt = b.timestep.dt_packed;
   }
+  for (const DiscreteDampingLine& l : b.discrete_damping)
+    if (!l.derived) {
+      char w[300];
+      std::snprintf(w, sizeof w,
+                    "contact.discrete_damping: at dt = %.3e s (w0 dt = %.3f) no damping gives %s "
+                    "the law's restitution %.3f; the law's damping is kept (restitution %.3f). "
+                    "Use a smaller run.dt",
+                    s.dt, l.h, l.name.c_str(), l.target, l.e.mean);
+      b.warnings.push_back(w);
+    }
   const double rmin = *std::min_element(b.type_radius.begin(), b.type_radius.end());
   const double skin = sc.run.skin > 0 ? sc.run.skin : auto_skin(rmin, s.dt);
   s.pairs.configure(skin, 0);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/discrete_restitution.hpp"
 #include "core/system.hpp"
 #include "core/timestep.hpp"
 #include "geometry/stl.hpp"
@@ -21,6 +22,8 @@ struct BuiltScene {
   double end_time = 0;      // settle_end + duration (s)
   double bound_radius = 0;  // a particle farther than this from the pan origin has left (m)
   TimestepReport timestep;
+  // contact.discrete_damping: what was derived per material (empty when off).
+  std::vector<DiscreteDampingLine> discrete_damping;
   std::vector<double> type_radius, type_mass;
   std::vector<std::string> notes, warnings;  // printed at start
 };
@@ -38,6 +41,8 @@ double auto_skin(double r_min, double dt);
 
 // contact.damping as the law's enum (the scene is validated: "model" or "exact_clamped").
 law::Damping contact_damping(const Scene& scene);
+// run.dashpot_velocity as the law's enum (validated: "half_step" or "predicted").
+law::DashpotVelocity dashpot_velocity(const Scene& scene);
 
 // The pan's motion at time t: at rest until settle_end, then spinning with phase 0 there.
 void set_pan_motion(BuiltScene& b, bool spinning);

@@ -186,6 +186,13 @@ const std::vector<Key>& keys() {
                      "contact.clamp_attractive = true; t_c is then the clamped contact's duration, "
                      "shorter, so dt = auto is smaller)",
                      [](Scene& s) -> std::string& { return s.contact.damping; }));
+    k.push_back(
+        boolean("contact.discrete_damping",
+                "re-derive the normal damping for the time-stepping scheme at the run's dt, "
+                "so that a head-on collision gives the law's restitution (mean over where "
+                "in a step it begins); false: the law's damping as it is (at t_c / 10 the "
+                "restitution then comes out 10 % low)",
+                [](Scene& s) -> bool& { return s.contact.discrete_damping; }));
     // [liquid]
     k.push_back(dbl("liquid.water_content", "kg/kg",
                     "water per dry solid mass (0 = dry, no bridge code)",
@@ -220,6 +227,11 @@ const std::vector<Key>& keys() {
                     "steps per smallest contact time for dt = auto (which also keeps within the "
                     "packed-bed stability limit)",
                     [](Scene& s) -> double& { return s.run.steps_per_contact; }));
+    k.push_back(text("run.dashpot_velocity",
+                     "half_step | predicted: the velocity the normal dashpot sees, v(t + dt/2) "
+                     "(stable to about twice the dt in a packed bed) or the estimate "
+                     "v(t + dt/2) + dt/2 a(t) of v(t + dt)",
+                     [](Scene& s) -> std::string& { return s.run.dashpot_velocity; }));
     k.push_back(boolean("run.force_dt", "run even if dt is beyond the stability limit",
                         [](Scene& s) -> bool& { return s.run.force_dt; }));
     k.push_back(integer(
@@ -369,6 +381,9 @@ void validate(Scene& s) {
   require(r.duration >= 0, "run.duration", "must be >= 0", s);
   require(r.dt >= 0 && std::isfinite(r.dt), "run.dt", "must be > 0 or auto", s);
   require(r.steps_per_contact >= 2, "run.steps_per_contact", "must be >= 2", s);
+  require(r.dashpot_velocity == "half_step" || r.dashpot_velocity == "predicted",
+          "run.dashpot_velocity", "'" + r.dashpot_velocity + "' is not one of half_step, predicted",
+          s);
   require(r.threads >= 0, "run.threads", "must be >= 0", s);
   require(r.skin >= 0, "run.skin", "must be >= 0", s);
   require(r.skin_speed_quantile >= 0 && r.skin_speed_quantile <= 1, "run.skin_speed_quantile",

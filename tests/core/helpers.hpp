@@ -2,6 +2,7 @@
 #pragma once
 #include "core/stepper.hpp"
 #include "core/system.hpp"
+#include "core/timestep.hpp"
 
 namespace pellet::testing {
 
@@ -18,6 +19,12 @@ inline System make_system(const law::PairMaterial& mat, double dt, double skin) 
 // Reduced mass of particles i, j.
 inline double reduced_mass(const System& s, size_t i, size_t j) {
   return s.particles.mass[i] * s.particles.mass[j] / (s.particles.mass[i] + s.particles.mass[j]);
+}
+
+// Derives s's normal damping for the discrete scheme at s.dt, as scenes do
+// (contact.discrete_damping; type_mass: kg per type, a wall's m* is the particle's mass).
+inline void derive_damping(System& s, const std::vector<double>& type_mass, bool with_walls) {
+  derive_discrete_damping(s.contacts, type_mass, with_walls, s.dt, s.dashpot);
 }
 
 }  // namespace pellet::testing

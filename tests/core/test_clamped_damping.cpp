@@ -128,12 +128,18 @@ TEST(ClampedDamping, TimestepAnalysisUsesClampedDuration) {
         analyse_timestep(ContactTable(1, 1, mat), {m}, false, law::Damping::exact_clamped);
     const double mstar = m / 2, w0 = std::sqrt(k / mstar), z = law::clamped_damping_ratio(e);
     EXPECT_NEAR(ts.tc_min, law::clamped_contact_time(z) / w0, 1e-12 * ts.tc_min) << e;
-    const double st_n = 2 / w0 * (std::sqrt(1 + 4 * z * z) - 2 * z);
-    EXPECT_LE(ts.dt_stable, st_n * (1 + 1e-12)) << e;
-    // The packed-bed limit: the root of n (h^2 + 8 h z) = 4 in h = w0 dt, n = 4 contacts.
-    const double n = kPackedModeContacts, h = (-8 * z + std::sqrt(64 * z * z + 16 / n)) / 2;
-    EXPECT_NEAR(ts.dt_packed, h / w0, 1e-12 * ts.dt_packed) << e;
-    EXPECT_LT(ts.dt_packed, 0.6 * ts.dt_stable) << e;
+    // Half-step dashpot: the root of h^2 + 4 h z = 4; the packed-bed limit the root of
+    // n (h^2 + 4 h z) = 4 in h = w0 dt, n = 4 contacts. Predicted: 8 h z for 4 h z.
+    for (auto [velocity, b] : {std::pair{law::DashpotVelocity::half_step, 4.0},
+                               std::pair{law::DashpotVelocity::predicted, 8.0}}) {
+      const TimestepReport tv = analyse_timestep(ContactTable(1, 1, mat), {m}, false,
+                                                 law::Damping::exact_clamped, velocity);
+      const double st_n = (-b * z + std::sqrt(b * b * z * z + 16)) / 2 / w0;
+      EXPECT_NEAR(tv.dt_stable, st_n, 1e-12 * st_n) << e << " " << b;
+      const double n = kPackedModeContacts, h = (-b * z + std::sqrt(b * b * z * z + 16 / n)) / 2;
+      EXPECT_NEAR(tv.dt_packed, h / w0, 1e-12 * tv.dt_packed) << e << " " << b;
+      EXPECT_LT(tv.dt_packed, 0.6 * tv.dt_stable) << e << " " << b;
+    }
     // Model damping: model.md's t_c, unchanged.
     const law::PairMaterial mm = law::make_material(k, 2.0 / 7.0 * k, e, 0.5, true);
     const TimestepReport tm = analyse_timestep(ContactTable(1, 1, mm), {m}, false);
@@ -142,8 +148,9 @@ TEST(ClampedDamping, TimestepAnalysisUsesClampedDuration) {
   }
 }
 
-// A head-on collision through the engine with exact_clamped at t_c / 50 (t_c from the analysis):
-// the measured restitution is the requested e within 1 %.
+// A head-on collision through the engine with exact_clamped at t_c / 50 (t_c from the analysis),
+// the damping derived for the discrete scheme as scenes do: the measured restitution is the
+// requested e within 1 %.
 TEST(ClampedDamping, EngineHeadOnGivesRequestedRestitution) {
   const double k = 1000, density = 2600, v0 = 0.5;
   for (double e : {0.01, 0.1, 0.5, 0.9}) {
@@ -160,6 +167,7 @@ TEST(ClampedDamping, EngineHeadOnGivesRequestedRestitution) {
           analyse_timestep(s.contacts, {mstar * 2}, false, law::Damping::exact_clamped);
       s.dt = ts.tc_min / 50;
       ASSERT_LT(s.dt, ts.dt_stable);
+      testing::derive_damping(s, {mstar * 2}, false);  // as scenes do
       s.particles.x[0].x -= 0.5 * 0.63 * v0 * s.dt;
       s.particles.x[1].x += 0.5 * 0.63 * v0 * s.dt;
       Stepper<NoCohesion> st;
@@ -205,19 +213,21 @@ Growth track_growth(System& s, Deviation deviation) {
   gr.end_rel = deviation();
   return gr;
 }
-Growth resting_sphere(double e, law::Damping damping, bool tangential, double factor) {
+Growth resting_sphere(double e, law::Damping damping, bool tangential, double factor,
+                      law::DashpotVelocity velocity = law::DashpotVelocity::half_step) {
   const double r = 0.001, kt = 2000.0 / 7.0, k = tangential ? 100 : 1000, density = 2600, g = 9.81;
   law::PairMaterial mat = law::make_material(k, kt, e, 1e6, true, damping);
   mat.clamp_attractive = false;  // the same eta, linear law
   System s = make_system(mat, 1.0, 0.2 * r);
+  s.dashpot = velocity;
   s.gravity = {0, 0, -g};
   s.walls.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
   s.particles.add({0, 0, r}, r, density, 0);
   const double m = s.particles.mass[0], d_eq = m * g / k;
   s.particles.x[0].z = r - d_eq;
   const double eta_n = mat.cn * std::sqrt(m * k), eta_t = mat.ct * std::sqrt(m * mat.kt);
-  const double limit =
-      tangential ? stable_dt_spring(mat.kt, 2.0 / 7.0 * m, eta_t) : stable_dt(k, m, eta_n);
+  const double limit = tangential ? stable_dt_spring(mat.kt, 2.0 / 7.0 * m, eta_t)
+                                  : stable_dt(k, m, eta_n, velocity);
   s.dt = factor * limit;
   const double p0 = tangential ? 1e-6 : 1e-5 * d_eq;
   if (tangential)
@@ -231,25 +241,30 @@ Growth resting_sphere(double e, law::Damping damping, bool tangential, double fa
 }
 
 // Just below stable_dt / stable_dt_spring a perturbation decays, just above it grows: the limits
-// are those of the Stepper's scheme (predicted velocity in the normal dashpot, half-step velocity
-// in the tangential spring and dashpot), for model.md's damping and the exact_clamped one. The
+// are those of the Stepper's schemes (half-step or predicted velocity in the normal dashpot,
+// half-step velocity in the tangential spring and dashpot), for model.md's damping and the
+// exact_clamped one. The
 // tangential runs at 0.95 of the limit are at 1.77 times (e = 0.1) and 1.56 times (e = 0.5) the
 // predicted-velocity scheme's limit (sqrt(2 + 4 z^2) - 2 z) / w0, where that scheme diverged.
 TEST(StabilityLimit, MatchesStepperNormalAndTangential) {
-  for (auto [e, damping] : {std::pair{0.1, law::Damping::model},
-                            {0.5, law::Damping::model},
-                            {0.1, law::Damping::exact_clamped}}) {
-    for (bool tangential : {false, true}) {
-      const Growth below = resting_sphere(e, damping, tangential, 0.95);
-      const Growth above = resting_sphere(e, damping, tangential, 1.05);
-      const char* what = tangential ? "tangential" : "normal";
-      std::printf("%s, e = %g, %s: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", what,
-                  e, damping == law::Damping::model ? "model" : "exact_clamped", below.end_rel,
-                  above.max_rel);
-      EXPECT_LT(below.end_rel, 1e-3) << what << " e=" << e;
-      EXPECT_GT(above.max_rel, 1e3) << what << " e=" << e;
+  for (auto velocity : {law::DashpotVelocity::half_step, law::DashpotVelocity::predicted})
+    for (auto [e, damping] : {std::pair{0.1, law::Damping::model},
+                              {0.5, law::Damping::model},
+                              {0.1, law::Damping::exact_clamped}}) {
+      for (bool tangential : {false, true}) {
+        if (tangential && velocity == law::DashpotVelocity::predicted) continue;  // the same
+        const Growth below = resting_sphere(e, damping, tangential, 0.95, velocity);
+        const Growth above = resting_sphere(e, damping, tangential, 1.05, velocity);
+        const char* what = tangential                                    ? "tangential"
+                           : velocity == law::DashpotVelocity::half_step ? "normal, half-step"
+                                                                         : "normal, predicted";
+        std::printf("%s, e = %g, %s: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", what,
+                    e, damping == law::Damping::model ? "model" : "exact_clamped", below.end_rel,
+                    above.max_rel);
+        EXPECT_LT(below.end_rel, 1e-3) << what << " e=" << e;
+        EXPECT_GT(above.max_rel, 1e3) << what << " e=" << e;
+      }
     }
-  }
 }
 
 // The same limit for a mode that several contacts share: a sphere pressed between four planes
@@ -288,33 +303,37 @@ TEST(StabilityLimit, FourContactSpinMatchesTangentialLimit) {
 // planes on each side, overlap 1e-5 m, no gravity, unclamped law so the contacts stay linear):
 // its x translation has stiffness n k and damping n eta on the mass m, so its limit is
 // stable_dt(n k, m, n eta), w0 sqrt(n) and z sqrt(n) times one contact's; the scheme's
-// condition h^2 + 8 h z < 4 becomes n (h^2 + 8 h z) < 4 in the single contact's h and z.
-// model.md's e = 0.1 (z = 0.59) at n = 2 and 4: 0.51 and 0.36 times the single contact's limit.
+// condition h^2 + 4 h z < 4 (predicted: 8 h z) becomes n (h^2 + 4 h z) < 4 in the single
+// contact's h and z. model.md's e = 0.1 (z = 0.59), predicted dashpot, at n = 2 and 4: 0.51 and
+// 0.36 times the single contact's limit.
 TEST(StabilityLimit, SharedNormalModeMatchesScaledLimit) {
-  for (int n : {2, 4}) {
-    double end_below = 0, max_above = 0;
-    for (double factor : {0.95, 1.05}) {
-      const double r = 0.0005, k = 1000, overlap = 1e-5;
-      law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, 0.1, 1e6, false);
-      System s = make_system(mat, 1.0, 0.2 * r);
-      for (int w = 0; w < n / 2; ++w)
-        for (const Vec3& nrm : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}})
-          s.walls.planes.push_back({-(r - overlap) * nrm, nrm, 0});
-      s.particles.add({0, 0, 0}, r, 2600, 0);
-      const double m = s.particles.mass[0], eta = mat.cn * std::sqrt(m * k), p0 = 1e-9;
-      s.dt = factor * stable_dt(n * k, m, n * eta);
-      s.particles.x[0].x = p0;
-      const Growth gr = track_growth(s, [&] { return std::fabs(s.particles.x[0].x) / p0; });
-      if (factor < 1)
-        end_below = gr.end_rel;
-      else
-        max_above = gr.max_rel;
+  for (auto velocity : {law::DashpotVelocity::half_step, law::DashpotVelocity::predicted})
+    for (int n : {2, 4}) {
+      double end_below = 0, max_above = 0;
+      for (double factor : {0.95, 1.05}) {
+        const double r = 0.0005, k = 1000, overlap = 1e-5;
+        law::PairMaterial mat = law::make_material(k, 2.0 / 7.0 * k, 0.1, 1e6, false);
+        System s = make_system(mat, 1.0, 0.2 * r);
+        s.dashpot = velocity;
+        for (int w = 0; w < n / 2; ++w)
+          for (const Vec3& nrm : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}})
+            s.walls.planes.push_back({-(r - overlap) * nrm, nrm, 0});
+        s.particles.add({0, 0, 0}, r, 2600, 0);
+        const double m = s.particles.mass[0], eta = mat.cn * std::sqrt(m * k), p0 = 1e-9;
+        s.dt = factor * stable_dt(n * k, m, n * eta, velocity);
+        s.particles.x[0].x = p0;
+        const Growth gr = track_growth(s, [&] { return std::fabs(s.particles.x[0].x) / p0; });
+        if (factor < 1)
+          end_below = gr.end_rel;
+        else
+          max_above = gr.max_rel;
+      }
+      std::printf("%d walls along x, %s: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n",
+                  n, velocity == law::DashpotVelocity::half_step ? "half-step" : "predicted",
+                  end_below, max_above);
+      EXPECT_LT(end_below, 1e-3) << "n=" << n;
+      EXPECT_GT(max_above, 1e3) << "n=" << n;
     }
-    std::printf("%d walls along x: 0.95 limit -> %.3g at the end, 1.05 limit -> max %.3g\n", n,
-                end_below, max_above);
-    EXPECT_LT(end_below, 1e-3) << "n=" << n;
-    EXPECT_GT(max_above, 1e3) << "n=" << n;
-  }
 }
 
 // The same shared mode through pair contacts, the case of a fine caged by coarse spheres: a

@@ -30,6 +30,8 @@ CollisionResult head_on(double ra, double rb, double e, bool clamp, double steps
   const double eta = mat.cn * std::sqrt(mstar * k);
   const double tc = law::contact_duration(k, mstar, eta);
   s.dt = tc / steps_per_contact;
+  // The damping derived for the discrete scheme at dt, as scenes do (one type of mass 2 m*).
+  testing::derive_damping(s, {2 * mstar}, false);
   Stepper<NoCohesion> st;
   double t_first = -1, t_last = -1;
   auto touching = [&] { return norm(s.particles.x[0] - s.particles.x[1]) < ra + rb; };

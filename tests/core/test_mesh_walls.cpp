@@ -248,6 +248,9 @@ double drop(std::shared_ptr<const WallMesh> mesh, double x, double y, double e) 
   const double v0 = 0.5;
   System s = make_scene(e, 0.5, wall_tc(kR, e) / 400, /*clamp=*/false);
   s.gravity = {0, 0, 0};
+  // The damping derived for the discrete scheme at dt, as scenes do.
+  derive_discrete_damping(s.contacts, {kDensity * 4.0 / 3.0 * law::kPi * kR * kR * kR}, true, s.dt,
+                          s.dashpot);
   if (mesh)
     add_mesh(s, std::move(mesh));
   else

@@ -44,10 +44,10 @@ TEST(ContactDamping, BuildUsesExactFactorAndClampedDuration) {
   exact.push_back("--contact.damping=exact_clamped");
   const BuiltScene bm = build_scene(load_scene("", common), false);
   const BuiltScene be = build_scene(load_scene("", exact), false);
-  EXPECT_DOUBLE_EQ(bm.system.contacts.pair(1, 1).cn, law::damping_factor(0.1));
-  EXPECT_DOUBLE_EQ(be.system.contacts.pair(1, 1).cn, law::clamped_damping_factor(0.1));
-  EXPECT_DOUBLE_EQ(be.system.contacts.pair(0, 1).cn, law::clamped_damping_factor(0.1));
-  EXPECT_DOUBLE_EQ(be.system.contacts.wall(0, 1).cn, law::clamped_damping_factor(0.5));
+  EXPECT_DOUBLE_EQ(bm.system.contacts.pair(1, 1).cn_law, law::damping_factor(0.1));
+  EXPECT_DOUBLE_EQ(be.system.contacts.pair(1, 1).cn_law, law::clamped_damping_factor(0.1));
+  EXPECT_DOUBLE_EQ(be.system.contacts.pair(0, 1).cn_law, law::clamped_damping_factor(0.1));
+  EXPECT_DOUBLE_EQ(be.system.contacts.wall(0, 1).cn_law, law::clamped_damping_factor(0.5));
   EXPECT_DOUBLE_EQ(be.system.contacts.pair(1, 1).ct, law::damping_factor(0.1));  // model's
   // Smallest pair: two 2 mm spheres, m* = m / 2.
   const double m = 2600 * 4.0 / 3.0 * kPi * std::pow(0.001, 3), mstar = m / 2;

@@ -56,8 +56,9 @@ struct Collision {
   double dt = 0, tc = 0;
 };
 
-// Two spheres of radius r head-on at relative speed v0; dt from analyse_timestep (t_c of the
-// pair) over `spc` steps per contact, as run.dt = auto does.
+// Two spheres of radius r head-on at relative speed v0; dt and damping by choose_timestep with
+// `spc` steps per contact, as run.dt = auto does (within the packed-bed limits, the damping
+// derived for the discrete scheme).
 Collision collide(double kn, double e, bool clamp, double spc, double phase = 0.01,
                   double r = 0.001, double v0 = 0.5) {
   const double density = 2600;
@@ -67,10 +68,12 @@ Collision collide(double kn, double e, bool clamp, double spc, double phase = 0.
   s.gravity = {0, 0, 0};
   s.pairs.configure(0.2 * r, 0.0);
   const double mass = density * 4.0 / 3.0 * kPi * r * r * r;
-  const TimestepReport ts = analyse_timestep(s.contacts, {mass}, false);
+  const TimestepChoice choice =
+      choose_timestep(s.contacts, {mass}, false, 0, spc, law::Damping::model, s.dashpot, true);
+  const TimestepReport& ts = choice.report;
   Collision c;
   c.tc = ts.tc_min;
-  c.dt = s.dt = ts.tc_min / spc;
+  c.dt = s.dt = choice.dt;
   // The surfaces meet `phase` of the way into the first step. The restitution depends on this
   // phase at O(dt / t_c) (the dashpot acts for the whole first step of a contact), so the
   // k_n sweep holds it fixed; AccuracyRestitutionPhase measures the spread.
@@ -116,8 +119,9 @@ TEST(Extreme, StiffnessSweepRestitutionWithAutoDt) {
       // integrated independently, clamped_restitution).
       const Collision c = collide(kn, e, /*clamp=*/true, kDefaultSpc);
       ASSERT_TRUE(c.separated) << "kn=" << kn << " e=" << e;
-      // Tolerance 4 %: the integrator's second-order error at t_c/20 (measured 2.7 % for
-      // e = 0.1, 0.25 % at t_c/100); the law is scale free, so it is the same at every k.
+      // Tolerance 4 %: at one onset phase the restitution is off the phases' mean (which the
+      // derived damping makes the law's) by up to 3 % at t_c/10 (core/discrete_restitution.hpp);
+      // the law is scale free, so it is the same at every k.
       const double e_clamped = clamped_restitution(e);
       EXPECT_NEAR(c.restitution, e_clamped, 0.04 * e_clamped) << "kn=" << kn << " e=" << e;
       const Collision ref = collide(1e3, e, /*clamp=*/true, kDefaultSpc);
@@ -179,8 +183,9 @@ TEST(Extreme, OverlappingPlacementResolvedWithBoundedSpeed) {
     s.particles.add({-0.5 * d, 0, 0}, r, density, 0);
     s.particles.add({0.5 * d, 1e-9, 0}, r, density, 0);
     const double mstar = s.particles.mass[0] / 2;
-    const TimestepReport ts = analyse_timestep(s.contacts, {s.particles.mass[0]}, false);
-    s.dt = ts.tc_min / kDefaultSpc;
+    s.dt = choose_timestep(s.contacts, {s.particles.mass[0]}, false, 0, kDefaultSpc,
+                           law::Damping::model, s.dashpot, true)
+               .dt;
     Stepper<NoCohesion> st;
     st.prime(s);
     double vmax = 0;
@@ -219,8 +224,8 @@ TEST(Extreme, RestitutionOnsetPhaseSpreadShrinksWithDt) {
 
 // Spheres of radius kBedR on a floor (plane z = 0) and, when half_width > 0, inside four
 // frictionless side planes |x|, |y| <= half_width; k_n for pairs and walls, k_t = 2/7 k_n,
-// e = 0.1 (clamped), friction mu between spheres and on the floor; dt = t_c / spc from
-// analyse_timestep (spc = 20: run.dt = auto).
+// e = 0.1 (clamped), friction mu between spheres and on the floor; dt and damping by
+// choose_timestep with spc steps per contact (spc = kDefaultSpc: run.dt = auto).
 constexpr double kBedR = 0.005, kBedDensity = 2600, kG = 9.81;
 
 System bed_system(double kn, double mu, double half_width, double spc = kDefaultSpc) {
@@ -239,7 +244,7 @@ System bed_system(double kn, double mu, double half_width, double spc = kDefault
   s.pairs.configure(0.2 * kBedR, 0.0);
   s.walls.configure(0.2 * kBedR, 0.0);
   const double m = kBedDensity * 4.0 / 3.0 * kPi * std::pow(kBedR, 3);
-  s.dt = analyse_timestep(s.contacts, {m}, true).tc_min / spc;
+  s.dt = choose_timestep(s.contacts, {m}, true, 0, spc, law::Damping::model, s.dashpot, true).dt;
   return s;
 }
 
@@ -490,10 +495,14 @@ TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
 // 8e-14 .. 2e-6 and rotational 0.01-0.02 m g r per sphere; now 3e-30 .. 5e-29, and in two seeds
 // one sphere keeps spinning about the normal of its only frictional contact (no twisting
 // resistance), its energy constant to 4 digits from 20 s to 60 s.
-TEST(Extreme, FrictionalPyramidComesToRestAtAutoDt) {
+// The pyramid is a close packing: a sphere of its inner layers sticks to 4 below and up to 4
+// above, so its spins share up to 8 contacts, twice the random bed's that dt = auto allows for
+// (core/timestep.hpp, dt_packed_spin): at t_c / 14 it came to rest at k_n = 1e3 .. 1e7 but not
+// within 200,000 steps at 1e2. Such a packing takes run.steps_per_contact = 20.
+TEST(Extreme, FrictionalPyramidComesToRestAtTcOverTwenty) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
-    System s = pyramid(kn, 0.5, kDefaultSpc);
-    check_pyramid(s, "pyramid, friction 0.5, dt = auto:");
+    System s = pyramid(kn, 0.5, 20);
+    check_pyramid(s, "pyramid, friction 0.5, dt = t_c / 20:");
   }
 }
 
@@ -501,12 +510,12 @@ TEST(Extreme, FrictionalPyramidComesToRestAtAutoDt) {
 // spinning about z at 1e-3 rad/s: the four tangential springs and dashpots resist the spin, which
 // should decay. For the spin the four contacts act together: I = 0.4 m r^2, stiffness 4 k_t r^2,
 // damping 4 eta_t r^2, so w0 = sqrt(10 k_t / m) and z = c_t / sqrt(0.4) (c_t = 1.65 for
-// e = 0.01: z = 2.61). dt = auto gives w0 dt = 0.333, inside the limit 2 (sqrt(1 + z^2) - z) =
-// 0.370 of the half-step tangential velocity (timestep.hpp; analyse_timestep's single-contact
-// dt_tangential is 2.1 x dt). Measured: 1.7e-60 rad/s after 100 contact times; decays at
-// w0 dt = 0.360 (t_c / 18.5), grows at 0.381 (t_c / 17.5). With the predicted velocity (limit
-// sqrt(2 + 4 z^2) - 2 z = 0.19) it grew 260-fold into a slipping limit cycle (0.26 rad/s) at
-// t_c / 20, t_c / 24 and t_c / 32.
+// e = 0.01: z = 2.61). Its limit, 2 (sqrt(1 + z^2) - z) = 0.370 of the half-step tangential
+// velocity (timestep.hpp, TimestepReport::dt_packed_spin), is t_c / 18.5: dt = auto stops 5 %
+// below it (t_c / 10 is beyond it: the spin grew to 0.49 rad/s). Measured before the limit joined
+// dt = auto: decays at w0 dt = 0.360 (t_c / 18.5), grows at 0.381 (t_c / 17.5). With the predicted
+// velocity (limit sqrt(2 + 4 z^2) - 2 z = 0.19) it grew 260-fold into a slipping limit cycle (0.26
+// rad/s) at t_c / 20, t_c / 24 and t_c / 32.
 TEST(Extreme, SpinBetweenFourFrictionalWallsDecaysAtAutoDt) {
   const double r = 0.005, k = 1000, overlap = 1e-5;
   System s;
@@ -516,11 +525,15 @@ TEST(Extreme, SpinBetweenFourFrictionalWallsDecaysAtAutoDt) {
     s.walls.planes.push_back({-(r - overlap) * n, n, 0});
   s.pairs.configure(0.2 * r, 0);
   s.particles.add({0, 0, 0}, r, kBedDensity, 0, {}, {0, 0, 1e-3});
-  const TimestepReport ts = analyse_timestep(s.contacts, {s.particles.mass[0]}, true);
-  s.dt = ts.tc_min / kDefaultSpc;
-  ASSERT_LT(s.dt, ts.dt_stable);
+  const TimestepChoice c = choose_timestep(s.contacts, {s.particles.mass[0]}, true, 0, kDefaultSpc,
+                                           law::Damping::model, s.dashpot, true);
+  s.dt = c.dt;
+  ASSERT_LT(s.dt, c.report.dt_stable);
+  EXPECT_TRUE(c.limited);  // t_c / 10 is beyond the spin limit at e = 0.01
+  EXPECT_NEAR(s.dt, kPackedMargin * std::min(c.report.dt_packed, c.report.dt_packed_spin),
+              1e-8 * s.dt);
   Stepper<NoCohesion> st;
-  st.run(s, uint64_t(100 * kDefaultSpc));  // 100 contact times
+  st.run(s, uint64_t(100 * c.report.tc_min / s.dt));  // 100 contact times
   EXPECT_LT(norm(s.particles.w[0]), 1e-3) << "the spin grew";
 }
 
@@ -675,21 +688,24 @@ PanObserver watch_wall_side(WallSide& w) {
   };
 }
 
-// A dense bed of the smallest spheres between the packed-bed limit and the single contact's
-// (core/timestep.hpp, kPackedModeContacts): 600 dry 2 mm spheres settled into a resting 24 mm
-// cup (about 12 layers). At dt = auto (t_c / 20, below dt_packed = t_c / 19.2) the bed comes to
-// rest by 0.32 s: measured rms speed (translation) 5e-5 m/s over 0.32-0.38 s, 1,210 contacts.
-// At t_c / 10 every contact on its own is stable (dt_stable = t_c / 5.3), but modes that
-// several contacts share are not, and the bed never settles: 1.2-1.8e-2 m/s from 0.12 s on
-// (a tenth of sqrt(g d)), 590-790 contacts. (A bed of 800 rested at t_c / 16 and rattled at
-// t_c / 14: the random packing's fastest mode is shared by 2.9-3.4 contacts.) Thresholds: rest
-// below 1e-3 m/s, boiling above 3e-3 m/s, each a factor of 4 or more from what was measured.
-TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
+// A dense bed of the smallest spheres (core/timestep.hpp, kPackedModeContacts): 600 dry 2 mm
+// spheres settled into a resting 24 mm cup (about 12 layers). At dt = auto (t_c / 14, the
+// half-step dashpot with the damping derived for it: the normal modes' limit dt_packed is
+// t_c / 10.1, the spins' t_c / 13.1) the bed comes to rest: rms speed 5.5e-5 m/s. At the same dt
+// the predicted-velocity dashpot with the law's damping (dt_packed = t_c / 19.2) leaves it
+// rattling, 1.9e-3 m/s: every contact on its own is stable, but modes that several contacts
+// share are not (with that scheme a bed of 800 rested at t_c / 16 and rattled at t_c / 14: the
+// random packing's fastest mode is shared by 2.9-3.4 contacts). With the half-step dashpot the
+// bed rested at t_c / 13.8 (the spin limit less 5 %) and rattled at t_c / 13 (2.6e-4 m/s) and
+// t_c / 10 (2.3e-3 m/s, the rotational energy 4 times the translational): the spins' limit.
+// Thresholds: rest below 3e-4 m/s, rattling above 8e-4 m/s.
+TEST(Extreme, DenseBedRestsAtAutoDtBoilsWithThePredictedDashpot) {
   struct Bed {
     double rms_speed = NAN;
     int contacts = 0;
+    double dt = 0;
+    TimestepReport ts;
   };
-  double dt_at[2] = {0, 0};
   Bed bed[2];
   const std::vector<std::string> scene = {
       "--pan.diameter=0.024",     "--pan.rim_height=0.05",
@@ -698,25 +714,20 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
       "--particles.counts=600",   "--particles.settle_time=0.32",
       "--liquid.water_content=0", "--run.duration=0.06",
       "--run.threads=1"};
-  TimestepReport ts;
-  {
-    const Scene sc = load_scene("", scene);
-    ts = build_scene(sc, false).timestep;
-  }
   for (int k = 0; k < 2; ++k) {
-    // dt = auto, then t_c / 10 given as run.dt (dt = auto would stop at the packed-bed limit).
-    const double spc = k == 0 ? kDefaultSpc : 10;
     std::vector<std::string> o = scene;
     if (k == 1) {
       char dt[40];
-      std::snprintf(dt, sizeof dt, "--run.dt=%.17g", ts.tc_min / 10);
-      o.push_back(dt);
-    }
-    {
-      const Scene sc = load_scene("", o);
-      dt_at[k] = build_scene(sc, false).system.dt;
+      std::snprintf(dt, sizeof dt, "--run.dt=%.17g", bed[0].dt);
+      o.insert(o.end(),
+               {dt, "--run.dashpot_velocity=predicted", "--contact.discrete_damping=false"});
     }
     Bed& out = bed[k];
+    {
+      const BuiltScene b = build_scene(load_scene("", o), false);
+      out.dt = b.system.dt;
+      out.ts = b.timestep;
+    }
     // Over the last 0.06 s (sampled every 200 steps): the mean rms speed, and the contacts at
     // the end.
     int samples = 0;
@@ -731,34 +742,44 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsAtHalfIt) {
       out.contacts = 0;
       for (uint8_t st : s.pairs.state) out.contacts += (st & kTouching) ? 1 : 0;
     });
-    ASSERT_TRUE(r.guard.empty()) << "t_c / " << spc << ": " << r.guard;
+    ASSERT_TRUE(r.guard.empty()) << k << ": " << r.guard;
     ASSERT_TRUE(r.finite);
   }
+  const double tc = bed[0].ts.tc_min;
   std::printf(
-      "dense bed: t_c / %g -> rms speed %.3g m/s, %d contacts; t_c / 10 -> %.3g m/s, %d "
-      "contacts (dt_packed = t_c / %.1f, dt_stable = t_c / %.1f)\n",
-      kDefaultSpc, bed[0].rms_speed, bed[0].contacts, bed[1].rms_speed, bed[1].contacts,
-      ts.tc_min / ts.dt_packed, ts.tc_min / ts.dt_stable);
-  EXPECT_LT(dt_at[0], ts.dt_packed);
-  EXPECT_GT(dt_at[1], ts.dt_packed);
-  EXPECT_LT(dt_at[1], ts.dt_stable);
-  EXPECT_LT(bed[0].rms_speed, 1e-3);
-  EXPECT_GT(bed[1].rms_speed, 3e-3);
+      "dense bed at t_c / %.2f: half-step dashpot, derived damping -> rms speed %.3g m/s, %d "
+      "contacts (dt_packed = t_c / %.2f); predicted dashpot, law's damping -> %.3g m/s, %d "
+      "contacts (dt_packed = t_c / %.2f)\n",
+      tc / bed[0].dt, bed[0].rms_speed, bed[0].contacts, tc / bed[0].ts.dt_packed, bed[1].rms_speed,
+      bed[1].contacts, tc / bed[1].ts.dt_packed);
+  EXPECT_NEAR(bed[0].dt, tc / kDefaultSpc, 1e-9 * tc);
+  EXPECT_LT(bed[0].dt, bed[0].ts.dt_packed);
+  EXPECT_LT(bed[0].dt, bed[0].ts.dt_packed_spin);
+  EXPECT_GT(bed[1].dt, bed[1].ts.dt_packed);
+  EXPECT_LT(bed[1].dt, bed[1].ts.dt_stable);
+  EXPECT_LT(bed[0].rms_speed, 3e-4);
+  EXPECT_GT(bed[1].rms_speed, 8e-4);
   EXPECT_LT(bed[1].contacts, bed[0].contacts);
 }
 
-// dt = auto keeps within the packed-bed limit: t_c / 20 for e = 0.1 (the limit is t_c / 19.2),
-// the limit itself for e = 0.05 (t_c / 24.7), with a note saying so; an explicit run.dt is
-// taken as given.
+// dt = auto keeps within the packed-bed limits (normal modes and spins): t_c / 14 for e = 0.1
+// (the spins' limit is t_c / 13.1), 5 % below the tighter limit for e = 0.05, with a note saying
+// so; an explicit run.dt is taken as given.
 TEST(Extreme, AutoDtStaysWithinThePackedBedLimit) {
   for (double e : {0.1, 0.05}) {
     const std::vector<std::string> o = {"--contact.restitution=" + std::to_string(e),
                                         "--particles.diameters=0.002", "--particles.counts=10"};
     const BuiltScene b = build_scene(load_scene("", o), false);
     const TimestepReport& ts = b.timestep;
-    const bool limited = ts.tc_min / kDefaultSpc > ts.dt_packed;
-    EXPECT_EQ(limited, e < 0.1) << e;
-    EXPECT_EQ(b.system.dt, limited ? ts.dt_packed : ts.tc_min / kDefaultSpc) << e;
+    const double limit = std::min(ts.dt_packed, ts.dt_packed_spin), dt = b.system.dt;
+    const bool limited = e < 0.1;
+    if (limited) {
+      EXPECT_NEAR(dt, kPackedMargin * limit, 1e-8 * dt) << e;
+      EXPECT_LT(dt, ts.tc_min / kDefaultSpc) << e;
+    } else {
+      EXPECT_EQ(dt, ts.tc_min / kDefaultSpc) << e;
+      EXPECT_LT(dt, limit) << e;
+    }
     const bool noted = std::any_of(b.notes.begin(), b.notes.end(), [](const std::string& n) {
       return n.find("packed-bed stability limit") != std::string::npos;
     });
@@ -858,15 +879,16 @@ TEST(Extreme, GradientNinetyRollingSphereLeavesOverOpenEnd) {
     const double vz = pose.dir_to_body(s.particles.v[0]).z;
     if (s.time > 2 * t_slip && std::isnan(v_axial)) v_axial = vz;
     if (s.time > 2 * t_slip && pose.to_body(s.particles.x[0]).z < 0.14) {
-      // Rolling: constant axial speed, within 1e-6 relative (what the stepper's round-off and
-      // the tangential spring's small oscillation leave), and no slip.
-      EXPECT_NEAR(vz, v_axial, 1e-6 * v0) << "t = " << s.time;
+      // Rolling: constant axial speed, within 1e-4 relative (what the tangential spring's small
+      // oscillation after the slip phase leaves: 3e-5 at dt = auto, t_c / 14; 9e-7 at
+      // t_c / 20), and no slip.
+      EXPECT_NEAR(vz, v_axial, 1e-4 * v0) << "t = " << s.time;
       t_exit = s.time;
     }
     spilled = park_spilled(s, limits);
     ASSERT_EQ(check_guards(s, limits), "");
   }
-  // 5/7 v0 to 0.1 %: the slip phase ends within a step or two (dt = t_c / 20 of the wall
+  // 5/7 v0 to 0.1 %: the slip phase ends within a step or two (dt = t_c / 14 of the wall
   // contact) and the tangential spring stores a little of the momentum.
   EXPECT_NEAR(v_axial, 5.0 / 7.0 * v0, 1e-3 * v0);
   ASSERT_EQ(spilled.size(), 1u);
@@ -1046,9 +1068,12 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
                status = csv.col("status");
   csv.col("max_height_error_m");
   csv.col("energy_error_J");
-  std::vector<double> com_err, rest_err, cell_err;
+  std::vector<double> com_err, rest_err, rest_err_old, cell_err, com_err_old;
   for (const auto& f : csv.rows) {
     if (f[knob] == "time step" && f[spc] != "20") com_err.push_back(std::stod(f[com]));
+    if (f[knob] == "time step, predicted dashpot") com_err_old.push_back(std::stod(f[com]));
+    if (f[knob] == "restitution e=0.1, predicted dashpot")
+      rest_err_old.push_back(std::stod(f[rel]));
     // Cell speeds: a relative error for each coarser rung, 0 for the reference against itself.
     if (f[knob] == "time step" && f[status] == "ok") cell_err.push_back(std::stod(f[cell]));
     if (f[knob] == "time step" && f[status] == "reference") {
@@ -1061,9 +1086,19 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   }
   ASSERT_EQ(com_err.size(), 2u);
   EXPECT_GT(com_err[0], com_err[1]);  // dt = t_c/5 further from the reference than t_c/10
+  // The old scheme's rungs against the same reference (the finest rung is not repeated).
+  ASSERT_EQ(com_err_old.size(), 2u);
+  for (double e : com_err_old) EXPECT_GT(e, 0);
+  // With the damping derived for the scheme, the head-on restitution is the law's within 1 %
+  // at t_c/10 and t_c/20 (over other onset phases than the derivation's); with the old scheme
+  // and the law's damping it errs by 12 % and 3 %, falling with dt.
   ASSERT_EQ(rest_err.size(), 3u);
-  EXPECT_GT(rest_err[0], rest_err[1]);
-  EXPECT_GT(rest_err[1], rest_err[2]);
+  EXPECT_LT(rest_err[1], 0.01);
+  EXPECT_LT(rest_err[2], 0.01);
+  ASSERT_EQ(rest_err_old.size(), 3u);
+  EXPECT_GT(rest_err_old[0], rest_err_old[1]);
+  EXPECT_GT(rest_err_old[1], rest_err_old[2]);
+  EXPECT_GT(rest_err_old[1], 0.05);
   ASSERT_EQ(cell_err.size(), 2u);
   for (double e : cell_err) {
     EXPECT_GT(e, 0);
@@ -1075,10 +1110,10 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   EXPECT_NE(md.find("| cell speed |"), std::string::npos) << "order row";
   EXPECT_NE(md.find("cell-speed err"), std::string::npos) << "table column";
   EXPECT_TRUE(fs::exists(dir / "error_cell_speed.png"));
-  // e = 0.1: the packed-bed limit is t_c / 19.2, so only the t_c / 20 rung is within it, and
-  // the recommendation cannot be a coarser one.
-  EXPECT_NE(md.find("| dt within the packed-bed stability limit (a settled bed beyond it boils) "
-                    "| 20 |"),
+  // e = 0.1: the spins' packed-bed limit is t_c / 13.1, so only the t_c / 20 rung is within it,
+  // and the recommendation cannot be a coarser one.
+  EXPECT_NE(md.find("| dt within the packed-bed stability limits (a settled bed beyond them "
+                    "rattles or boils) | 20 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("**20**"), std::string::npos) << md;
@@ -1121,11 +1156,12 @@ TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
 
 // The report's restitution rows measure the scene's own normal law against that law's exact
 // restitution (core/clamped_damping.hpp): the clamped law with model.md's damping gives 0.2527
-// for e = 0.1, the unclamped one exactly e. The head-on error converges at second order
-// (0.18 % at t_c/80 for the clamped law, 0.33 % unclamped, over the onset phases), so at t_c/160
-// both are within 0.3 %; against the wrong exact value (e = 0.1 for the clamped law) the error
-// would be 150 %. Without a chaos floor or a mesh rung the rule is the restitution alone: the
-// clamped law's errors are 12 %, 3 % and 0.7 % at t_c/10, 20 and 40.
+// for e = 0.1, the unclamped one exactly e; against the wrong exact value (e = 0.1 for the
+// clamped law) the error would be 150 %. With the damping derived for the scheme at each dt the
+// error is within 1 % at every rung; the old scheme's (predicted dashpot, the law's damping)
+// converges at second order, within 0.3 % at t_c/160 (0.18 % at t_c/80 clamped, 0.33 %
+// unclamped). Without a chaos floor or a mesh rung the rule is the restitution and the packed-bed
+// limits alone: t_c/20, the coarsest rung within the spins' limit (t_c/13.1).
 TEST(Extreme, AccuracyRestitutionIsThatOfTheScenesLaw) {
   for (const bool clamp : {true, false}) {
     SCOPED_TRACE(clamp ? "clamped" : "unclamped");
@@ -1139,19 +1175,23 @@ TEST(Extreme, AccuracyRestitutionIsThatOfTheScenesLaw) {
     ASSERT_FALSE(csv.header.empty());
     const size_t knob = csv.col("knob"), spc = csv.col("steps_per_contact"),
                  rel = csv.col("rel_error");
-    std::map<std::string, double> err;  // steps per contact -> e = 0.1 error
-    for (const auto& f : csv.rows)
+    std::map<std::string, double> err, err_old;  // steps per contact -> e = 0.1 error
+    for (const auto& f : csv.rows) {
       if (f[knob] == "restitution e=0.1") err[f[spc]] = std::stod(f[rel]);
+      if (f[knob] == "restitution e=0.1, predicted dashpot") err_old[f[spc]] = std::stod(f[rel]);
+    }
     ASSERT_EQ(err.size(), 4u);
-    EXPECT_LT(err["160"], 0.003);
-    EXPECT_GT(err["10"], err["20"]);
-    EXPECT_GT(err["20"], err["40"]);
+    for (const auto& [rung, e] : err) EXPECT_LT(e, 0.01) << "t_c/" << rung;
+    ASSERT_EQ(err_old.size(), 4u);
+    EXPECT_LT(err_old["160"], 0.003);
+    EXPECT_GT(err_old["10"], err_old["20"]);
+    EXPECT_GT(err_old["20"], err_old["40"]);
     std::ifstream md_in(dir / "accuracy.md");
     const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
     EXPECT_NE(md.find(clamp ? "gives 0.2527" : "e = 0.1 gives 0.1;"), std::string::npos) << md;
     if (clamp) {
       EXPECT_NE(md.find("**20**"), std::string::npos) << md;
-      EXPECT_NE(md.find("| head-on restitution within 1 % | 40 |"), std::string::npos) << md;
+      EXPECT_NE(md.find("| head-on restitution within 1 % | 10 |"), std::string::npos) << md;
     }
     fs::remove_all(dir);
   }
