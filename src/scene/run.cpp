@@ -382,9 +382,11 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  b.type_radius.size(), omp_get_max_threads());
     std::fprintf(stderr,
                  "  contact time: smallest t_c = %.3e s (%s); dt = %.3e s = t_c / %.1f; stability "
-                 "limit %.3e s (packed bed %.3e s = t_c / %.1f, tangential spring %.3e s)\n",
+                 "limit %.3e s (packed bed %.3e s = t_c / %.1f, its spins %.3e s = t_c / %.1f, "
+                 "tangential spring %.3e s)\n",
                  ts.tc_min, ts.tc_min_pair.c_str(), s.dt, ts.tc_min / s.dt, ts.dt_stable,
-                 ts.dt_packed, ts.tc_min / ts.dt_packed, ts.dt_tangential);
+                 ts.dt_packed, ts.tc_min / ts.dt_packed, ts.dt_packed_spin,
+                 ts.tc_min / ts.dt_packed_spin, ts.dt_tangential);
     std::fprintf(stderr, "  normal dashpot velocity: %s\n", sc.run.dashpot_velocity.c_str());
     for (const DiscreteDampingLine& l : b.discrete_damping)
       if (l.derived && l.name == ts.tc_min_pair)
@@ -434,6 +436,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  "run.steps_per_contact >= %.0f (dt <= t_c / %.1f)\n",
                  s.dt, ts.dt_packed, ts.packed_pair.c_str(), kPackedModeContacts,
                  std::ceil(ts.tc_min / ts.dt_packed), ts.tc_min / ts.dt_packed);
+  if (s.dt <= ts.dt_stable && s.dt > ts.dt_packed_spin)
+    std::fprintf(stderr,
+                 "warning: dt = %.3e s is beyond the packed-bed limit of the spins %.3e s (%s): "
+                 "the spin of a sphere held by about %g sticking contacts grows, and a packed bed "
+                 "of these spheres will rattle. Use run.steps_per_contact >= %.0f (dt <= t_c / "
+                 "%.1f)\n",
+                 s.dt, ts.dt_packed_spin, ts.packed_spin_pair.c_str(), kPackedModeContacts,
+                 std::ceil(ts.tc_min / ts.dt_packed_spin), ts.tc_min / ts.dt_packed_spin);
   if (s.dt <= ts.dt_stable && s.dt > ts.dt_tangential)
     std::fprintf(stderr,
                  "warning: dt = %.3e s is beyond the sticking tangential spring's stability limit "
