@@ -63,8 +63,12 @@ std::vector<std::string> park_spilled(System& s, const GuardLimits& g) {
     if (is_parked(p, i)) continue;
     const Vec3 xb = pose.to_body(p.x[i]);
     const double m = p.radius[i];
-    const bool outside_xy = std::hypot(xb.x, xb.y) > g.pan_radius + m;
-    if (!outside_xy || xb.z <= g.box_hi.z - 4 * m) continue;
+    // Within 4 radii of the rim top, a centre beyond the wall's radius has gone over the edge.
+    // Not only beyond radius + m: a wet particle that rolls over the edge can slide down the
+    // outside of the wall held by its wall bridge, touching it (centre within radius + m), and
+    // once below the band it would count as through the wall (check_guards).
+    const bool beyond_wall = std::hypot(xb.x, xb.y) > g.pan_radius;
+    if (!beyond_wall || xb.z <= g.box_hi.z - 4 * m) continue;
     std::ostringstream o;
     o << "particle id " << p.id[i] << " (radius " << m
       << " m) spilled over the rim at t = " << s.time << " s (body-frame position " << xb.x << ", "

@@ -118,6 +118,50 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   (void)sc;
 }
 
+// The derived quantities checked before anything is written: the contact time, dt, and the
+// steps and frames the run would take, each with the keys that set it. A run of more than
+// kMaxSteps steps (a year of wall time at 1e7 particle-steps/s for 1,000 particles) or
+// kMaxFrames frames is refused as a mistake, not started.
+constexpr double kMaxSteps = 1e13, kMaxFrames = 1e7;
+void check_run_size(const Scene& sc, const BuiltScene& b) {
+  const double tc = b.timestep.tc_min, dt = b.system.dt;
+  char why[400];
+  if (!(tc > 0 && std::isfinite(tc))) {
+    std::snprintf(why, sizeof why,
+                  "the shortest contact time t_c = %g s (%s) is not a finite time > 0: check "
+                  "contact.kn, pan.kn, particles.density and particles.diameters",
+                  tc, b.timestep.tc_min_pair.c_str());
+    throw SceneError(why);
+  }
+  if (!(dt > 0 && std::isfinite(dt))) {
+    std::snprintf(why, sizeof why, "the time step dt = %g s is not a finite time > 0", dt);
+    throw SceneError(why);
+  }
+  const double steps = b.end_time / dt;
+  if (steps > kMaxSteps) {
+    std::snprintf(why, sizeof why,
+                  "the run would take %.3g steps of dt = %.3g s for %g s (particles.settle_time + "
+                  "run.duration; t_c = %.3g s): check run.duration, particles.settle_time, run.dt, "
+                  "run.steps_per_contact and contact.kn",
+                  steps, dt, b.end_time, tc);
+    throw SceneError(why);
+  }
+  if (b.end_time > 0 && dt > b.end_time) {
+    std::snprintf(why, sizeof why,
+                  "the time step dt = %.3g s is longer than the run (%g s of settling and "
+                  "spinning; t_c = %.3g s): check run.dt, particles.density and contact.kn",
+                  dt, b.end_time, tc);
+    throw SceneError(why);
+  }
+  const double frames = sc.output.fps * b.end_time;
+  if (frames > kMaxFrames) {
+    std::snprintf(why, sizeof why,
+                  "output.fps = %g would write %.3g frames over %g s: at most %.0f", sc.output.fps,
+                  frames, b.end_time, kMaxFrames);
+    throw SceneError(why);
+  }
+}
+
 template <class Cohesion>
 int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const RunOptions& opt) {
   System& s = b.system;
@@ -412,6 +456,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                    sc.contact.restitution, clamped_restitution(sc.contact.restitution),
                    sc.contact.restitution);
   }
+  check_run_size(sc, b);
   if (s.dt > ts.dt_stable) {
     if (!sc.run.force_dt)
       throw SceneError("run.dt = " + std::to_string(s.dt) +

@@ -27,15 +27,19 @@ std::string fmt(double v) {
 }
 
 // The key is named by the caller (apply), which wraps the message.
+// Every number of a scene is finite: inf or nan would only turn up later as a hang, 0 steps or
+// a NaN state.
 double parse_double(const std::string& /*key*/, const std::string& text) {
+  double v = 0;
   try {
     size_t used = 0;
-    const double v = std::stod(text, &used);
+    v = std::stod(text, &used);
     if (used != text.size()) throw std::invalid_argument("trailing");
-    return v;
   } catch (const std::exception&) {
     throw SceneError("'" + text + "' is not a number");
   }
+  if (!std::isfinite(v)) throw SceneError("'" + text + "' is not a finite number");
+  return v;
 }
 int64_t parse_int(const std::string& key, const std::string& text) {
   const double v = parse_double(key, text);
@@ -219,7 +223,12 @@ const std::vector<Key>& keys() {
            "time step, or auto (from the smallest contact time and run.steps_per_contact)", nullptr,
            nullptr};
     dt.set = [](Scene& s, const std::string& v) {
-      s.run.dt = (v == "auto") ? 0.0 : parse_double("run.dt", v);
+      if (v == "auto") {
+        s.run.dt = 0.0;
+        return;
+      }
+      s.run.dt = parse_double("run.dt", v);
+      if (!(s.run.dt > 0)) throw SceneError("'" + v + "' is not a time step > 0 (or auto)");
     };
     dt.get = [](const Scene& s) { return s.run.dt == 0 ? std::string("auto") : fmt(s.run.dt); };
     k.push_back(dt);
@@ -317,7 +326,8 @@ void validate(Scene& s) {
   require(p.fill_height >= 0, "particles.fill_height", "must be >= 0", s);
   const auto& c = s.contact;
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn", "must be > 0 (is " + fmt(c.kn) + ")", s);
-  require(c.kt < 0 || c.kt > 0, "contact.kt", "must be > 0 or -1 for 2/7 kn", s);
+  require(c.kt == -1 || c.kt > 0, "contact.kt",
+          "must be > 0 or -1 for 2/7 kn (is " + fmt(c.kt) + ")", s);
   require(c.restitution > 0 && c.restitution <= 1, "contact.restitution",
           "must be in (0, 1] (is " + fmt(c.restitution) + ")", s);
   require(c.friction >= 0, "contact.friction", "must be >= 0 (is " + fmt(c.friction) + ")", s);
@@ -349,6 +359,8 @@ void validate(Scene& s) {
       if (fs::exists(beside)) m = beside;
     }
     require(fs::exists(m), "pan.mesh", "STL file '" + pan.mesh + "' not found", s);
+    require(!fs::is_directory(m), "pan.mesh", "'" + pan.mesh + "' is a directory, not an STL file",
+            s);
     s.pan.mesh_resolved = m.string();
   }
   if (!s.particles.bed.empty()) {
@@ -401,6 +413,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   Scene s;
   s.source = path;
   if (!path.empty()) {
+    if (std::filesystem::is_directory(path))
+      throw SceneError("scene file '" + path + "' is a directory, not a scene file");
     std::ifstream in(path);
     if (!in) throw SceneError("cannot open scene file '" + path + "'");
     // Program_options parses sections into "section.key" names; every key is registered as
@@ -416,8 +430,14 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     } catch (const po::error& e) {
       throw SceneError(path + ": " + e.what());
     }
+    size_t given = 0;
     for (const auto& k : keys())
-      if (vm.count(k.name)) apply(s, k.name, vm[k.name].as<std::string>(), path);
+      if (vm.count(k.name)) apply(s, k.name, vm[k.name].as<std::string>(), path), ++given;
+    // An empty file would run the 55,202-sphere default scene without a word.
+    if (given == 0)
+      throw SceneError(path +
+                       ": sets no keys (an empty scene file would run the default scene; give "
+                       "its keys, e.g. start from cases/quick.cfg)");
   }
   for (std::string o : overrides) {
     if (o.rfind("--", 0) == 0) o = o.substr(2);

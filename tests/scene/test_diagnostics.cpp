@@ -7,6 +7,8 @@
 
 #include "core/stepper.hpp"
 #include "scene/diagnostics.hpp"
+#include "scene/scene_build.hpp"
+#include "scene/scene_config.hpp"
 
 namespace pellet {
 namespace {
@@ -64,6 +66,35 @@ TEST(Diagnostics, SettleCheckComparesTheRmsSpeedWithTheRimSpeed) {
                        "settled",
                        0),
             0u);
+}
+
+// Over the rim or through the wall (park_spilled, check_guards), in the body frame of a
+// generated 280 x 70 mm pan: a 1 mm sphere touching the inside of the wall near the rim top stays;
+// one touching the outside of the wall 1.5 mm below the top (rolled over the edge, sliding down
+// held by a wall bridge: centre within radius + r of the axis) is parked as spilled; one beside
+// the wall 1 cm below the top is left to the guard, which calls it through the wall.
+TEST(Diagnostics, OverTheRimIsSpilledThroughTheWallIsAGuard) {
+  const Scene sc = load_scene("", {"--particles.diameters=0.001", "--particles.counts=3",
+                                   "--pan.rpm=0", "--liquid.water_content=0"});
+  BuiltScene b = build_scene(sc, false);
+  System& s = b.system;
+  const GuardLimits g = guard_limits(sc, b);
+  const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, 0);
+  const double r = 0.0005, R = g.pan_radius, top = g.box_hi.z;
+  ASSERT_NEAR(R, 0.14, 1e-9);
+  s.particles.add(pose.to_world({R - 0.9 * r, 0, top - 2 * r}), r, 2600, 0);   // inside
+  s.particles.add(pose.to_world({R + 0.9 * r, 0, top - 3 * r}), r, 2600, 0);   // outside, top
+  s.particles.add(pose.to_world({R + 1.5 * r, 0, top - 20 * r}), r, 2600, 0);  // outside, low
+  for (size_t i = 0; i < 3; ++i) s.particles.id[i] = int64_t(i);
+  const std::vector<std::string> spilled = park_spilled(s, g);
+  ASSERT_EQ(spilled.size(), 1u);
+  EXPECT_NE(spilled[0].find("particle id 1 "), std::string::npos) << spilled[0];
+  EXPECT_FALSE(is_parked(s.particles, 0));
+  EXPECT_TRUE(is_parked(s.particles, 1));
+  EXPECT_FALSE(is_parked(s.particles, 2));
+  const std::string why = check_guards(s, g);
+  EXPECT_NE(why.find("particle id 2 "), std::string::npos) << why;
+  EXPECT_NE(why.find("outside the pan wall"), std::string::npos) << why;
 }
 
 }  // namespace
