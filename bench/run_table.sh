@@ -4,7 +4,7 @@
 # on 1 and 2 threads; the wet paper scene and the wet law on the dry bed at both dt; plus the
 # paper mix at N = 5,000 .. 55,202 for the cost-per-particle-step plot. Settled beds are
 # prepared once and kept in $STATE (default bench-state/): the first run takes long (it settles
-# each bed 0.3 s and spins it 0.1 s at dt = 1e-5), later runs only time.
+# each bed 0.3 s and spins it 0.1 s at dt = auto), later runs only time.
 # With LARGE=1 the plot also gets 500,000 spheres of the mix in the paper pan scaled 2.09x (its
 # volume 9.1x); settling that bed (0.25 s + 0.05 s) takes about 35 minutes on 2 cores.
 #   bench/run_table.sh [BUILD_DIR]       (default build) -> $OUT/table.txt, $OUT/cost_vs_n.{csv,png}
@@ -18,7 +18,7 @@ steps=${STEPS:-200}
 repeat=${REPEAT:-3}
 mkdir -p "$state" "$out"
 [[ -x "$bench" ]] || { echo "error: $bench not built (cmake --build $build --target pellet_bench)" >&2; exit 2; }
-common=(--run.dt=1e-5 --particles.settle_time=0.3 --run.duration=0.1 --repeat "$repeat")
+common=(--run.dt=auto --particles.settle_time=0.3 --run.duration=0.1 --repeat "$repeat")
 
 run() {  # name, extra args... (scene: $CFG, default the dry paper scene)
   local name=$1
@@ -34,7 +34,7 @@ run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$step
   --threads 1,2 --measure-dt 1e-6
 # Wet (w = 0.08) with its own bed, and the wet law on the dry paper bed (--bed: the same
 # contacts, no history), which tells the bridge law's cost from the wet bed's extra contacts.
-# The wet bed settles at dt = auto (t_c/20): at 1e-5 (t_c/10) a fine particle went through the
+# The wet bed settles at dt = auto (t_c/14): at 1e-5 (t_c/10) a fine particle went through the
 # mesh during the preparation (session 14) and the guard stopped it.
 # (A later --run.dt overrides the common one.)
 CFG=cases/paper_wet.cfg run paper_wet --run.dt=auto --steps "$steps" --threads 1,2 \

@@ -26,8 +26,9 @@ struct StageTimes {
 // Written by the predictor each step (stepper.hpp); scratch, not part of the state.
 // The half-step velocities are exact (the corrector builds v(t+dt) from them); the half kicks
 // dt/2 a(t) are kept in single precision: they only rebuild the predicted velocity
-// v(t+dt/2) + dt/2 a(t) that the normal dashpot sees, which then errs by at most 6e-8 of one
-// kick (float rounding), i.e. eta * 6e-8 * dt/2 |a| in the normal force.
+// v(t+dt/2) + dt/2 a(t) that the normal dashpot sees with DashpotVelocity::predicted, which then
+// errs by at most 6e-8 of one kick (float rounding), i.e. eta * 6e-8 * dt/2 |a| in the normal
+// force. The default half-step dashpot does not read them.
 struct alignas(64) PartnerData {
   Vec3 x;  // position at t + dt (m)
   double radius;
