@@ -18,7 +18,9 @@
 //    the damping for it (core/discrete_restitution.hpp, contact.discrete_damping). The
 //    contact's first step weights the dashpot by the part of the step the contact existed
 //    (law::spring_dashpot), so where in a step a contact begins matters less (the spread over
-//    onset phases is O(dt/t_c): +-3 % of e at t_c/10).
+//    onset phases is O(dt/t_c): -2 % to +5 % of e at t_c/10, -1.3 % to +1.9 % at t_c/14).
+//    The spin of a sphere held by several sticking contacts has its own limit, set by the
+//    explicit tangential dashpot (timestep.hpp, dt_packed_spin: t_c/13.1 at e = 0.1).
 //  - tangential spring increment and tangential dashpot: the half-step velocity
 //    v(t+dt/2) (PartnerData::v_half, w_half). The spring then follows the positions exactly
 //    (xi += dt v(t+dt/2) is the contact point's displacement), and the sticking contact is the
