@@ -689,6 +689,10 @@ CheckpointBed load_checkpoint_bed(const std::string& path) {
   return bed;
 }
 
+std::string checkpoint_scene_text(const std::string& path) {
+  return read_checked(path, nullptr).meta.scene_text;
+}
+
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   Loaded L = read_checked(path, &s);
 

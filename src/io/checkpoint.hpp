@@ -55,4 +55,8 @@ struct CheckpointBed {
 };
 CheckpointBed load_checkpoint_bed(const std::string& path);
 
+// The effective scene text a checkpoint was saved with (CheckpointMeta::scene_text), its file
+// checked as load_checkpoint checks it. Throws std::runtime_error naming `path`.
+std::string checkpoint_scene_text(const std::string& path);
+
 }  // namespace pellet::io

@@ -415,6 +415,26 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   const fs::path dir = sc.output.dir;
   if (opt.resume && !fs::exists(dir / "checkpoint.bin"))
     throw SceneError("--resume: no checkpoint at " + (dir / "checkpoint.bin").string());
+  // A resume goes on with the checkpoint's state: the scene's physics must be the one it was
+  // made with, or the run would mix two scenes (and scene.cfg would name the wrong one).
+  if (opt.resume) {
+    const std::string ckpt = (dir / "checkpoint.bin").string();
+    std::string made_with;
+    try {
+      made_with = io::checkpoint_scene_text(ckpt);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(std::string("--resume: ") + e.what());
+    }
+    const std::vector<std::string> diff = resume_differences(made_with, sc.effective_text);
+    if (!diff.empty()) {
+      std::string list;
+      for (const std::string& d : diff) list += "\n  " + d;
+      throw SceneError("--resume: the scene differs from the one " + ckpt +
+                       " was made with (checkpoint -> now):" + list +
+                       "\nOnly run.duration, run.threads, run.guards and the output keys may "
+                       "change on a resume; start a fresh run (without --resume) for the others");
+    }
+  }
   BuiltScene b = build_scene(sc, !opt.resume);
   System& s = b.system;
   // Time step: report, warn, refuse.

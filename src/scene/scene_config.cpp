@@ -465,6 +465,46 @@ std::string scene_to_text(const Scene& s) {
   return out.str();
 }
 
+namespace {
+// "section.key" -> value from an effective scene text.
+std::map<std::string, std::string> scene_text_values(const std::string& text) {
+  std::map<std::string, std::string> v;
+  std::istringstream in(text);
+  std::string section;
+  for (std::string line; std::getline(in, line);) {
+    if (line.size() > 2 && line.front() == '[' && line.back() == ']') {
+      section = line.substr(1, line.size() - 2);
+      continue;
+    }
+    const size_t eq = line.find(" = ");
+    if (eq != std::string::npos) v[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return v;
+}
+bool may_change_on_resume(const std::string& key) {
+  return key == "run.duration" || key == "run.threads" || key == "run.guards" ||
+         key == "run.force_dt" || key == "run.max_overlap" || key == "particles.bed" ||
+         key.rfind("output.", 0) == 0;
+}
+}  // namespace
+
+std::vector<std::string> resume_differences(const std::string& checkpoint_text,
+                                            const std::string& scene_text) {
+  const auto a = scene_text_values(checkpoint_text), b = scene_text_values(scene_text);
+  std::vector<std::string> out;
+  auto value = [](const std::map<std::string, std::string>& m, const std::string& k) {
+    const auto it = m.find(k);
+    return it == m.end() ? std::string("(none)") : it->second;
+  };
+  std::map<std::string, bool> keys_seen;
+  for (const auto& [k, _] : a) keys_seen[k] = true;
+  for (const auto& [k, _] : b) keys_seen[k] = true;
+  for (const auto& [k, _] : keys_seen)
+    if (!may_change_on_resume(k) && value(a, k) != value(b, k))
+      out.push_back(k + ": " + value(a, k) + " -> " + value(b, k));
+  return out;
+}
+
 std::string scene_help() {
   std::ostringstream out;
   const Scene defaults;

@@ -25,4 +25,11 @@ std::string scene_help();
 // The scene as config text, one section per block (what load_scene would read back).
 std::string scene_to_text(const Scene& s);
 
+// The keys whose values differ between two effective scene texts (scene_to_text), one line each
+// ("key: a -> b"; a key missing from one side shows as "(none)"), except those a resumed run may
+// change: run.duration, run.threads, run.guards, run.force_dt, run.max_overlap, particles.bed
+// and every output key.
+std::vector<std::string> resume_differences(const std::string& checkpoint_text,
+                                            const std::string& scene_text);
+
 }  // namespace pellet

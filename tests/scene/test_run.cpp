@@ -200,6 +200,53 @@ TEST(RunEndToEnd, DtBeyondAPackedBedLimitIsWarned) {
   }
 }
 
+// --resume goes on with the checkpoint's state, so it refuses a scene whose physics differs from
+// the one the checkpoint was made with (each differing key named, scene.cfg left as it was), and
+// a checkpoint from another scene dropped into the folder; run.duration and the output keys may
+// change.
+TEST(RunEndToEnd, ResumeRefusesAChangedScene) {
+  const std::string cfg = tiny_scene(0.02);
+  const fs::path out = kDir / "resume_changed";
+  fs::remove_all(out);
+  int rc = -1;
+  std::string text = pelletizer_output(
+      "run " + cfg + " --liquid.water_content=0 --output.dir=" + out.string(), &rc);
+  ASSERT_EQ(rc, 0) << text;
+  auto read = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string saved = read(out / "scene.cfg");
+  text = pelletizer_output("run " + cfg +
+                               " --liquid.water_content=0 --particles.counts=11,300 --resume "
+                               "--output.dir=" +
+                               out.string(),
+                           &rc);
+  EXPECT_EQ(rc, 2) << text;
+  EXPECT_NE(text.find("particles.counts: 10,300 -> 11,300"), std::string::npos) << text;
+  EXPECT_EQ(read(out / "scene.cfg"), saved) << "a refused resume rewrote scene.cfg";
+  // Another scene's checkpoint dropped into the folder.
+  const fs::path other = kDir / "resume_other";
+  fs::remove_all(other);
+  text = pelletizer_output("run " + cfg + " --liquid.water_content=0 --contact.friction=0.3 " +
+                               "--output.dir=" + other.string(),
+                           &rc);
+  ASSERT_EQ(rc, 0) << text;
+  fs::copy_file(other / "checkpoint.bin", out / "checkpoint.bin",
+                fs::copy_options::overwrite_existing);
+  text = pelletizer_output(
+      "run " + cfg + " --liquid.water_content=0 --resume --output.dir=" + out.string(), &rc);
+  EXPECT_EQ(rc, 2) << text;
+  EXPECT_NE(text.find("contact.friction: 0.3 -> 0.484"), std::string::npos) << text;
+  // The same scene, run longer and with more frames, resumes.
+  text = pelletizer_output(
+      "run " + cfg + " --liquid.water_content=0 --contact.friction=0.3 " +
+          "--run.duration=0.03 --output.fps=80 --resume --output.dir=" + other.string(),
+      &rc);
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("resumed at t = "), std::string::npos) << text;
+}
+
 // Run into a log file (stderr not a terminal): one line per frame, numbered against the
 // frames the run writes in all, with the end time and the ETA; the last frame has none left;
 // and the settling check at the spin start.
