@@ -493,22 +493,21 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         "restitution and friction will be inaccurate; see `pelletizer accuracy`\n",
         s.dt, ts.tc_min / s.dt, kMinStepsPerContact);
   }
-  if (s.dt <= ts.dt_stable && s.dt > ts.dt_packed)
-    std::fprintf(stderr,
-                 "warning: dt = %.3e s is beyond the packed-bed limit %.3e s (%s): one contact is "
-                 "stable, but the fastest modes of a densely packed bed, shared by about %g "
-                 "contacts, grow; a packed bed of these spheres will rattle and may boil. Use "
-                 "run.steps_per_contact >= %.0f (dt <= t_c / %.1f)\n",
-                 s.dt, ts.dt_packed, ts.packed_pair.c_str(), kPackedModeContacts,
-                 std::ceil(ts.tc_min / ts.dt_packed), ts.tc_min / ts.dt_packed);
-  if (s.dt <= ts.dt_stable && s.dt > ts.dt_packed_spin)
-    std::fprintf(stderr,
-                 "warning: dt = %.3e s is beyond the packed-bed limit of the spins %.3e s (%s): "
-                 "the spin of a sphere held by about %g sticking contacts grows, and a packed bed "
-                 "of these spheres will rattle. Use run.steps_per_contact >= %.0f (dt <= t_c / "
-                 "%.1f)\n",
-                 s.dt, ts.dt_packed_spin, ts.packed_spin_pair.c_str(), kPackedModeContacts,
-                 std::ceil(ts.tc_min / ts.dt_packed_spin), ts.tc_min / ts.dt_packed_spin);
+  // Beyond a packed-bed limit (core/timestep.hpp): one contact is stable, a mode that several
+  // contacts share is not. of: what the limit is of ("" for the normal modes); modes: which.
+  auto warn_packed = [&](double limit, const std::string& pair, const char* of, const char* modes) {
+    if (s.dt <= ts.dt_stable && s.dt > limit)
+      std::fprintf(stderr,
+                   "warning: dt = %.3e s is beyond the packed-bed limit%s %.3e s (%s): one contact "
+                   "is stable, but %s, shared by about %g contacts, grow; a packed bed of these "
+                   "spheres will rattle and may boil. Use run.steps_per_contact >= %.0f (dt <= "
+                   "t_c / %.1f)\n",
+                   s.dt, of, limit, pair.c_str(), modes, kPackedModeContacts,
+                   std::ceil(ts.tc_min / limit), ts.tc_min / limit);
+  };
+  warn_packed(ts.dt_packed, ts.packed_pair, "", "the fastest modes of a densely packed bed");
+  warn_packed(ts.dt_packed_spin, ts.packed_spin_pair, " of the spins",
+              "the spins of the spheres, held by sticking contacts");
   if (s.dt <= ts.dt_stable && s.dt > ts.dt_tangential)
     std::fprintf(stderr,
                  "warning: dt = %.3e s is beyond the sticking tangential spring's stability limit "

@@ -22,7 +22,8 @@ int pelletizer(const std::string& args) {
 
 // One pair of runs is one chaotic trajectory each: round-off-level changes to the force code
 // move the wet-dry difference of the coarse mean maximum height by several mm (seeds 1-6 of
-// this scene, session 7: 8.7, 11.4, 13.0, 21.1, 22.4, 11.3 mm; mean 14.7, sd 5.7). Three
+// this scene, measured with an earlier build: 8.7, 11.4, 13.0, 21.1, 22.4, 11.3 mm; mean 14.7,
+// sd 5.7). Three
 // seeds pooled (sd of their mean ~3.3 mm) against a 5 mm margin keep the claim and not the
 // trajectory: about 3 sd below the mean difference.
 TEST(SlowWetDry, WetCoarseParticlesRiseHigherThanDry) {
