@@ -48,16 +48,18 @@ HeightStats height_stats(std::vector<double> v) {
   s.mean = sum / static_cast<double>(v.size());
   s.min = v.front();
   s.max = v.back();
-  auto q = [&](double p) {
-    const double pos = p * static_cast<double>(v.size() - 1);
-    const auto lo = static_cast<std::size_t>(std::floor(pos));
-    const std::size_t hi = std::min(lo + 1, v.size() - 1);
-    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-  };
-  s.p50 = q(0.5);
-  s.p90 = q(0.9);
-  s.p95 = q(0.95);
+  s.p50 = percentile_of_sorted(v, 0.5);
+  s.p90 = percentile_of_sorted(v, 0.9);
+  s.p95 = percentile_of_sorted(v, 0.95);
   return s;
+}
+
+double percentile_of_sorted(const std::vector<double>& v, double q) {
+  if (v.empty()) return kNaN;
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 MaxHeightResult max_heights(const std::vector<TrajectorySample>& samples) {
@@ -85,22 +87,32 @@ MaxHeightResult max_heights(const std::vector<TrajectorySample>& samples) {
   return r;
 }
 
-std::vector<double> normalised_depths(const ParticleFrame& f, double bed_cell) {
+BedTops bed_tops(const ParticleFrame& f, double bed_cell) {
   require_arrays(f, {"radius", "pan_tilt"});
-  if (!(bed_cell > 0)) throw std::invalid_argument("normalised_depths: bed_cell must be > 0");
+  if (!(bed_cell > 0)) throw std::invalid_argument("bed_tops: bed_cell must be > 0");
   const Mat3 rt = tilt_rotation(f.pan_tilt).transposed();
-  std::vector<Vec3> p(f.size());
+  BedTops b;
+  b.tilt.resize(f.size());
+  b.top.resize(f.size());
+  std::vector<std::int64_t> key(f.size());
   std::unordered_map<std::int64_t, double> top;  // cell -> max(z_tilt + r)
   for (std::size_t i = 0; i < f.size(); ++i) {
-    p[i] = rt * (f.position[i] - f.pan_origin);
-    const double t = p[i].z + f.radius[i];
-    auto [it, fresh] = top.emplace(cell_key(p[i].x, p[i].y, bed_cell), t);
+    b.tilt[i] = rt * (f.position[i] - f.pan_origin);
+    key[i] = cell_key(b.tilt[i].x, b.tilt[i].y, bed_cell);
+    const double t = b.tilt[i].z + f.radius[i];
+    auto [it, fresh] = top.emplace(key[i], t);
     if (!fresh) it->second = std::max(it->second, t);
   }
+  for (std::size_t i = 0; i < f.size(); ++i) b.top[i] = top[key[i]];
+  return b;
+}
+
+std::vector<double> normalised_depths(const ParticleFrame& f, double bed_cell) {
+  const BedTops b = bed_tops(f, bed_cell);
   std::vector<double> d(f.size());
   for (std::size_t i = 0; i < f.size(); ++i) {
-    const double h = top[cell_key(p[i].x, p[i].y, bed_cell)];
-    d[i] = h > 0 ? std::clamp(1.0 - p[i].z / h, 0.0, 1.0) : 0.0;
+    const double h = b.top[i];
+    d[i] = h > 0 ? std::clamp(1.0 - b.tilt[i].z / h, 0.0, 1.0) : 0.0;
   }
   return d;
 }
@@ -146,7 +158,7 @@ RunAnalyzer::RunAnalyzer(const AnalysisOptions& opt) : opt_(opt) {
 
 void RunAnalyzer::add(const ParticleFrame& f) {
   require_arrays(f, {"radius", "id", "size_class", "velocity", "pan_tilt"});
-  if (f.time < opt_.t_min) return;
+  if (f.time < opt_.t_min || f.time > opt_.t_max) return;
   ++frames_;
   const Mat3 rt = tilt_rotation(f.pan_tilt).transposed();
   const double x0 = -opt_.half_extent;
@@ -167,7 +179,7 @@ void RunAnalyzer::add(const ParticleFrame& f) {
     }
     if (f.radius[i] >= opt_.coarse_min_radius)
       traj_.push_back({f.time, f.id[i], f.size_class[i], f.radius[i], p,
-                       height_above_centre(f.position[i], f.pan_origin)});
+                       height_above_centre(f.position[i], f.pan_origin), rt * f.velocity[i]});
   }
   seg_.push_back(segregation_of_frame(f, opt_));
 }

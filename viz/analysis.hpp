@@ -49,6 +49,7 @@ struct AnalysisOptions {
   // s: frames before this are skipped (start-up transient). NaN (the default): analyze_run
   // skips the settling, taking particles.settle_time from the run's scene.cfg (0 without one).
   double t_min = std::numeric_limits<double>::quiet_NaN();
+  double t_max = std::numeric_limits<double>::infinity();  // s: frames after this are skipped
   int min_samples = 1;  // cells with fewer samples are empty (NaN)
 };
 
@@ -60,6 +61,7 @@ struct TrajectorySample {
   double radius;  // m
   Vec3 tilt;      // position in the tilted frame (m)
   double height;  // m, see header
+  Vec3 velocity;  // m/s, in the tilted frame
 };
 
 struct ParticleMaxHeight {
@@ -85,6 +87,8 @@ struct MaxHeightResult {
 };
 
 HeightStats height_stats(std::vector<double> values);
+// Percentile q in [0, 1] of sorted values, interpolated as in height_stats (NaN when empty).
+double percentile_of_sorted(const std::vector<double>& sorted, double q);
 MaxHeightResult max_heights(const std::vector<TrajectorySample>& samples);
 
 // ---- Velocity distribution ----
@@ -119,6 +123,14 @@ struct SegregationSample {
   double index_depth = 0;                             // S_depth
   double index_downslope = 0;                         // S_downslope, m
 };
+
+// Every particle of the frame in the tilted frame, and the top (max z_tilt + r over the particles
+// of its bed_cell square of the pan plane) of the bed where it lies. Needs radius and the pan pose.
+struct BedTops {
+  std::vector<Vec3> tilt;   // m
+  std::vector<double> top;  // m
+};
+BedTops bed_tops(const ParticleFrame& f, double bed_cell);
 
 // Normalised depth d of every particle of the frame (see header). Needs pan_tilt/pan_origin.
 std::vector<double> normalised_depths(const ParticleFrame& f, double bed_cell);

@@ -88,11 +88,12 @@ void write_analysis(const RunAnalysis& a, const std::string& out_dir, const std:
   // Trajectories.
   {
     auto o = open_out(out / "trajectories.csv");
-    o << "time_s,id,size_class,radius_m,x_tilt_m,y_tilt_m,z_tilt_m,height_m\n";
+    o << "time_s,id,size_class,radius_m,x_tilt_m,y_tilt_m,z_tilt_m,height_m,vx_tilt_m_s,"
+         "vy_tilt_m_s,vz_tilt_m_s\n";
     for (const auto& s : a.trajectories)
       o << num(s.time) << "," << s.id << "," << s.size_class << "," << num(s.radius) << ","
         << num(s.tilt.x) << "," << num(s.tilt.y) << "," << num(s.tilt.z) << "," << num(s.height)
-        << "\n";
+        << "," << num(s.velocity.x) << "," << num(s.velocity.y) << "," << num(s.velocity.z) << "\n";
   }
   {
     PlotSpec p;

@@ -30,6 +30,8 @@ struct ParticleFrame {
   std::vector<Vec3> velocity;   // m/s, world
   std::vector<Vec3> angular_velocity, force;
   std::vector<int> coordination, bridges;
+  // Bits: 1 touching the pan, 2 held by a wall bridge (absent in series written before the array).
+  std::vector<int> wall;
   // Particles left out on reading: parked by the simulator (taken out of the run), more than
   // kParkedDepth below the pan's origin, as series written before 2026-12-18 still hold them.
   std::size_t parked_left_out = 0;

@@ -21,6 +21,7 @@
 #include "viz/analysis_io.hpp"
 #include "viz/compare.hpp"
 #include "viz/display.hpp"
+#include "viz/paper_io.hpp"
 #include "viz/render_run.hpp"
 #include "viz/run_log.hpp"
 
@@ -43,6 +44,10 @@ const char* kUsage =
     "  pelletizer-viz compare RUN RUN [RUN...] --out DIR [--labels A,B,...] [options]\n"
     "                         (the scene keys that differ, each run's measures with their errors)\n"
     "  pelletizer-viz compare SWEEP_DIR --out DIR [options]   (the completed runs of a sweep)\n"
+    "  pelletizer-viz paper   DRY_RUN WET_RUN --out DIR [--twins DRY_TWIN,WET_TWIN]\n"
+    "                         [--revolution S] [--snapshots N] [--image-size PX]\n"
+    "                         [--bed-min-height M] [--upslope M] [options]\n"
+    "                         (wet against dry per revolution, against the twins' chaos floor)\n"
     "options: --cell M (2 cm velocity cells: 0.02)  --coarse-radius M (0.0035)\n"
     "         --extent M (half width of the velocity map: 0.16)  --bed-cell M (0.02)\n"
     "         --t-min S (skip frames before; default: the run's particles.settle_time)\n"
@@ -279,6 +284,56 @@ int cmd_compare(int argc, char** argv) {
   return 0;
 }
 
+int cmd_paper(int argc, char** argv) {
+  const Args a = parse(argc, argv, {});
+  if (a.positional.size() != 2) throw UsageError("paper takes two run directories DRY WET");
+  PaperOptions o;
+  o.analysis.min_samples = 10;  // a cell's mean speed from fewer samples is noise
+  int stride = 1;
+  std::string out;
+  PaperRuns runs{a.positional[0], a.positional[1], "", ""};
+  for (const auto& [k, v] : a.options) {
+    if (k == "--out") {
+      out = v;
+    } else if (k == "--twins") {
+      const auto comma = v.find(',');
+      if (comma == std::string::npos) throw UsageError("--twins wants DRY_TWIN,WET_TWIN");
+      runs.dry_twin = v.substr(0, comma);
+      runs.wet_twin = v.substr(comma + 1);
+    } else if (k == "--revolution") {
+      o.revolution = to_double(k, v);
+      if (!(o.revolution > 0)) throw UsageError("--revolution: must be > 0 s");
+    } else if (k == "--snapshots") {
+      o.snapshots = static_cast<int>(to_long(k, v));
+      if (o.snapshots < 0 || o.snapshots > 16) throw UsageError("--snapshots: 0..16");
+    } else if (k == "--image-size") {
+      o.image_size = static_cast<int>(to_long(k, v));
+      if (o.image_size < 64 || o.image_size > 4096) throw UsageError("--image-size: 64..4096");
+    } else if (k == "--bed-min-height") {
+      o.adhesion.bed_min_height = to_double(k, v);
+      if (!(o.adhesion.bed_min_height > 0)) throw UsageError("--bed-min-height: must be > 0");
+    } else if (k == "--upslope") {
+      o.adhesion.upslope = to_double(k, v);
+    } else if (!analysis_option(k, v, o.analysis, stride) || k == "--stride") {
+      throw UsageError("paper: unknown option " + k);
+    }
+  }
+  o.adhesion.bed_cell = o.analysis.bed_cell;
+  if (out.empty()) throw UsageError("paper needs --out DIR");
+  std::unique_ptr<VirtualDisplay> display;
+  if (o.snapshots > 0) {
+    try {
+      display = ensure_display();
+      if (display) display->detach();
+    } catch (const std::exception& e) {  // the measures do not need a display
+      std::cerr << "pelletizer-viz: no snapshots: " << e.what() << "\n";
+      o.snapshots = 0;
+    }
+  }
+  std::cout << write_paper_comparison(runs, out, o) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -292,6 +347,7 @@ int main(int argc, char** argv) {
     if (cmd == "analyze") return cmd_analyze(argc, argv);
     if (cmd == "report") return cmd_report(argc, argv);
     if (cmd == "compare") return cmd_compare(argc, argv);
+    if (cmd == "paper") return cmd_paper(argc, argv);
     throw UsageError("unknown command '" + cmd + "'");
   } catch (const UsageError& e) {
     std::cerr << "pelletizer-viz: " << e.what() << "\n" << kUsage;

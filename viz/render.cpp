@@ -36,6 +36,20 @@
 namespace pellet::viz {
 
 namespace {
+// Writes through a temporary file, so that a failed write leaves no partial PNG at `path`.
+void save_png(vtkImageData* image, const std::string& path) {
+  vtkNew<vtkPNGWriter> writer;
+  const std::string tmp = path + ".tmp.png";
+  writer->SetFileName(tmp.c_str());
+  writer->SetInputData(image);
+  writer->Write();
+  std::error_code ec;
+  if (writer->GetErrorCode() != 0 || !std::filesystem::exists(tmp, ec))
+    throw std::runtime_error("cannot write " + path);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
+}
+
 constexpr double kPi = 3.14159265358979323846;
 
 vtkSmartPointer<vtkPoints> to_points(const std::vector<Vec3>& p) {
@@ -242,8 +256,9 @@ void render_frame(const ParticleFrame& f, const TriMesh* pan, const LineSet* bri
   const int font = std::max(10, opt.height / 36);
   vtkNew<vtkTextActor> stamp, legend;
   if (opt.show_time) {
-    char text[64];
-    std::snprintf(text, sizeof text, "t = %.4f s", f.time);
+    char text[160];
+    std::snprintf(text, sizeof text, "%s%st = %.4f s", opt.caption.c_str(),
+                  opt.caption.empty() ? "" : "  ", f.time);
     stamp->SetInput(text);
     stamp->GetTextProperty()->SetFontSize(font);
     stamp->GetTextProperty()->SetColor(0, 0, 0);
@@ -289,16 +304,7 @@ void render_frame(const ParticleFrame& f, const TriMesh* pan, const LineSet* bri
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();
-  vtkNew<vtkPNGWriter> writer;
-  const std::string tmp = png_path + ".tmp.png";
-  writer->SetFileName(tmp.c_str());
-  writer->SetInputConnection(grab->GetOutputPort());
-  writer->Write();
-  std::error_code ec;
-  if (writer->GetErrorCode() != 0 || !std::filesystem::exists(tmp, ec))
-    throw std::runtime_error("cannot write " + png_path);
-  std::filesystem::rename(tmp, png_path, ec);
-  if (ec) throw std::runtime_error("cannot write " + png_path + ": " + ec.message());
+  save_png(grab->GetOutput(), png_path);
 }
 
 RgbImage read_png(const std::string& path) {
@@ -327,6 +333,46 @@ RgbImage read_png(const std::string& path) {
             static_cast<unsigned char>(s->GetComponent(src, nc >= 3 ? c : 0));
     }
   return out;
+}
+
+void write_png(const RgbImage& image, const std::string& path) {
+  vtkNew<vtkImageData> img;
+  img->SetDimensions(image.width, image.height, 1);
+  img->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* dst = static_cast<unsigned char*>(img->GetScalarPointer());
+  for (int y = 0; y < image.height; ++y)  // VTK: bottom row first
+    std::copy_n(&image.rgb[3 * static_cast<size_t>(image.height - 1 - y) * image.width],
+                3 * static_cast<size_t>(image.width),
+                dst + 3 * static_cast<size_t>(y) * image.width);
+  save_png(img, path);
+}
+
+void tile_pngs(const std::vector<std::vector<std::string>>& rows, const std::string& path) {
+  std::vector<std::vector<RgbImage>> img;
+  int w = 0, h = 0;
+  size_t cols = 0;
+  for (const auto& row : rows) {
+    img.emplace_back();
+    cols = std::max(cols, row.size());
+    for (const auto& p : row) {
+      img.back().push_back(read_png(p));
+      w = std::max(w, img.back().back().width);
+      h = std::max(h, img.back().back().height);
+    }
+  }
+  if (img.empty() || cols == 0) throw std::invalid_argument("tile_pngs: no images for " + path);
+  RgbImage out;
+  out.width = w * static_cast<int>(cols);
+  out.height = h * static_cast<int>(img.size());
+  out.rgb.assign(3 * static_cast<size_t>(out.width) * out.height, 255);
+  for (size_t r = 0; r < img.size(); ++r)
+    for (size_t c = 0; c < img[r].size(); ++c) {
+      const RgbImage& a = img[r][c];
+      for (int y = 0; y < a.height; ++y)
+        std::copy_n(&a.rgb[3 * static_cast<size_t>(y) * a.width], 3 * static_cast<size_t>(a.width),
+                    &out.rgb[3 * ((r * h + y) * static_cast<size_t>(out.width) + c * w)]);
+    }
+  write_png(out, path);
 }
 
 }  // namespace pellet::viz

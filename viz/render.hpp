@@ -31,6 +31,7 @@ struct RenderOptions {
   CameraKind camera = CameraKind::Axis;
   double pan_opacity = 0.25;
   bool show_time = true, show_legend = true;
+  std::string caption;        // written before the time stamp, e.g. "wet"
   int sphere_resolution = 0;  // theta resolution of the sphere meshes; 0 = by on-screen size
 };
 
@@ -66,5 +67,10 @@ struct RgbImage {
   }
 };
 RgbImage read_png(const std::string& path);
+// Writes an RGB image as PNG (through a temporary file: no partial PNG is left on failure).
+void write_png(const RgbImage& image, const std::string& path);
+// The PNGs laid out in a grid, rows[r][c] at row r, column c, on white, each cell as large as the
+// largest image; written to `path`.
+void tile_pngs(const std::vector<std::vector<std::string>>& rows, const std::string& path);
 
 }  // namespace pellet::viz

@@ -252,6 +252,7 @@ ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_t
   read_vectors(point_array(ug, "force", 3, vtu_path, false), f.force);
   read_scalars(point_array(ug, "coordination", 1, vtu_path, false), f.coordination);
   read_scalars(point_array(ug, "bridges", 1, vtu_path, false), f.bridges);
+  read_scalars(point_array(ug, "wall", 1, vtu_path, false), f.wall);
   double v[3];
   f.time = field_value(ug, "TIME", 1, v) ? v[0] : fallback_time;
   const bool tilt = field_value(ug, "pan_tilt", 1, v);
@@ -338,6 +339,8 @@ void require_arrays(const ParticleFrame& f, const std::vector<std::string>& name
       ok = f.size_class.size() == f.size();
     else if (name == "velocity")
       ok = f.velocity.size() == f.size();
+    else if (name == "wall")
+      ok = f.wall.size() == f.size();
     else if (name == "pan_tilt" || name == "pan_origin")
       ok = f.has_pan_pose;
     else
@@ -370,6 +373,7 @@ void write_particle_vtu(const ParticleFrame& f, const std::string& path, bool id
   add_vectors(ug, "force", f.force, n);
   add_scalars<vtkIntArray>(ug, "coordination", f.coordination, n);
   add_scalars<vtkIntArray>(ug, "bridges", f.bridges, n);
+  add_scalars<vtkIntArray>(ug, "wall", f.wall, n);
   add_field(ug, "TIME", {f.time});
   if (f.has_pan_pose) {
     add_field(ug, "pan_tilt", {f.pan_tilt});

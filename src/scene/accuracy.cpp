@@ -172,9 +172,7 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   r.particles = s.particles.size();
   if (perturb > 0) {
     s.reorder_every = 0;
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(-perturb, perturb);
-    for (Vec3& x : s.particles.x) x += Vec3{u(rng), u(rng), u(rng)};
+    perturb_positions(s.particles, perturb, seed);
   }
   const GuardLimits limits = guard_limits(sc, b);
   double coarse = kCoarseMinRadius;

@@ -9,13 +9,14 @@
 
 namespace pellet {
 
-FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
-                       std::vector<int32_t>* bridges) {
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges,
+                       std::vector<int32_t>* wall) {
   FrameStats st;
   const ParticleStore& p = s.particles;
   const size_t n = p.size();
   if (coordination) coordination->assign(n, 0);
   if (bridges) bridges->assign(n, 0);
+  if (wall) wall->assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     if (is_parked(p, i)) continue;  // inv_inertia 0: its 0 / 0 would make the sum NaN
     st.kinetic += 0.5 * p.mass[i] * norm2(p.v[i]);
@@ -45,8 +46,12 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
       if (sl[k].state & kTouching) {
         ++st.wall_contacts;
         if (coordination) ++(*coordination)[i];
+        if (wall) (*wall)[i] |= kWallTouching;
       }
-      if ((sl[k].state & kBridgeAlive) && bridges) ++(*bridges)[i];
+      if (sl[k].state & kBridgeAlive) {
+        if (bridges) ++(*bridges)[i];
+        if (wall) (*wall)[i] |= kWallBridge;
+      }
     }
   }
   return st;

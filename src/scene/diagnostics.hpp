@@ -22,9 +22,13 @@ struct FrameStats {
   int64_t contacts = 0, bridges = 0, wall_contacts = 0;
 };
 
-// Energies and counts; fills per-particle coordination numbers and bridge counts when asked.
-FrameStats frame_stats(System& s, std::vector<int32_t>* coordination,
-                       std::vector<int32_t>* bridges);
+// Bits of the per-particle `wall` array of a frame: touching the pan, held by a wall bridge.
+constexpr int32_t kWallTouching = 1, kWallBridge = 2;
+
+// Energies and counts; fills per-particle coordination numbers, bridge counts and wall bits
+// (kWallTouching | kWallBridge) when asked.
+FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vector<int32_t>* bridges,
+                       std::vector<int32_t>* wall = nullptr);
 
 struct GuardLimits {
   double max_overlap_ratio = 4;  // overlap / smaller radius

@@ -34,7 +34,7 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
 
 struct FrameArrays {
-  std::vector<int32_t> size_class, coordination, bridges;
+  std::vector<int32_t> size_class, coordination, bridges, wall;
 };
 
 // The particles a frame shows: all but those parked after going over the rim (massless, 100 m
@@ -73,7 +73,7 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   const ParticleStore& p = s.particles;
   FrameArrays fa;
   fa.size_class.assign(p.type.begin(), p.type.end());
-  const FrameStats st = frame_stats(s, &fa.coordination, &fa.bridges);
+  const FrameStats st = frame_stats(s, &fa.coordination, &fa.bridges, &fa.wall);
   const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
   io::FieldData field;
   field.time = s.time;
@@ -85,7 +85,7 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   std::vector<Vec3> x, v, w, force;
   std::vector<int64_t> id;
   std::vector<double> radius;
-  std::vector<int32_t> size_class, coordination, bridges;
+  std::vector<int32_t> size_class, coordination, bridges, wall;
   io::ParticleFrame f;
   f.n = shown.count(p.size());
   f.positions = shown.of(p.x, x);
@@ -97,7 +97,8 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
       .add("angular_velocity", shown.of(p.w, w))
       .add("force", shown.of(p.f, force));
   f.add("coordination", shown.of(fa.coordination, coordination))
-      .add("bridges", shown.of(fa.bridges, bridges));
+      .add("bridges", shown.of(fa.bridges, bridges))
+      .add("wall", shown.of(fa.wall, wall));
   out.write_particles(f);
   out.write_pan(pose.body_to_world, pose.origin, field);
   if (wet && out.bridges()) {

@@ -28,6 +28,9 @@ struct ParticleSpec {
   uint64_t seed = 1;         // random placement
   double fill_height = 0;    // body-frame height of the fill region (m); 0 = auto
   double settle_time = 0.3;  // s of settling in the resting pan before the timed run
+  // m: every placed particle moved by a random offset in [-p, p] in each coordinate (0 = none);
+  // two runs that differ only by it measure the chaos floor of a measure.
+  double perturbation = 0;
   // Checkpoint (or run folder) whose particles replace the filling, placed as they lay in its
   // pan (scene/scene_build.cpp, place_bed); empty = fill. bed_resolved: the file actually read.
   std::string bed, bed_resolved;

@@ -343,12 +343,20 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
       b.warnings.push_back("fill region (" + std::to_string(h) +
                            " m) is higher than the pan; particles start above the rim");
   }
+  if (place_particles && sc.particles.perturbation > 0)
+    perturb_positions(s.particles, sc.particles.perturbation, sc.particles.seed ^ kPerturbSeed);
   if (place_particles)
     for (size_t i = 0; i < s.particles.size(); ++i)
       s.particles.liquid[i] = liquid::particle_liquid_volume(
           sc.liquid.water_content, s.particles.mass[i], sc.liquid.liquid_density);
   if (wall_history_per_particle(s.walls)) s.wall_history.resize(s.particles.size());
   return b;
+}
+
+void perturb_positions(ParticleStore& p, double size, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-size, size);
+  for (Vec3& x : p.x) x += Vec3{u(rng), u(rng), u(rng)};
 }
 
 double auto_skin(double r_min, double dt) { return std::max(0.5 * r_min, 50.0 * dt); }

@@ -32,6 +32,13 @@ struct BuiltScene {
 // With place_particles = false the system has no particles (a checkpoint supplies them).
 BuiltScene build_scene(const Scene& scene, bool place_particles = true);
 
+// Moves every particle by a random offset in [-size, size] (m) in each coordinate, drawn from
+// `seed`: particles.perturbation and the accuracy report's chaos floor.
+void perturb_positions(ParticleStore& p, double size, uint64_t seed);
+// Mixed into particles.seed for particles.perturbation, so that it does not repeat the filling's
+// random sequence.
+constexpr uint64_t kPerturbSeed = 0x9e3779b97f4a7c15ULL;
+
 // The neighbour-list skin of run.skin = 0 (m): max(r_min / 2, dt x 50 m/s), so a particle at
 // 1 m/s uses a list for >= 25 steps. A performance choice only (the list is rebuilt before two
 // particles' displacements sum to skin, NeighborList::needs_rebuild_given). Measured on the 55k

@@ -163,6 +163,10 @@ const std::vector<Key>& keys() {
                     "settling in the resting pan before the timed run (the run reports at the "
                     "spin start whether the charge came to rest)",
                     [](Scene& s) -> double& { return s.particles.settle_time; }));
+    k.push_back(dbl("particles.perturbation", "m",
+                    "move every placed particle by a random offset of up to this in each "
+                    "coordinate (e.g. 1e-12: a twin run that measures the chaos floor); 0 = none",
+                    [](Scene& s) -> double& { return s.particles.perturbation; }));
     k.push_back(text("particles.bed",
                      "start from the particles of another run instead of filling: its "
                      "checkpoint.bin or its output folder (relative to the scene file or the "
@@ -323,6 +327,8 @@ void validate(Scene& s) {
     require(c >= 0, "particles.counts", "count " + std::to_string(c) + " must be >= 0", s);
   require(p.density > 0, "particles.density", "must be > 0 (is " + fmt(p.density) + ")", s);
   require(p.settle_time >= 0, "particles.settle_time", "must be >= 0", s);
+  require(p.perturbation >= 0 && p.perturbation < 1e-3, "particles.perturbation",
+          "must be >= 0 and below 1 mm", s);
   require(p.fill_height >= 0, "particles.fill_height", "must be >= 0", s);
   const auto& c = s.contact;
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn", "must be > 0 (is " + fmt(c.kn) + ")", s);

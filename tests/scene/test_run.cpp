@@ -522,3 +522,62 @@ TEST(RunEndToEnd, ShippedCasesRunShortened) {
 
 }  // namespace
 }  // namespace pellet
+
+namespace pellet {
+namespace {
+// particles.perturbation moves the start by at most its size in each coordinate and changes
+// nothing else; the frames carry the wall bits: a wet bed at rest on the pan touches it and is
+// held by wall bridges there (bits 1 and 2), a particle off the pan has neither.
+TEST(RunEndToEnd, PerturbedTwinAndTheWallBitsOfAFrame) {
+  const fs::path a = kDir / "twin_a", b = kDir / "twin_b";
+  const std::string scene = tiny_scene(0.05);
+  ASSERT_EQ(pelletizer("run " + scene +
+                       " --quiet --particles.settle_time=0.12 --output.dir=" + a.string()),
+            0);
+  ASSERT_EQ(pelletizer("run " + scene +
+                       " --quiet --particles.settle_time=0.12 "
+                       "--particles.perturbation=1e-9 --output.dir=" +
+                       b.string()),
+            0);
+  const auto ea = io::PvdSeries::read(a / "particles.pvd");
+  const auto eb = io::PvdSeries::read(b / "particles.pvd");
+  ASSERT_EQ(ea.size(), eb.size());
+  const io::VtuContents fa = io::read_vtu(a / ea.front().file),
+                        fb = io::read_vtu(b / eb.front().file);
+  ASSERT_EQ(fa.points.size(), fb.points.size());
+  double largest = 0;
+  for (size_t i = 0; i < fa.points.size(); ++i) {
+    const Vec3 d = fa.points[i] - fb.points[i];
+    largest = std::max({largest, std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+  }
+  EXPECT_GT(largest, 1e-10);              // moved
+  EXPECT_LE(largest, 1e-9 * (1 + 1e-9));  // by no more than the size
+  // The last frame of the settled wet bed.
+  const io::VtuContents last = last_frame(a);
+  const io::VtuArray* wall = last.point_array("wall");
+  ASSERT_NE(wall, nullptr);
+  const io::VtuArray* coord = last.point_array("coordination");
+  ASSERT_NE(coord, nullptr);
+  size_t touching = 0, bridged = 0;
+  for (size_t i = 0; i < last.points.size(); ++i) {
+    const int w = static_cast<int>(wall->value(i));
+    EXPECT_GE(w, 0);
+    EXPECT_LE(w, 3);
+    touching += (w & 1) != 0;
+    bridged += (w & 2) != 0;
+    if (w & 1) {
+      EXPECT_GE(coord->value(i), 1);  // a wall contact counts in the coordination
+    }
+  }
+  EXPECT_GT(touching, 10u);                 // the bottom layer of 310 spheres
+  EXPECT_GE(bridged, touching);             // each wet one touching the pan has its wall bridge
+  EXPECT_LT(touching, last.points.size());  // not the ones on top
+  // The perturbation is physics: a resume refuses a changed one.
+  EXPECT_NE(pelletizer("run " + scene +
+                       " --quiet --particles.settle_time=0.12 "
+                       "--particles.perturbation=2e-9 --resume --output.dir=" +
+                       b.string()),
+            0);
+}
+}  // namespace
+}  // namespace pellet
