@@ -175,6 +175,22 @@ MeshReport validate_impl(TriangleMesh& mesh, bool orient_inside, const Provenanc
   return report;
 }
 
+// A vertex farther than this from the origin, once scaled (m), is a corrupt number or a wrong
+// scale: no pan is 1000 km wide, and products of such coordinates overflow.
+constexpr double kMaxCoordinate = 1e6;
+
+// "" when every scaled coordinate is within kMaxCoordinate, else the rest of an error message.
+std::string beyond_range(double x, double y, double z, double scale) {
+  const double m = std::max({std::fabs(x), std::fabs(y), std::fabs(z)});
+  if (m * scale <= kMaxCoordinate) return "";
+  char b[200];
+  std::snprintf(b, sizeof b,
+                " has a coordinate of %g (%g m at pan.mesh_scale %g), beyond %g m: a corrupt "
+                "number, or the wrong pan.mesh_scale",
+                m, m * scale, scale, kMaxCoordinate);
+  return b;
+}
+
 // ----- ASCII -----
 
 class AsciiLexer {
@@ -188,8 +204,9 @@ class AsciiLexer {
     token_line_ = line_;
     return s_.substr(b, i_ - b);
   }
+  // To the end of the line: LF, CR LF or a lone CR (old Mac files) end it.
   void skip_line() {
-    while (i_ < s_.size() && s_[i_] != '\n') ++i_;
+    while (i_ < s_.size() && s_[i_] != '\n' && s_[i_] != '\r') ++i_;
   }
   size_t line() const { return token_line_; }
   [[noreturn]] void fail(const std::string& what) const {
@@ -222,7 +239,8 @@ class AsciiLexer {
  private:
   void skip_space() {
     while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) {
-      if (s_[i_] == '\n') ++line_;
+      const bool lone_cr = s_[i_] == '\r' && (i_ + 1 == s_.size() || s_[i_ + 1] != '\n');
+      if (s_[i_] == '\n' || lone_cr) ++line_;
       ++i_;
     }
   }
@@ -264,6 +282,9 @@ void parse_ascii(const std::string& text, const std::string& path, double scale,
       if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
         lex.fail("triangle " + std::to_string(tri) + ": vertex " + std::to_string(v) +
                  " has a non-finite (NaN/Inf) coordinate");
+      const std::string far = beyond_range(c[0], c[1], c[2], scale);
+      if (!far.empty())
+        lex.fail("triangle " + std::to_string(tri) + ": vertex " + std::to_string(v) + far);
       corners[v] = Vec3{c[0], c[1], c[2]} * scale;
     }
     lex.expect("endloop");
@@ -299,6 +320,10 @@ void parse_binary(const std::string& data, const std::string& path, double scale
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
         throw MeshError(path + ": triangle " + std::to_string(t) + ": vertex " + std::to_string(v) +
                         " has a non-finite (NaN/Inf) coordinate");
+      const std::string far = beyond_range(x, y, z, scale);
+      if (!far.empty())
+        throw MeshError(path + ": triangle " + std::to_string(t) + ": vertex " + std::to_string(v) +
+                        far);
       corners[v] = Vec3{x, y, z} * scale;
     }
     soup.push_back(corners);
@@ -352,10 +377,15 @@ TriangleMesh read_stl(const std::string& path, double scale, MeshReport* report,
   if (!f) throw MeshError("cannot open STL file '" + path + "': " + std::strerror(errno));
   std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (f.bad()) throw MeshError("error reading STL file '" + path + "'");
+  std::vector<std::string> read_warnings;
+  // A UTF-8 byte-order mark before an ASCII "solid" (some Windows editors write one).
+  if (data.rfind("\xEF\xBB\xBF", 0) == 0 && starts_with_solid(data.substr(3, 64))) {
+    data.erase(0, 3);
+    read_warnings.push_back(path + ": UTF-8 byte-order mark before 'solid' skipped");
+  }
 
   std::vector<std::array<Vec3, 3>> soup;
   std::vector<size_t> lines;
-  std::vector<std::string> read_warnings;
   const bool solid = starts_with_solid(data);
   const bool text = solid && looks_like_text(data);
   const uint64_t announced = data.size() >= 84 ? read_u32(data.data() + 80) : 0;

@@ -237,7 +237,8 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
-  double last_ckpt = 0, last_progress = -1, last_log_line = 0;
+  double last_progress = -1, last_log_line = 0;
+  double next_ckpt = std::min(sc.output.first_checkpoint, sc.output.checkpoint_every);
   // Frames a run writes in all: k = 0, 1, ... while frame_step(k) <= end_step (first and last
   // only when output.fps = 0), and one more at the end when that falls between two frames (by
   // more than a step's rounding), so that the series always ends with the run's last state.
@@ -331,9 +332,9 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
       }
     }
     const double now = elapsed();
-    if (now - last_ckpt > sc.output.checkpoint_every) {
+    if (now >= next_ckpt) {
       save();
-      last_ckpt = now;
+      next_ckpt = now + sc.output.checkpoint_every;
     }
     if (!tty && sc.output.progress && !opt.quiet && now - last_log_line > 60) {
       // Frames far apart (a low output.fps, a large scene): a line at least every minute.

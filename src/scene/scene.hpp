@@ -89,6 +89,7 @@ struct OutputSpec {
   std::string dir = "out";
   double fps = 30;                // frames per simulated second
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints
+  double first_checkpoint = 30;   // wall-clock seconds to the first one (if sooner than that)
   bool bridges = true;            // write the bridge series (only in wet scenes)
   bool progress = true;
 };

@@ -273,6 +273,10 @@ const std::vector<Key>& keys() {
                     [](Scene& s) -> double& { return s.output.fps; }));
     k.push_back(dbl("output.checkpoint_every", "s", "wall-clock seconds between checkpoints",
                     [](Scene& s) -> double& { return s.output.checkpoint_every; }));
+    k.push_back(dbl("output.first_checkpoint", "s",
+                    "wall-clock seconds to the first checkpoint, when sooner than "
+                    "output.checkpoint_every (a run killed early has one to resume from)",
+                    [](Scene& s) -> double& { return s.output.first_checkpoint; }));
     k.push_back(boolean("output.bridges", "write the liquid-bridge series (wet scenes)",
                         [](Scene& s) -> bool& { return s.output.bridges; }));
     k.push_back(boolean("output.progress",
@@ -410,6 +414,7 @@ void validate(Scene& s) {
   require(r.max_overlap > 0, "run.max_overlap", "must be > 0", s);
   require(s.output.fps >= 0, "output.fps", "must be >= 0", s);
   require(s.output.checkpoint_every > 0, "output.checkpoint_every", "must be > 0", s);
+  require(s.output.first_checkpoint >= 0, "output.first_checkpoint", "must be >= 0", s);
   require(!s.output.dir.empty(), "output.dir", "must not be empty", s);
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -241,4 +242,61 @@ TEST(MeshTool, BadInputGivesMessageAndNonZeroExit) {
 }
 
 }  // namespace
+}  // namespace pellet
+
+namespace pellet {
+namespace {
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void write_text(const std::string& path, const std::string& s) {
+  std::ofstream(path, std::ios::binary) << s;
+}
+}  // namespace
+
+// Files written by other tools: a UTF-8 byte-order mark before "solid", and old-Mac lone-CR line
+// ends, read as the same mesh as the plain ASCII file; CR LF too.
+TEST(Stl, ByteOrderMarkAndCarriageReturnLineEnds) {
+  const std::string plain = file_text(data("box_mm_ascii.stl"));
+  const TriangleMesh ref = read_stl(data("box_mm_ascii.stl"));
+  const std::string bom = temp_path("bom.stl");
+  write_text(bom, "\xEF\xBB\xBF" + plain);
+  MeshReport r;
+  expect_same_mesh(read_stl(bom, 1.0, &r), ref);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_TRUE(contains(r.warnings.front(), "byte-order mark")) << r.warnings.front();
+  std::string cr = plain, crlf;
+  for (char& c : cr)
+    if (c == '\n') c = '\r';
+  for (char c : plain) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  write_text(temp_path("cr.stl"), cr);
+  write_text(temp_path("crlf.stl"), crlf);
+  expect_same_mesh(read_stl(temp_path("cr.stl")), ref);
+  expect_same_mesh(read_stl(temp_path("crlf.stl")), ref);
+  // Line numbers of messages count lone CRs as line ends: break the 3rd line's keyword.
+  std::string bad = cr;
+  const size_t at = bad.find("outer");
+  bad.replace(at, 5, "outre");
+  write_text(temp_path("cr_bad.stl"), bad);
+  const std::string msg = read_error(temp_path("cr_bad.stl"));
+  EXPECT_TRUE(contains(msg, "cr_bad.stl:3:")) << msg;
+}
+
+// A coordinate of 3e38 (finite in float32) is refused by name, not taken to a "zero area".
+TEST(StlErrors, HugeCoordinateNamesTheVertexAndTheScale) {
+  std::string text = file_text(data("box_mm_ascii.stl"));
+  const size_t v = text.find("vertex");
+  const size_t end = text.find('\n', v);
+  text.replace(v, end - v, "vertex 3e38 0 0");
+  write_text(temp_path("huge.stl"), text);
+  const std::string msg = read_error(temp_path("huge.stl"));
+  EXPECT_TRUE(contains(msg, "huge.stl:")) << msg;
+  EXPECT_TRUE(contains(msg, "triangle 0: vertex 0")) << msg;
+  EXPECT_TRUE(contains(msg, "3e+38")) << msg;
+  EXPECT_TRUE(contains(msg, "pan.mesh_scale")) << msg;
+  EXPECT_FALSE(contains(msg, "zero area")) << msg;
+  // The same file in micrometres read at scale 1e-6 is within range.
+  EXPECT_NO_THROW(read_stl(data("box_mm_ascii.stl"), 1e-6));
+}
 }  // namespace pellet

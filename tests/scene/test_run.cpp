@@ -56,9 +56,12 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   const std::string cfg = tiny_scene(1.2);
   const fs::path full = kDir / "full", cut = kDir / "cut";
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --output.dir=" + full.string()), 0);
-  // Kill hard (SIGKILL: no chance to clean up) part way, once a periodic checkpoint exists.
+  // Kill hard (SIGKILL: no chance to clean up) part way, once the first checkpoint exists: the
+  // early one (output.first_checkpoint), as the periodic ones are too far apart here.
   const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " + cfg +
-                          " --quiet --output.dir=" + cut.string() + " > /dev/null 2>&1 & echo $!";
+                          " --quiet --output.checkpoint_every=1e6 --output.first_checkpoint=0.2"
+                          " --output.dir=" +
+                          cut.string() + " > /dev/null 2>&1 & echo $!";
   FILE* p = popen(cmd.c_str(), "r");
   long pid = 0;
   ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
