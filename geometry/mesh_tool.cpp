@@ -1,5 +1,6 @@
 #include "geometry/mesh_tool.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "geometry/mesh_frame.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 
@@ -83,7 +85,63 @@ class Options {
   std::vector<std::string> positional_;
 };
 
-void print_info(const TriangleMesh& mesh, const MeshReport& report, std::ostream& out) {
+// An axis as the scene key takes it: a name when it is one, else a vector.
+std::string axis_text(const Vec3& a) {
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k)
+    if (std::fabs(std::fabs(a[k]) - 1) < 1e-9) return std::string(a[k] < 0 ? "-" : "") + names[k];
+  char b[96];
+  std::snprintf(b, sizeof b, "%.6g,%.6g,%.6g", a.x, a.y, a.z);
+  return b;
+}
+
+// The scene keys that put this mesh in a scene: a scale from its size, its axis (an open mesh:
+// from its surface's centroid towards its mouth; a closed one: the odd one out of its box's
+// extents, else z) and the origin pan.mesh_origin = auto finds, in the file's units.
+void print_scene_keys(const TriangleMesh& mesh, const std::vector<EdgeLoop>& loops, double scale,
+                      std::ostream& out) {
+  const Aabb b = bounding_box(mesh);
+  const Vec3 e = b.hi - b.lo;
+  const double size = std::max({e.x, e.y, e.z}) / scale;  // file units
+  const double guess = size > 2e4 ? 1e-6 : size > 20 ? 1e-3 : 1;
+  Vec3 axis{0, 0, 1};
+  std::string why = "no odd extent: z assumed";
+  const Vec3 centroid = surface_centroid(mesh);
+  if (loops.size() == 1) {
+    const Vec3 d = loops[0].centre - centroid;
+    if (norm(d) > 0) axis = d / norm(d), why = "from the surface's centroid towards the mouth";
+    for (int k = 0; k < 3; ++k) {  // snap to a coordinate axis
+      Vec3 u{0, 0, 0};
+      (k == 0 ? u.x : k == 1 ? u.y : u.z) = axis[k] < 0 ? -1 : 1;
+      if (dot(axis, u) > 1 - 1e-6) axis = u;
+    }
+  } else if (loops.empty()) {
+    const double tol = 1e-6 * norm(e);
+    const bool xy = std::fabs(e.x - e.y) < tol, yz = std::fabs(e.y - e.z) < tol,
+               zx = std::fabs(e.z - e.x) < tol;
+    if (xy && !yz) axis = {0, 0, 1}, why = "its box's odd extent";
+    if (yz && !xy) axis = {1, 0, 0}, why = "its box's odd extent";
+    if (zx && !xy) axis = {0, 1, 0}, why = "its box's odd extent";
+  } else {
+    why = "several open loops: z assumed";
+  }
+  Vec3 origin = auto_mesh_origin(mesh, axis) / scale;
+  if (norm(origin) * scale <= 1e-9 * norm(e)) origin = {0, 0, 0};  // round-off of a centred mesh
+  char buf[200];
+  out << "closed: " << (loops.empty() ? "yes" : "no (open edge loops above)") << "\n";
+  out << "scene keys (check them):\n";
+  std::snprintf(buf, sizeof buf,
+                "  pan.mesh_scale = %g   (largest extent %g in the file's units)\n", guess, size);
+  out << buf;
+  out << "  pan.mesh_axis = " << axis_text(axis) << "   (" << why << ")\n";
+  std::snprintf(buf, sizeof buf,
+                "  pan.mesh_origin = %.6g,%.6g,%.6g   (in the file's units; auto finds the same)\n",
+                origin.x, origin.y, origin.z);
+  out << buf;
+}
+
+void print_info(const TriangleMesh& mesh, const MeshReport& report, double scale,
+                std::ostream& out) {
   const Aabb b = bounding_box(mesh);
   char buf[256];
   out << "source: " << mesh.source << "\n";
@@ -103,6 +161,7 @@ void print_info(const TriangleMesh& mesh, const MeshReport& report, std::ostream
   out << "flipped triangles: " << report.flipped_triangles
       << "\norientation reversed: " << (report.orientation_reversed ? "yes" : "no") << "\n";
   for (const auto& w : report.warnings) out << "warning: " << w << "\n";
+  print_scene_keys(mesh, loops, scale, out);
 }
 
 }  // namespace
@@ -123,7 +182,7 @@ int pellet_mesh_main(const std::vector<std::string>& args, std::ostream& out, st
       const double scale = o.has("--scale") ? o.number("--scale") : 1.0;
       MeshReport report;
       mesh = read_stl(o.positional()[0], scale, &report);
-      print_info(mesh, report, out);
+      print_info(mesh, report, scale, out);
       return 0;
     }
     std::unique_ptr<Options> o;

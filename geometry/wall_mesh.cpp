@@ -439,6 +439,20 @@ int WallMesh::sphere_contacts(const Vec3& c, double radius, const uint32_t* tris
   return nout;
 }
 
+bool WallMesh::encloses(const Vec3& p) const {
+  static const Vec3 kDirections[3] = {
+      {0.5773502691896258, 0.5962847939999439, 0.5576775686748447},
+      {-0.3110728205378263, 0.8426152466245367, -0.4395628118963741},
+      {0.7071067811865476, -0.2236067977499790, -0.6708203932499369}};
+  int odd = 0;
+  const K::Point_3 q = to_cgal(p);
+  for (const Vec3& d : kDirections) {
+    const K::Ray_3 ray(q, K::Vector_3(d.x, d.y, d.z));
+    odd += impl_->tree.number_of_intersected_primitives(ray) % 2;
+  }
+  return odd >= 2;
+}
+
 double WallMesh::distance(const Vec3& p) const {
   uint32_t no_hint = UINT32_MAX;  // CGAL's k-d tree gives the hint
   return distance(p, &no_hint);

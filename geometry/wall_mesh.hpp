@@ -126,6 +126,10 @@ class WallMesh {
 
   // Unsigned distance to the mesh and the closest point on it (CGAL accelerated).
   double distance(const Vec3& p) const;
+  // Inside a closed mesh: the parity of a ray's crossings, taken by the majority of three rays in
+  // unrelated directions (a ray through an edge or a vertex counts it twice or not at all).
+  // Meaningless for an open mesh.
+  bool encloses(const Vec3& p) const;
   // The same distance (bit for bit, up to ties between closest points), seeded with the corner
   // of triangle *closest (a triangle index; an index >= the triangle count asks CGAL for a hint
   // from its k-d tree, which allocates); returns the triangle of the closest point in *closest.

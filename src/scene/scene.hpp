@@ -13,6 +13,9 @@ struct PanSpec {
   std::string mesh;           // STL path ("" = generate from diameter/rim_height/segments)
   std::string mesh_resolved;  // the path actually read (after resolving relative paths)
   double mesh_scale = 1.0;    // multiply STL coordinates by this (0.001 for a file in mm)
+  // The mesh's own rotation axis (x, y, z, -x, ... or a,b,c) and the point on it at the
+  // container's bottom (auto, or x,y,z in the file's units): moved onto +z and the origin at load.
+  std::string mesh_axis = "z", mesh_origin = "auto";
   double diameter = 0.28, rim_height = 0.07;  // generated pan (m)
   int segments = 128;
   double tilt_deg = 50;  // gradient angle: pan bottom to horizontal (deg)

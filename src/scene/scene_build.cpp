@@ -6,6 +6,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "geometry/mesh_frame.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 #include "geometry/wall_mesh.hpp"
@@ -21,6 +22,29 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Random sequential addition of spheres into the body-frame cylinder r <= rho, z in [z0, z1],
 // largest first; a hash grid of cell `cell` holds every placed sphere in each cell it covers.
+// Every placed particle lies inside the container: clear of its wall by its radius, and for a
+// closed mesh enclosed by it. A particle placed outside is an error of the set-up (axis, origin,
+// fill height), said as such before any step.
+void check_placed_inside(const Scene& sc, const BuiltScene& b, bool closed) {
+  const ParticleStore& p = b.system.particles;
+  const PanPose pose0 = pan_pose_at(b.system.walls.meshes[0].motion, 0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = pose0.to_body(p.x[i]);
+    const bool across = b.mesh->distance(x) < p.radius[i] * (1 - 1e-9);
+    if (!across && (!closed || b.mesh->encloses(x))) continue;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "%s: particle %zu (diameter %g m) would be placed %s the container at "
+                  "(%.4g, %.4g, %.4g) m in the pan's frame: the fill region leaves the mesh %s; "
+                  "check pan.mesh_axis, pan.mesh_origin and particles.fill_height "
+                  "(pellet-mesh info FILE suggests the first two)",
+                  sc.source.empty() ? "scene" : sc.source.c_str(), i, 2 * p.radius[i],
+                  across ? "across the wall of" : "outside", x.x, x.y, x.z,
+                  sc.pan.mesh_resolved.c_str());
+    throw SceneError(text);
+  }
+}
+
 void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, double z1) {
   const auto& ps = sc.particles;
   std::vector<int> order(ps.diameters.size());
@@ -75,12 +99,25 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
         p.add(pose0.to_world(x), r, ps.density, uint16_t(cls));
         placed = true;
       }
-      if (!placed)
-        throw SceneError((sc.source.empty() ? std::string("scene") : sc.source) +
-                         ": could not place particle " + std::to_string(n + 1) + " of diameter " +
-                         std::to_string(ps.diameters[cls]) +
-                         " m without overlap after 20000 tries; raise "
-                         "particles.fill_height or lower particles.counts");
+      if (!placed) {
+        std::string fitted;  // what did fit, largest first
+        for (int c : order) {
+          const int64_t got =
+              c == cls ? n : (ps.diameters[c] > ps.diameters[cls] ? ps.counts[c] : 0);
+          fitted += (fitted.empty() ? "" : ", ") + std::to_string(got) + " of " +
+                    std::to_string(ps.counts[c]) + " of " + std::to_string(ps.diameters[c] * 1e3) +
+                    " mm";
+        }
+        throw SceneError(
+            (sc.source.empty() ? std::string("scene") : sc.source) +
+            ": the charge does not fit in the fill region (radius " + std::to_string(rho) + " m, " +
+            std::to_string(z0) + " to " + std::to_string(z1) +
+            " m up the axis): could not place particle " + std::to_string(n + 1) + " of diameter " +
+            std::to_string(ps.diameters[cls]) +
+            " m without overlap after 20000 "
+            "tries. Placed: " +
+            fitted + ". Raise particles.fill_height (an open pan) or lower particles.counts");
+      }
     }
   }
   // Ids in the order of the size classes as given (class 0 first), whatever the placement order.
@@ -208,6 +245,31 @@ void set_pan_motion(BuiltScene& b, bool spinning) {
 }
 
 namespace {
+// pan.mesh_axis and pan.mesh_origin: the mesh moved once into the body frame (axis +z, the
+// bottom's centre at the origin). A mesh already there is left bit for bit as it is.
+void place_mesh(const Scene& sc, TriangleMesh& mesh, std::vector<std::string>& notes) {
+  const Vec3 axis = parse_mesh_axis(sc.pan.mesh_axis);
+  const Aabb box = bounding_box(mesh);
+  Vec3 origin;
+  if (sc.pan.mesh_origin == "auto") {
+    origin = auto_mesh_origin(mesh, axis);
+    // Round-off of the centroid of a mesh already centred: no shift.
+    if (norm(origin) <= 1e-9 * norm(box.hi - box.lo)) origin = {0, 0, 0};
+  } else {
+    origin = parse_mesh_point(sc.pan.mesh_origin) * sc.pan.mesh_scale;
+  }
+  const bool along_z = axis == Vec3{0, 0, 1};
+  if (along_z && origin == Vec3{0, 0, 0}) return;
+  move_to_body_frame(mesh, origin, axis);
+  char text[300];
+  std::snprintf(text, sizeof text,
+                "pan: mesh moved into the pan's frame: its axis (%.4g, %.4g, %.4g) onto +z and "
+                "the point (%.6g, %.6g, %.6g) m%s onto the origin",
+                axis.x, axis.y, axis.z, origin.x, origin.y, origin.z,
+                sc.pan.mesh_origin == "auto" ? " (pan.mesh_origin = auto)" : "");
+  notes.push_back(text);
+}
+
 // A pan is open at the top: when its `open_edges` open edges all form one planar loop at the
 // mesh's top (`box`), they are its mouth, not a hole, and get this note instead of read_stl's
 // warning. Empty otherwise.
@@ -242,6 +304,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
     mesh = read_stl(sc.pan.mesh_resolved, sc.pan.mesh_scale, &report);
     b.notes.push_back("pan: " + sc.pan.mesh_resolved + ", " +
                       std::to_string(mesh.triangles.size()) + " triangles");
+    place_mesh(sc, mesh, b.notes);
   }
   const Aabb box = bounding_box(mesh);
   const std::string mouth = pan_mouth_note(mesh, box, report.open_edges);
@@ -324,22 +387,34 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   if (place_particles && !sc.particles.bed.empty()) {
     place_bed(sc, b);
   } else if (place_particles) {
-    // Fill region: the body-frame cylinder inside the mesh, from its bottom up.
-    // Radius: the nearest wall vertex off the bottom plane (the rim), so a flared lip does not
-    // widen the region.
-    double rho = std::min(half.x, half.y);
+    // Fill region: the body-frame cylinder about the axis inside the mesh, from its bottom up.
+    // Radius: the wall vertex nearest the axis off the bottom plane (the rim), so a flared lip
+    // does not widen the region, and off the top plane of a closed container (its lid, whose
+    // centre lies on the axis); at most the distance from the axis to the box's sides.
+    const bool closed = !sc.pan.mesh.empty() && report.open_edges == 0;
+    const double eps = 1e-6 * norm(box.hi - box.lo);
+    double rho = std::min({box.hi.x, -box.lo.x, box.hi.y, -box.lo.y});
     for (const Vec3& v : b.mesh->mesh().vertices)
-      if (v.z > box.lo.z + 1e-6)
-        rho = std::min(rho, std::hypot(v.x - box.centre().x, v.y - box.centre().y));
+      if (v.z > box.lo.z + eps && (!closed || v.z < box.hi.z - eps))
+        rho = std::min(rho, std::hypot(v.x, v.y));
     rho -= 1e-3;
+    if (!(rho > 0))
+      throw SceneError(sc.source +
+                       ": the pan's axis (x = y = 0 in its frame) is not inside the "
+                       "mesh (" +
+                       sc.pan.mesh_resolved +
+                       "): set pan.mesh_axis and pan.mesh_origin "
+                       "(pellet-mesh info FILE suggests them)");
     double solid = 0;
     for (size_t k = 0; k < b.type_mass.size(); ++k)
       solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
     const double dmax = 2 * *std::max_element(b.type_radius.begin(), b.type_radius.end());
-    const double h = sc.particles.fill_height > 0 ? sc.particles.fill_height
-                                                  : solid / (0.2 * kPi * rho * rho) + 2 * dmax;
+    double h = sc.particles.fill_height > 0 ? sc.particles.fill_height
+                                            : solid / (0.2 * kPi * rho * rho) + 2 * dmax;
+    if (closed) h = std::min(h, box.hi.z - box.lo.z - 2e-3);  // under the lid
     place_in_cylinder(sc, b, rho, box.lo.z + 1e-3, box.lo.z + 1e-3 + h);
-    if (h > box.hi.z - box.lo.z)
+    check_placed_inside(sc, b, closed);
+    if (!closed && h > box.hi.z - box.lo.z)
       b.warnings.push_back("fill region (" + std::to_string(h) +
                            " m) is higher than the pan; particles start above the rim");
   }

@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include "geometry/mesh_frame.hpp"
+
 namespace pellet {
 namespace po = boost::program_options;
 namespace {
@@ -103,6 +105,15 @@ const std::vector<Key>& keys() {
     k.push_back(dbl("pan.mesh_scale", "-",
                     "factor applied to STL coordinates (0.001 for a file in mm)",
                     [](Scene& s) -> double& { return s.pan.mesh_scale; }));
+    k.push_back(text("pan.mesh_axis",
+                     "the mesh's own rotation axis: x, y, z, -x, -y, -z or a vector a,b,c (from "
+                     "the bottom towards the mouth); the pan spins about it",
+                     [](Scene& s) -> std::string& { return s.pan.mesh_axis; }));
+    k.push_back(text("pan.mesh_origin",
+                     "the point on that axis at the container's bottom, x,y,z in the file's units, "
+                     "or auto: the surface's area centroid moved along the axis to the lowest "
+                     "vertex (pellet-mesh info prints it)",
+                     [](Scene& s) -> std::string& { return s.pan.mesh_origin; }));
     k.push_back(dbl("pan.diameter", "m", "inner diameter of the generated pan",
                     [](Scene& s) -> double& { return s.pan.diameter; }));
     k.push_back(dbl("pan.rim_height", "m", "rim height of the generated pan",
@@ -353,6 +364,18 @@ void validate(Scene& s) {
           "must be in (0, 1] or -1", s);
   require(pan.friction == -1 || pan.friction >= 0, "pan.friction", "must be >= 0 or -1", s);
   require(pan.mesh_scale > 0, "pan.mesh_scale", "must be > 0", s);
+  try {
+    parse_mesh_axis(pan.mesh_axis);
+  } catch (const std::invalid_argument& e) {
+    require(false, "pan.mesh_axis", e.what(), s);
+  }
+  if (pan.mesh_origin != "auto") {
+    try {
+      parse_mesh_point(pan.mesh_origin);
+    } catch (const std::invalid_argument& e) {
+      require(false, "pan.mesh_origin", e.what(), s);
+    }
+  }
   require(pan.diameter > 0 && pan.rim_height > 0, "pan.diameter",
           "pan diameter and rim height must be > 0", s);
   require(pan.segments >= 8, "pan.segments", "must be >= 8", s);
