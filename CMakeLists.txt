@@ -22,6 +22,9 @@ endif()
 option(PELLET_NATIVE "Compile for the building machine's instruction set (-march=native)" ON)
 option(PELLET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PELLET_BUILD_BENCH "Build the benchmarks" ON)
+# libFuzzer targets (tests/fuzz) instead of the tools: needs clang (Debian: clang,
+# libclang-rt-14-dev). Everything is built with ASan + UBSan and the fuzzer's coverage.
+option(PELLET_FUZZ "Build only the libraries and the fuzz targets (clang, tests/fuzz)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
@@ -41,6 +44,18 @@ endif()
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 REQUIRED NO_MODULE)
+
+if(PELLET_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PELLET_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(geometry)
+  add_subdirectory(src)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(geometry)
 add_subdirectory(viz)

@@ -7,6 +7,7 @@ packages=(
   libcgal-dev libeigen3-dev libvtk9-dev libboost-program-options-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth gnuplot-nox
+  clang libclang-rt-14-dev
   paraview
 )
 missing=()

@@ -8,6 +8,9 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc CommonExecutionModel IOCore IOXML)
 target_link_libraries(pellet_core PUBLIC pellet_geometry OpenMP::OpenMP_CXX Boost::program_options PRIVATE ${VTK_LIBRARIES})
 
+if(PELLET_FUZZ)  # the tools need pellet_viz, which a fuzz build leaves out
+  return()
+endif()
 file(GLOB cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
 add_executable(pelletizer ${cli_sources})
 target_link_libraries(pelletizer PRIVATE pellet_core pellet_viz)

@@ -37,9 +37,17 @@ inline double dot(const V4& a, const V4& b) {
 }
 inline double norm2(const V4& a) { return dot(a, a); }
 inline V4 cross(const V4& a, const V4& b) {
+#if defined(__clang__)  // the fuzz build (tests/fuzz)
+  const V4::Raw a_yzx = __builtin_shufflevector(a.v, a.v, 1, 2, 0, 3),
+                a_zxy = __builtin_shufflevector(a.v, a.v, 2, 0, 1, 3),
+                b_yzx = __builtin_shufflevector(b.v, b.v, 1, 2, 0, 3),
+                b_zxy = __builtin_shufflevector(b.v, b.v, 2, 0, 1, 3);
+  return V4(a_yzx * b_zxy - a_zxy * b_yzx);
+#else
   const V4::Mask yzx{1, 2, 0, 3}, zxy{2, 0, 1, 3};
   return V4(__builtin_shuffle(a.v, yzx) * __builtin_shuffle(b.v, zxy) -
             __builtin_shuffle(a.v, zxy) * __builtin_shuffle(b.v, yzx));
+#endif
 }
 
 // c ? a : b, lane by lane through a bit mask: no branch, and the selected value bit for bit.
