@@ -33,7 +33,7 @@ struct ParticleFrame {
   // Bits: 1 touching the pan, 2 held by a wall bridge (absent in series written before the array).
   std::vector<int> wall;
   // Particles left out on reading: parked by the simulator (taken out of the run), more than
-  // kParkedDepth below the pan's origin, as series written before 2026-12-18 still hold them.
+  // kParkedDepth below the pan's origin, as older series still hold them.
   std::size_t parked_left_out = 0;
 
   std::size_t size() const { return position.size(); }
