@@ -13,53 +13,59 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-std::map<int, PassBands> pass_bands(const std::vector<TrajectorySample>& samples) {
-  std::map<int, std::vector<double>> h;
-  for (const auto& s : samples) h[s.size_class].push_back(s.height);
-  std::map<int, PassBands> out;
-  for (auto& [c, v] : h) {
-    std::sort(v.begin(), v.end());
-    out[c] = {percentile_of_sorted(v, 0.25), percentile_of_sorted(v, 0.75)};
+namespace {
+// The passes of one particle's samples, in time order, without gaps.
+void passes_of_record(const std::vector<const TrajectorySample*>& v, double rise,
+                      std::vector<Pass>& out) {
+  if (v.size() < 3) return;
+  struct Extreme {
+    std::size_t i;
+    bool peak;
+  };
+  std::vector<Extreme> ext;
+  enum { Undecided, Rising, Falling } dir = Undecided;
+  std::size_t hi = 0, lo = 0;  // the running highest and lowest sample since the last extreme
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    const double h = v[i]->height;
+    if (h > v[hi]->height) hi = i;
+    if (h < v[lo]->height) lo = i;
+    if (dir != Falling && v[hi]->height - h >= rise) {  // a peak at hi, confirmed
+      ext.push_back({hi, true});
+      dir = Falling;
+      lo = i;
+    } else if (dir != Rising && h - v[lo]->height >= rise) {  // a trough at lo, confirmed
+      ext.push_back({lo, false});
+      dir = Rising;
+      hi = i;
+    }
   }
-  return out;
+  // The record's first sample is where it begins, not a turning point.
+  if (!ext.empty() && ext.front().i == 0) ext.erase(ext.begin());
+  for (std::size_t k = 0; k + 2 < ext.size(); ++k) {
+    if (ext[k].peak) continue;
+    const TrajectorySample &a = *v[ext[k].i], &p = *v[ext[k + 1].i], &b = *v[ext[k + 2].i];
+    out.push_back({a.id, a.size_class, a.radius, a.time, b.time, p.height, p.time});
+  }
 }
+}  // namespace
 
-std::vector<Pass> find_passes(const std::vector<TrajectorySample>& samples,
-                              const std::map<int, PassBands>& bands, double max_gap) {
+std::vector<Pass> find_passes(const std::vector<TrajectorySample>& samples, double rise_diameters,
+                              double max_gap) {
   std::map<std::int64_t, std::vector<const TrajectorySample*>> by_id;
   for (const auto& s : samples) by_id[s.id].push_back(&s);
   std::vector<Pass> out;
   for (auto& [id, v] : by_id) {
     std::stable_sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->time < b->time; });
-    const auto band = bands.find(v.front()->size_class);
-    if (band == bands.end()) continue;
-    const PassBands b = band->second;
-    bool started = false, was_low = false, been_high = false;
-    Pass cur;
-    double t_prev = -std::numeric_limits<double>::infinity();
+    const double rise = rise_diameters * 2 * v.front()->radius;
+    std::vector<const TrajectorySample*> record;
     for (const TrajectorySample* s : v) {
-      if (s->time - t_prev > max_gap) started = false;  // first sample, or it left and came back
-      t_prev = s->time;
-      const bool low = s->height < b.low;
-      if (low && !was_low) {  // an entry into the low band
-        if (started && been_high) {
-          cur.t_end = s->time;
-          out.push_back(cur);
-        }
-        if (!started || been_high) {
-          started = true;
-          been_high = false;
-          cur = Pass{id, s->size_class, s->radius, s->time, s->time, s->height, s->time};
-        }
+      if (!record.empty() && s->time - record.back()->time > max_gap) {
+        passes_of_record(record, rise, out);
+        record.clear();
       }
-      was_low = low;
-      if (!started) continue;
-      if (s->height > b.high) been_high = true;
-      if (s->height > cur.max_height) {
-        cur.max_height = s->height;
-        cur.t_of_max = s->time;
-      }
+      record.push_back(s);
     }
+    passes_of_record(record, rise, out);
   }
   return out;
 }

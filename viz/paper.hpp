@@ -13,29 +13,25 @@
 namespace pellet::viz {
 
 // ---- Passes ----
-// The height bands of one size class: a pass runs from one entry into the low band (h < low) to the
-// next entry after the particle has been above `high`.
-struct PassBands {
-  double low = 0, high = 0;  // m
-};
-
-// Per size class: low = 25th, high = 75th percentile of the heights of all its samples.
-std::map<int, PassBands> pass_bands(const std::vector<TrajectorySample>& samples);
-
+// A pass of a coarse particle is one rise with the pan wall and fall over the bed surface: from a
+// trough of its height h(t) over a peak to the next trough. Troughs and peaks alternate, each
+// confirmed once h has moved `rise` away from it (a zig-zag filter), so wobbles smaller than
+// that do not split a pass.
 struct Pass {
   std::int64_t id = 0;
   int size_class = 0;
-  double radius = 0;              // m
-  double t_start = 0, t_end = 0;  // s: the entries into the low band that bound the pass
-  double max_height = 0;          // m: the highest h over the pass
-  double t_of_max = 0;            // s
+  double radius = 0;                                // m
+  double t_start = 0, t_end = 0;                    // s: the troughs that bound the pass
+  double max_height = 0;                            // m: the peak between them
+  double t_of_max = 0;                              // s
   double cycle() const { return t_end - t_start; }  // s: one rise and fall
 };
 
-// The complete passes of every particle in `samples` (any order), by id then time. A gap of more
-// than `max_gap` s between two samples of a particle (it left the pan) ends its pass uncounted.
+// The complete passes of every particle in `samples` (any order), by id then time. `rise` is
+// rise_diameters times the particle's diameter. A gap of more than `max_gap` s between two
+// samples of a particle (it left the pan) starts its record afresh.
 std::vector<Pass> find_passes(const std::vector<TrajectorySample>& samples,
-                              const std::map<int, PassBands>& bands, double max_gap = 0.1);
+                              double rise_diameters = 1.0, double max_gap = 0.1);
 
 struct PassStats {
   std::size_t passes = 0, particles = 0;

@@ -87,8 +87,7 @@ RunWindows read_run(const std::string& dir, const std::string& label, double rev
   }
   const RunAnalysis all = whole.result();
   for (const auto& m : all.velocity) r.class_diameter[m.size_class] = m.diameter;
-  // Each run's own bands, from all its samples: they only cut its motion into passes.
-  r.passes = find_passes(all.trajectories, pass_bands(all.trajectories));
+  r.passes = find_passes(all.trajectories, opt.pass_rise);
   for (auto& [name, w] : r.windows) {
     w.analysis = an.at(name).result();
     w.analysis.t_min = w.t_min;

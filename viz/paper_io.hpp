@@ -15,8 +15,9 @@ struct PaperOptions {
   AdhesionOptions adhesion;
   // s: one revolution; NaN = 60 / pan.rpm of the dry run's scene.cfg.
   double revolution = std::numeric_limits<double>::quiet_NaN();
-  int snapshots = 4;     // frames of the last revolution rendered, wet and dry (0 = none)
-  int image_size = 600;  // pixels, each snapshot
+  double pass_rise = 1.0;  // particle diameters a peak or trough must stand out by (paper.hpp)
+  int snapshots = 4;       // frames of the last revolution rendered, wet and dry (0 = none)
+  int image_size = 600;    // pixels, each snapshot
 };
 
 struct PaperRuns {

@@ -33,26 +33,20 @@ std::vector<TrajectorySample> sinusoid(std::int64_t id, double amp, double perio
 }  // namespace
 
 TEST(Passes, ASinusoidMakesOnePassAPeriodWithItsAmplitude) {
-  // 20 samples a period (every 18 deg), the peaks sampled exactly: 5 periods give 5 entries into
-  // the low band (h < p25, near -amp sin(45 deg): between the samples at -36 and -54 deg), once a
-  // period at the same phase, so 4 complete passes.
+  // 20 samples a period, the extremes sampled exactly. The troughs (phase 270 deg) at 0.75 P,
+  // 1.75 P, ..., 4.75 P bound 4 complete passes over 5 periods, each peaking at amp, each P long.
+  // The particle's diameter (8 mm) is well below the 6 cm swing.
   const double amp = 0.03, period = 0.4;
   const auto s = sinusoid(7, amp, period, period / 20, 5 * period);
-  const auto bands = pass_bands(s);
-  ASSERT_EQ(bands.size(), 1u);
-  const double s36 = std::sin(kPi / 5), s54 = std::sin(0.3 * kPi);
-  EXPECT_GE(bands.at(1).low, -amp * s54);
-  EXPECT_LE(bands.at(1).low, -amp * s36);
-  EXPECT_GE(bands.at(1).high, amp * s36);
-  EXPECT_LE(bands.at(1).high, amp * s54);
-  const auto passes = find_passes(s, bands);
+  const auto passes = find_passes(s);
   ASSERT_EQ(passes.size(), 4u);
-  for (const Pass& p : passes) {
+  for (size_t k = 0; k < passes.size(); ++k) {
+    const Pass& p = passes[k];
     EXPECT_EQ(p.id, 7);
+    EXPECT_NEAR(p.t_start, (k + 0.75) * period, 1e-9);
     EXPECT_NEAR(p.cycle(), period, 1e-9);
     EXPECT_NEAR(p.max_height, amp, 1e-12);
-    EXPECT_GT(p.t_of_max, p.t_start);
-    EXPECT_LT(p.t_of_max, p.t_end);
+    EXPECT_NEAR(p.t_of_max, (k + 1.25) * period, 1e-9);
   }
   const auto st = pass_stats(passes);
   EXPECT_EQ(st.at(1).passes, 4u);
@@ -60,16 +54,17 @@ TEST(Passes, ASinusoidMakesOnePassAPeriodWithItsAmplitude) {
   EXPECT_NEAR(st.at(1).mean_height, amp, 1e-12);
   EXPECT_NEAR(st.at(1).mean_cycle, period, 1e-9);
   EXPECT_NEAR(st.at(1).se_height, 0, 1e-12);
+  // A swing smaller than the particle's diameter is no pass: amp 3 mm, swing 6 mm < 8 mm.
+  EXPECT_TRUE(find_passes(sinusoid(7, 0.003, period, period / 20, 5 * period)).empty());
 }
 
 TEST(Passes, StatsOverPassesOfDifferentHeights) {
-  // Two particles, amplitudes 1 and 3 cm: mean 2 cm, sd of the 8 pass heights
-  // sqrt(8 / 7) cm, se = sd / sqrt(8).
+  // Two particles, amplitudes 1 and 3 cm: 4 passes each over 2 s, mean 2 cm, sd of the 8 pass
+  // heights sqrt(8 / 7) cm, se = sd / sqrt(8).
   auto s = sinusoid(1, 0.01, 0.4, 0.02, 2.0);
   const auto b = sinusoid(2, 0.03, 0.4, 0.02, 2.0);
   s.insert(s.end(), b.begin(), b.end());
-  std::map<int, PassBands> bands{{1, {-0.005, 0.005}}};
-  const auto st = pass_stats(find_passes(s, bands));
+  const auto st = pass_stats(find_passes(s));
   ASSERT_EQ(st.at(1).passes, 8u);
   EXPECT_EQ(st.at(1).particles, 2u);
   EXPECT_NEAR(st.at(1).mean_height, 0.02, 1e-12);
@@ -77,23 +72,32 @@ TEST(Passes, StatsOverPassesOfDifferentHeights) {
   EXPECT_NEAR(st.at(1).se_height, st.at(1).sd_height / std::sqrt(8.0), 1e-15);
 }
 
-TEST(Passes, AGapEndsAPassUncountedAndADipWithoutARiseDoesNotSplitOne) {
-  std::map<int, PassBands> bands{{1, {-1, 1}}};
+TEST(Passes, AWobbleDoesNotSplitAPassAndAGapStartsAfresh) {
+  // Diameter 8 mm: the rise a peak or trough must stand out by.
   auto at = [](double t, double h) {
     return TrajectorySample{t, 3, 1, 4e-3, {0, 0, 0}, h, {0, 0, 0}};
   };
-  // low, high, low (dip), mid, low again without having been high since: one pass of 0.0-0.2,
-  // then low - high - (0.5 s gap) - low: the second pass is not counted.
-  std::vector<TrajectorySample> s{at(0.0, -2), at(0.05, 2), at(0.1, 0),  at(0.15, -2), at(0.2, 0),
-                                  at(0.25, 3), at(0.3, -2), at(0.35, 2), at(0.85, -2)};
-  const auto p = find_passes(s, bands);
+  // Down to a trough 0 at 0.0, a rise to 0.02 with a 5 mm wobble on the way (0.012 -> 0.007),
+  // down to 0 at 0.3, up to 0.03 at 0.4, down to 0 at 0.5 and up again: two passes, peaks 0.02
+  // and 0.03. (The record's first sample is no turning point.)
+  std::vector<TrajectorySample> s{at(-0.05, 0.01), at(0.0, 0.0),   at(0.05, 0.012), at(0.1, 0.007),
+                                  at(0.15, 0.02),  at(0.2, 0.01),  at(0.3, 0.0),    at(0.35, 0.015),
+                                  at(0.4, 0.03),   at(0.45, 0.01), at(0.5, 0.0),    at(0.55, 0.02)};
+  auto p = find_passes(s);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_DOUBLE_EQ(p[0].t_start, 0.0);
-  EXPECT_DOUBLE_EQ(p[0].t_end, 0.15);
-  EXPECT_DOUBLE_EQ(p[0].max_height, 2);
-  EXPECT_DOUBLE_EQ(p[1].t_start, 0.15);  // the dip at 0.15 started it; the rise to 3 follows
-  EXPECT_DOUBLE_EQ(p[1].t_end, 0.3);
-  EXPECT_DOUBLE_EQ(p[1].max_height, 3);
+  EXPECT_DOUBLE_EQ(p[0].t_end, 0.3);
+  EXPECT_DOUBLE_EQ(p[0].max_height, 0.02);
+  EXPECT_DOUBLE_EQ(p[0].t_of_max, 0.15);
+  EXPECT_DOUBLE_EQ(p[1].t_start, 0.3);
+  EXPECT_DOUBLE_EQ(p[1].t_end, 0.5);
+  EXPECT_DOUBLE_EQ(p[1].max_height, 0.03);
+  // The same with the particle gone for 0.2 s after 0.35: neither record holds a whole pass.
+  for (auto& x : s)
+    if (x.time > 0.36) x.time += 0.2;
+  p = find_passes(s);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_DOUBLE_EQ(p[0].t_end, 0.3);
 }
 
 TEST(Adhesion, CountsWallBridgedParticlesOffTheBedBySize) {
