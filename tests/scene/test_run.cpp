@@ -584,3 +584,39 @@ TEST(RunEndToEnd, PerturbedTwinAndTheWallBitsOfAFrame) {
 }
 }  // namespace
 }  // namespace pellet
+
+namespace pellet {
+namespace {
+// SIGTERM while the run is still setting up (placing 300,000 spheres and checking each against
+// the pan takes seconds) ends it at once: killed before anything is written, or, if set-up was
+// over, stopped with its checkpoint.
+TEST(RunEndToEnd, SigtermDuringSetUpEndsTheRunAtOnce) {
+  const fs::path out = kDir / "setup_sigterm";
+  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " +
+                          tiny_scene(10.0) +
+                          " --quiet --particles.diameters=0.001 --particles.counts=300000"
+                          " --liquid.water_content=0 --output.dir=" +
+                          out.string() + " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  long pid = 0;
+  ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
+  pclose(p);
+  usleep(500000);
+  ASSERT_EQ(::kill(pid_t(pid), SIGTERM), 0) << "the run ended before the signal";
+  // Ended: gone, or a zombie that its adoptive parent has not reaped yet.
+  auto alive = [&] {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string pid_field, name, state;
+    return stat >> pid_field >> name >> state && state != "Z";
+  };
+  bool ended = false;
+  for (int k = 0; k < 300 && !ended; ++k) {  // 3 s
+    ended = !alive();
+    if (!ended) usleep(10000);
+  }
+  if (!ended) ::kill(pid_t(pid), SIGKILL);
+  EXPECT_TRUE(ended) << "SIGTERM was not honoured within 3 s";
+  EXPECT_TRUE(!fs::exists(out / "scene.cfg") || fs::exists(out / "checkpoint.bin"));
+}
+}  // namespace
+}  // namespace pellet
