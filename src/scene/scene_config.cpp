@@ -328,6 +328,18 @@ void require(bool ok, const std::string& key, const std::string& why, const Scen
   throw SceneError(where.empty() ? key + ": " + why : where + ": key '" + key + "': " + why);
 }
 
+// What a path given by `key` names. A path the system cannot even look up (a name too long, a
+// loop of links, no permission) is an error naming the key, not an exception from std::filesystem.
+enum class PathKind { missing, file, directory, other };
+PathKind path_kind(const std::filesystem::path& p, const std::string& key, const Scene& s) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(p, ec);
+  if (st.type() == std::filesystem::file_type::not_found) return PathKind::missing;
+  require(!ec, key, "cannot look up '" + p.string() + "': " + ec.message(), s);
+  if (std::filesystem::is_directory(st)) return PathKind::directory;
+  return std::filesystem::is_regular_file(st) ? PathKind::file : PathKind::other;
+}
+
 void validate(Scene& s) {
   const auto& p = s.particles;
   require(!p.diameters.empty(), "particles.diameters", "at least one size class is needed", s);
@@ -389,11 +401,12 @@ void validate(Scene& s) {
     fs::path m(pan.mesh);
     if (m.is_relative() && !s.source.empty()) {
       const fs::path beside = fs::path(s.source).parent_path() / m;
-      if (fs::exists(beside)) m = beside;
+      if (path_kind(beside, "pan.mesh", s) != PathKind::missing) m = beside;
     }
-    require(fs::exists(m), "pan.mesh", "STL file '" + pan.mesh + "' not found", s);
-    require(!fs::is_directory(m), "pan.mesh", "'" + pan.mesh + "' is a directory, not an STL file",
-            s);
+    const PathKind kind = path_kind(m, "pan.mesh", s);
+    require(kind != PathKind::missing, "pan.mesh", "STL file '" + pan.mesh + "' not found", s);
+    require(kind != PathKind::directory, "pan.mesh",
+            "'" + pan.mesh + "' is a directory, not an STL file", s);
     s.pan.mesh_resolved = m.string();
   }
   if (!s.particles.bed.empty()) {
@@ -401,10 +414,10 @@ void validate(Scene& s) {
     fs::path b(s.particles.bed);
     if (b.is_relative() && !s.source.empty()) {
       const fs::path beside = fs::path(s.source).parent_path() / b;
-      if (fs::exists(beside)) b = beside;
+      if (path_kind(beside, "particles.bed", s) != PathKind::missing) b = beside;
     }
-    if (fs::is_directory(b)) b /= "checkpoint.bin";
-    require(fs::is_regular_file(b), "particles.bed",
+    if (path_kind(b, "particles.bed", s) == PathKind::directory) b /= "checkpoint.bin";
+    require(path_kind(b, "particles.bed", s) == PathKind::file, "particles.bed",
             "checkpoint '" + b.string() + "' not found (give a run's checkpoint.bin or its folder)",
             s);
     s.particles.bed_resolved = b.string();
@@ -447,10 +460,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   Scene s;
   s.source = path;
   if (!path.empty()) {
-    if (std::filesystem::is_directory(path))
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
       throw SceneError("scene file '" + path + "' is a directory, not a scene file");
     std::ifstream in(path);
-    if (!in) throw SceneError("cannot open scene file '" + path + "'");
+    if (!in)
+      throw SceneError("cannot open scene file '" + path + "'" +
+                       (ec ? ": " + ec.message() : std::string()));
     // Program_options parses sections into "section.key" names; every key is registered as
     // a string and converted by the key table, which names the key and file on error.
     po::options_description desc;

@@ -195,6 +195,22 @@ TEST(AnyMesh, MeshAxisAndOriginKeysAreChecked) {
   }
 }
 
+// Found by fuzz_scene: a path the system cannot look up (a name longer than the file system's
+// 255 bytes) is refused naming the key, not by an exception from std::filesystem.
+TEST(AnyMesh, AnUnreadablePathNamesItsKey) {
+  for (const char* key : {"--pan.mesh=", "--particles.bed="}) {
+    try {
+      load_scene("", {key + std::string(300, 'q')});
+      ADD_FAILURE() << key << " with a 300-byte name taken";
+    } catch (const SceneError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(std::string(key).substr(2, std::string(key).size() - 3)), std::string::npos)
+          << m;
+      EXPECT_NE(m.find("too long"), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(AnyMesh, MeshInfoSuggestsTheKeys) {
   const TriangleMesh pan = make_pan(280, 70, 64, 4);  // in mm, its axis along -x, off the origin
   Mat3 to_minus_x;
