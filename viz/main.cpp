@@ -46,7 +46,7 @@ const char* kUsage =
     "  pelletizer-viz compare SWEEP_DIR --out DIR [options]   (the completed runs of a sweep)\n"
     "  pelletizer-viz paper   DRY_RUN WET_RUN --out DIR [--twins DRY_TWIN,WET_TWIN]\n"
     "                         [--revolution S] [--snapshots N] [--image-size PX]\n"
-    "                         [--bed-min-height M] [--upslope M] [options]\n"
+    "                         [--bed-min-height M] [--upslope M] [--pass-rise D] [options]\n"
     "                         (wet against dry per revolution, against the twins' chaos floor)\n"
     "options: --cell M (2 cm velocity cells: 0.02)  --coarse-radius M (0.0035)\n"
     "         --extent M (half width of the velocity map: 0.16)  --bed-cell M (0.02)\n"
@@ -312,6 +312,9 @@ int cmd_paper(int argc, char** argv) {
     } else if (k == "--bed-min-height") {
       o.adhesion.bed_min_height = to_double(k, v);
       if (!(o.adhesion.bed_min_height > 0)) throw UsageError("--bed-min-height: must be > 0");
+    } else if (k == "--pass-rise") {
+      o.pass_rise = to_double(k, v);
+      if (!(o.pass_rise > 0)) throw UsageError("--pass-rise: must be > 0 particle diameters");
     } else if (k == "--upslope") {
       o.adhesion.upslope = to_double(k, v);
     } else if (!analysis_option(k, v, o.analysis, stride) || k == "--stride") {

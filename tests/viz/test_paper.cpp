@@ -247,4 +247,12 @@ TEST(PaperCli, WetAgainstDryWithTheTwinsFloor) {
   const std::string msg((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
   EXPECT_NE(msg.find("less than one revolution"), std::string::npos) << msg;
   EXPECT_NE(msg.find("/short"), std::string::npos) << msg;
+  // A rise of 10 diameters (8 cm) is more than the 8 mm particle's 4 and 8 cm swings: no pass.
+  const std::string strict = "env -u DISPLAY " + kExe + " paper " + dir + "/dry " + dir +
+                             "/wet --snapshots 0 --pass-rise 10 --out " + dir + "/res3 2>/dev/null";
+  ASSERT_EQ(std::system(strict.c_str()), 0);
+  rows = csv_rows(dir + "/res3/measures.csv");
+  ASSERT_EQ(rows.count("height per pass|8 mm"), 1u);
+  EXPECT_EQ(rows.at("height per pass|8 mm")[3], "nan");  // dry
+  EXPECT_EQ(rows.at("height per pass|8 mm")[5], "nan");  // wet
 }
