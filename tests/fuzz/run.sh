@@ -2,8 +2,9 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each for SECONDS on its corpus,
 # seeded from the repository's own inputs:
 #   tests/fuzz/run.sh [SECONDS (60) | runs=N] [BUILD_DIR (build-fuzz)]
-# runs=N: N inputs each from random seed 1 instead of a time, the same inputs on every machine
-# for the same seeds (CI uses it on a fresh corpus, so that it cannot fail by chance).
+# runs=N: N inputs each from random seed 1 instead of a time: about the same work on any machine,
+# mostly the same inputs (the corpus still grows a little differently from run to run; CI uses it
+# on a fresh corpus).
 # Prints, per target, the executions, the corpus size and the findings; exits 1 if any target
 # found a crash, a leak, a timeout or an unexpected exception (the inputs are then in
 # BUILD_DIR/findings/TARGET/). The corpora grow in BUILD_DIR/corpus (or $FUZZ_CORPUS). Needs
