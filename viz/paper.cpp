@@ -70,35 +70,36 @@ std::vector<Pass> find_passes(const std::vector<TrajectorySample>& samples, doub
   return out;
 }
 
+MeanSpread mean_and_spread(const std::vector<double>& x) {
+  if (x.empty()) return {kNaN, kNaN, kNaN};
+  double s = 0, s2 = 0;
+  for (double v : x) s += v, s2 += v * v;
+  const double n = static_cast<double>(x.size());
+  const double mean = s / n;
+  if (x.size() < 2) return {mean, kNaN, kNaN};
+  const double sd = std::sqrt(std::max(0.0, (s2 - n * mean * mean) / (n - 1)));
+  return {mean, sd, sd / std::sqrt(n)};
+}
+
 std::map<int, PassStats> pass_stats(const std::vector<Pass>& passes) {
   std::map<int, std::vector<const Pass*>> by;
   for (const auto& p : passes) by[p.size_class].push_back(&p);
   std::map<int, PassStats> out;
   for (const auto& [c, v] : by) {
-    PassStats s;
-    s.passes = v.size();
     std::vector<std::int64_t> ids;
-    double h = 0, h2 = 0, t = 0, t2 = 0;
+    std::vector<double> heights, cycles;
     for (const Pass* p : v) {
       ids.push_back(p->id);
-      h += p->max_height, h2 += p->max_height * p->max_height;
-      t += p->cycle(), t2 += p->cycle() * p->cycle();
+      heights.push_back(p->max_height);
+      cycles.push_back(p->cycle());
     }
     std::sort(ids.begin(), ids.end());
+    const MeanSpread h = mean_and_spread(heights), t = mean_and_spread(cycles);
+    PassStats& s = out[c];
+    s.passes = v.size();
     s.particles = static_cast<std::size_t>(std::unique(ids.begin(), ids.end()) - ids.begin());
-    const double n = static_cast<double>(v.size());
-    s.mean_height = h / n;
-    s.mean_cycle = t / n;
-    if (v.size() > 1) {
-      s.sd_height = std::sqrt(std::max(0.0, (h2 - n * s.mean_height * s.mean_height) / (n - 1)));
-      const double sd_t =
-          std::sqrt(std::max(0.0, (t2 - n * s.mean_cycle * s.mean_cycle) / (n - 1)));
-      s.se_height = s.sd_height / std::sqrt(n);
-      s.se_cycle = sd_t / std::sqrt(n);
-    } else {
-      s.sd_height = s.se_height = s.se_cycle = kNaN;
-    }
-    out[c] = s;
+    s.mean_height = h.mean, s.sd_height = h.sd, s.se_height = h.se;
+    s.mean_cycle = t.mean, s.se_cycle = t.se;
   }
   return out;
 }

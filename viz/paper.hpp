@@ -33,6 +33,13 @@ struct Pass {
 std::vector<Pass> find_passes(const std::vector<TrajectorySample>& samples,
                               double rise_diameters = 1.0, double max_gap = 0.1);
 
+// Mean, sample standard deviation and standard error (sd / sqrt(n)) of values; sd and se are NaN
+// for fewer than two values, all three for none.
+struct MeanSpread {
+  double mean, sd, se;
+};
+MeanSpread mean_and_spread(const std::vector<double>& values);
+
 struct PassStats {
   std::size_t passes = 0, particles = 0;
   double mean_height = 0, sd_height = 0, se_height = 0;  // m; se = sd / sqrt(passes)

@@ -107,18 +107,10 @@ struct Value {
 };
 using Getter = std::function<Value(const Window&)>;
 
+// The mean of x with its standard error, or with the spread (sd) of the values.
 Value mean_sd(const std::vector<double>& x, bool standard_error) {
-  Value out;
-  if (x.empty()) return out;
-  double s = 0, s2 = 0;
-  for (double v : x) s += v, s2 += v * v;
-  const double n = static_cast<double>(x.size());
-  out.v = s / n;
-  if (x.size() > 1) {
-    const double sd = std::sqrt(std::max(0.0, (s2 - n * out.v * out.v) / (n - 1)));
-    out.e = standard_error ? sd / std::sqrt(n) : sd;
-  }
-  return out;
+  const MeanSpread m = mean_and_spread(x);
+  return {m.mean, standard_error ? m.se : m.sd};
 }
 
 const Window* window(const RunWindows* r, const std::string& name) {

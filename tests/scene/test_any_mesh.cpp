@@ -50,6 +50,26 @@ TriangleMesh capped_drum(double diameter, double height, int segments) {
   return m;
 }
 
+// A matrix from its rows.
+Mat3 with_rows(const double (&rows)[3][3]) {
+  Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.m[i][j] = rows[i][j];
+  return r;
+}
+
+// The SceneError that loading the scene of these keys (and with `build`, building it) throws;
+// empty when none does.
+std::string scene_error(const std::vector<std::string>& keys, bool build) {
+  try {
+    const Scene sc = load_scene("", keys);
+    if (build) build_scene(sc, true);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TriangleMesh transformed(TriangleMesh m, const Mat3& r, const Vec3& shift) {
   for (Vec3& v : m.vertices) v = r * v + shift;
   return m;
@@ -120,26 +140,20 @@ TEST(AnyMesh, PanOffTheAxisAndPanAlongY) {
   EXPECT_EQ(r.particles, 150u);
   EXPECT_EQ(r.outside, 0u);
   // Turned so that its axis is +y ((x, y, z) -> (x, z, -y)), its bottom at the origin.
-  Mat3 to_y;
-  to_y.m[0][0] = 1, to_y.m[0][1] = 0, to_y.m[0][2] = 0;
-  to_y.m[1][0] = 0, to_y.m[1][1] = 0, to_y.m[1][2] = 1;
-  to_y.m[2][0] = 0, to_y.m[2][1] = -1, to_y.m[2][2] = 0;
+  const Mat3 to_y = with_rows({{1, 0, 0}, {0, 0, 1}, {0, -1, 0}});
   const std::string y = write_mesh(transformed(pan, to_y, {0, 0, 0}), "along_y.stl");
   r = fill_and_settle({"--pan.mesh=" + y, "--pan.mesh_axis=y", "--pan.mesh_origin=0,0,0"},
                       in_cylinder(0.14, 0.2));
   EXPECT_EQ(r.guard, "");
   EXPECT_EQ(r.outside, 0u);
   // An origin off to the side puts the axis outside the pan: refused, naming the keys.
-  try {
-    build_scene(load_scene("", {"--pan.mesh=" + y, "--pan.mesh_axis=y", "--pan.mesh_origin=0.5,0,0",
-                                "--particles.diameters=0.008", "--particles.counts=30"}),
-                true);
-    ADD_FAILURE() << "a pan filled about an axis outside it";
-  } catch (const SceneError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("pan.mesh_axis"), std::string::npos) << m;
-    EXPECT_NE(m.find("pan.mesh_origin"), std::string::npos) << m;
-  }
+  const std::string m =
+      scene_error({"--pan.mesh=" + y, "--pan.mesh_axis=y", "--pan.mesh_origin=0.5,0,0",
+                   "--particles.diameters=0.008", "--particles.counts=30"},
+                  true);
+  ASSERT_FALSE(m.empty()) << "a pan filled about an axis outside it";
+  EXPECT_NE(m.find("pan.mesh_axis"), std::string::npos) << m;
+  EXPECT_NE(m.find("pan.mesh_origin"), std::string::npos) << m;
 }
 
 TEST(AnyMesh, ClosedBoxHoldsItsCharge) {
@@ -158,17 +172,14 @@ TEST(AnyMesh, ClosedBoxHoldsItsCharge) {
 
 TEST(AnyMesh, AChargeTooLargeForTheDrumSaysWhatFitted) {
   const std::string stl = write_mesh(capped_drum(60, 30, 32), "small_drum_mm.stl");
-  try {
-    build_scene(load_scene("", {"--pan.mesh=" + stl, "--pan.mesh_scale=0.001",
-                                "--particles.diameters=0.008,0.004", "--particles.counts=20,5000"}),
-                true);
-    ADD_FAILURE() << "5,000 spheres of 4 mm fitted in a 60 mm x 30 mm drum";
-  } catch (const SceneError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("does not fit"), std::string::npos) << m;
-    EXPECT_NE(m.find("20 of 20 of 8"), std::string::npos) << m;  // the coarse ones all fitted
-    EXPECT_NE(m.find("of 5000 of 4"), std::string::npos) << m;
-  }
+  const std::string m =
+      scene_error({"--pan.mesh=" + stl, "--pan.mesh_scale=0.001",
+                   "--particles.diameters=0.008,0.004", "--particles.counts=20,5000"},
+                  true);
+  ASSERT_FALSE(m.empty()) << "5,000 spheres of 4 mm fitted in a 60 mm x 30 mm drum";
+  EXPECT_NE(m.find("does not fit"), std::string::npos) << m;
+  EXPECT_NE(m.find("20 of 20 of 8"), std::string::npos) << m;  // the coarse ones all fitted
+  EXPECT_NE(m.find("of 5000 of 4"), std::string::npos) << m;
 }
 
 TEST(AnyMesh, MeshAxisAndOriginKeysAreChecked) {
@@ -180,13 +191,10 @@ TEST(AnyMesh, MeshAxisAndOriginKeysAreChecked) {
   EXPECT_THROW(parse_mesh_axis("w"), std::invalid_argument);
   for (const char* bad :
        {"--pan.mesh_axis=up", "--pan.mesh_origin=1,2", "--pan.mesh_origin=1,2,nan"}) {
-    try {
-      load_scene("", {bad});
-      ADD_FAILURE() << bad << " taken";
-    } catch (const SceneError& e) {
-      const std::string key = std::string(bad).substr(2, std::string(bad).find('=') - 2);
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
+    const std::string m = scene_error({bad}, false);
+    ASSERT_FALSE(m.empty()) << bad << " taken";
+    const std::string key = std::string(bad).substr(2, std::string(bad).find('=') - 2);
+    EXPECT_NE(m.find(key), std::string::npos) << m;
   }
   // rotation_to_z takes each axis to +z.
   for (const Vec3& v : {Vec3{1, 0, 0}, Vec3{0, -1, 0}, Vec3{0, 0, -1}, Vec3{0.6, 0, 0.8}}) {
@@ -199,24 +207,17 @@ TEST(AnyMesh, MeshAxisAndOriginKeysAreChecked) {
 // 255 bytes) is refused naming the key, not by an exception from std::filesystem.
 TEST(AnyMesh, AnUnreadablePathNamesItsKey) {
   for (const char* key : {"--pan.mesh=", "--particles.bed="}) {
-    try {
-      load_scene("", {key + std::string(300, 'q')});
-      ADD_FAILURE() << key << " with a 300-byte name taken";
-    } catch (const SceneError& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(std::string(key).substr(2, std::string(key).size() - 3)), std::string::npos)
-          << m;
-      EXPECT_NE(m.find("too long"), std::string::npos) << m;
-    }
+    const std::string m = scene_error({key + std::string(300, 'q')}, false);
+    ASSERT_FALSE(m.empty()) << key << " with a 300-byte name taken";
+    EXPECT_NE(m.find(std::string(key).substr(2, std::string(key).size() - 3)), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("too long"), std::string::npos) << m;
   }
 }
 
 TEST(AnyMesh, MeshInfoSuggestsTheKeys) {
   const TriangleMesh pan = make_pan(280, 70, 64, 4);  // in mm, its axis along -x, off the origin
-  Mat3 to_minus_x;
-  to_minus_x.m[0][0] = 0, to_minus_x.m[0][1] = 0, to_minus_x.m[0][2] = -1;
-  to_minus_x.m[1][0] = 0, to_minus_x.m[1][1] = 1, to_minus_x.m[1][2] = 0;
-  to_minus_x.m[2][0] = 1, to_minus_x.m[2][1] = 0, to_minus_x.m[2][2] = 0;
+  const Mat3 to_minus_x = with_rows({{0, 0, -1}, {0, 1, 0}, {1, 0, 0}});
   const std::string stl = write_mesh(transformed(pan, to_minus_x, {500, 20, 30}), "info_mm.stl");
   std::ostringstream out, err;
   ASSERT_EQ(pellet_mesh_main({"info", stl}, out, err), 0) << err.str();

@@ -42,6 +42,17 @@ int pelletizer(const std::string& args) {
 
 using test::pelletizer_output;
 
+// Starts `pelletizer ARGS` in the background (output discarded) and returns its pid.
+long pelletizer_in_background(const std::string& args) {
+  const std::string cmd =
+      std::string(PELLET_BINARY_DIR) + "/src/pelletizer " + args + " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  long pid = 0;
+  if (!p || fscanf(p, "%ld", &pid) != 1) pid = 0;
+  if (p) pclose(p);
+  return pid;
+}
+
 io::VtuContents last_frame(const fs::path& dir) {
   const auto entries = io::PvdSeries::read(dir / "particles.pvd");
   EXPECT_FALSE(entries.empty());
@@ -58,14 +69,11 @@ TEST(RunEndToEnd, KilledRunOpensAndResumesBitIdentical) {
   ASSERT_EQ(pelletizer("run " + cfg + " --quiet --output.dir=" + full.string()), 0);
   // Kill hard (SIGKILL: no chance to clean up) part way, once the first checkpoint exists: the
   // early one (output.first_checkpoint), as the periodic ones are too far apart here.
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " + cfg +
-                          " --quiet --output.checkpoint_every=1e6 --output.first_checkpoint=0.2"
-                          " --output.dir=" +
-                          cut.string() + " > /dev/null 2>&1 & echo $!";
-  FILE* p = popen(cmd.c_str(), "r");
-  long pid = 0;
-  ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
-  pclose(p);
+  const long pid = pelletizer_in_background(
+      "run " + cfg +
+      " --quiet --output.checkpoint_every=1e6 --output.first_checkpoint=0.2 --output.dir=" +
+      cut.string());
+  ASSERT_GT(pid, 0);
   for (int k = 0; k < 3000 && !fs::exists(cut / "checkpoint.bin"); ++k) usleep(10000);
   usleep(50000);  // into the next stretch of frames
   ASSERT_EQ(::kill(pid_t(pid), SIGKILL), 0) << "the run ended before it could be killed";
@@ -523,11 +531,6 @@ TEST(RunEndToEnd, ShippedCasesRunShortened) {
   }
 }
 
-}  // namespace
-}  // namespace pellet
-
-namespace pellet {
-namespace {
 // particles.perturbation moves the start by at most its size in each coordinate and changes
 // nothing else; the frames carry the wall bits: a wet bed at rest on the pan touches it and is
 // held by wall bridges there (bits 1 and 2), a particle off the pan has neither.
@@ -582,25 +585,17 @@ TEST(RunEndToEnd, PerturbedTwinAndTheWallBitsOfAFrame) {
                        b.string()),
             0);
 }
-}  // namespace
-}  // namespace pellet
-
-namespace pellet {
-namespace {
 // SIGTERM while the run is still setting up (placing 300,000 spheres and checking each against
 // the pan takes seconds) ends it at once: killed before anything is written, or, if set-up was
 // over, stopped with its checkpoint.
 TEST(RunEndToEnd, SigtermDuringSetUpEndsTheRunAtOnce) {
   const fs::path out = kDir / "setup_sigterm";
-  const std::string cmd = std::string(PELLET_BINARY_DIR) + "/src/pelletizer run " +
-                          tiny_scene(10.0) +
-                          " --quiet --particles.diameters=0.001 --particles.counts=300000"
-                          " --liquid.water_content=0 --output.dir=" +
-                          out.string() + " > /dev/null 2>&1 & echo $!";
-  FILE* p = popen(cmd.c_str(), "r");
-  long pid = 0;
-  ASSERT_EQ(fscanf(p, "%ld", &pid), 1);
-  pclose(p);
+  const long pid =
+      pelletizer_in_background("run " + tiny_scene(10.0) +
+                               " --quiet --particles.diameters=0.001 --particles.counts=300000"
+                               " --liquid.water_content=0 --output.dir=" +
+                               out.string());
+  ASSERT_GT(pid, 0);
   usleep(500000);
   ASSERT_EQ(::kill(pid_t(pid), SIGTERM), 0) << "the run ended before the signal";
   // Ended: gone, or a zombie that its adoptive parent has not reaped yet.
