@@ -141,6 +141,39 @@ TriangleMesh make_flared_pan(double diameter, double rim_height, double lip_heig
                           std::to_string(segments) + " rings=" + std::to_string(rings));
 }
 
+TriangleMesh make_bucket(double bottom_diameter, double top_diameter, double height, int segments,
+                         int rings) {
+  check_pan(bottom_diameter, height, segments, rings, 0);
+  check(std::isfinite(top_diameter) && top_diameter > 0, "bucket top diameter must be > 0");
+  const double r0 = bottom_diameter / 2, r1 = top_diameter / 2;
+  Soup soup;
+  add_bottom(soup, r0, segments, rings);
+  add_band(soup, r0, 0, r1, height, segments,
+           auto_rows(std::hypot(height, r1 - r0), 0.5 * (r0 + r1), segments));
+  return finish(soup, "bucket D=" + fmt(bottom_diameter) + "-" + fmt(top_diameter) +
+                          " H=" + fmt(height) + " segments=" + std::to_string(segments));
+}
+
+TriangleMesh make_sphere(double diameter, int segments) {
+  check(std::isfinite(diameter) && diameter > 0, "sphere diameter must be > 0");
+  check(segments >= 6 && segments <= 100000, "segments must be in [6, 100000]");
+  const double r = diameter / 2;
+  const int layers = std::max(3, segments / 2);
+  auto ring_r = [&](int k) { return r * std::sin(kPi * k / layers); };
+  auto ring_z = [&](int k) { return r * (1 - std::cos(kPi * k / layers)); };
+  Soup soup;
+  for (int i = 0; i < segments; ++i) {
+    soup.push_back({Vec3{0, 0, 0}, circle_point(ring_r(1), i + 1, segments, ring_z(1)),
+                    circle_point(ring_r(1), i, segments, ring_z(1))});
+    soup.push_back({Vec3{0, 0, diameter},
+                    circle_point(ring_r(layers - 1), i, segments, ring_z(layers - 1)),
+                    circle_point(ring_r(layers - 1), i + 1, segments, ring_z(layers - 1))});
+  }
+  for (int k = 1; k + 1 < layers; ++k)
+    add_band(soup, ring_r(k), ring_z(k), ring_r(k + 1), ring_z(k + 1), segments, 1);
+  return finish(soup, "sphere D=" + fmt(diameter) + " segments=" + std::to_string(segments));
+}
+
 TriangleMesh make_plate(double size, int divisions) {
   check(std::isfinite(size) && size > 0, "plate size must be > 0");
   check(divisions >= 1 && divisions <= 10000, "plate divisions must be in [1, 10000]");

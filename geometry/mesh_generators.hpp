@@ -29,6 +29,15 @@ inline TriangleMesh make_deep_pan(double diameter, double rim_height, int segmen
   return make_pan(diameter, rim_height, segments, rings, rim_rows);
 }
 
+// Open bucket: a flat bottom of `bottom_diameter` (rings as make_pan) and a conical wall up to a
+// mouth of `top_diameter` at `height` (a frustum; equal diameters give a pan).
+TriangleMesh make_bucket(double bottom_diameter, double top_diameter, double height, int segments,
+                         int rings);
+
+// Closed sphere of `diameter` resting on z = 0 (centre at z = diameter / 2): `segments` facets
+// around, segments / 2 layers from pole to pole, fanned at the poles.
+TriangleMesh make_sphere(double diameter, int segments);
+
 // Flat square [-size/2, size/2]^2 in z = 0, normal +z, divisions x divisions squares, each split
 // along the same diagonal: divisions = 1 gives 2 triangles; every interior vertex is shared by 6.
 TriangleMesh make_plate(double size, int divisions);

@@ -453,6 +453,11 @@ bool WallMesh::encloses(const Vec3& p) const {
   return odd >= 2;
 }
 
+size_t WallMesh::crossings(const Vec3& p, const Vec3& direction) const {
+  const K::Ray_3 ray(to_cgal(p), K::Vector_3(direction.x, direction.y, direction.z));
+  return impl_->tree.number_of_intersected_primitives(ray);
+}
+
 double WallMesh::distance(const Vec3& p) const {
   uint32_t no_hint = UINT32_MAX;  // CGAL's k-d tree gives the hint
   return distance(p, &no_hint);

@@ -130,6 +130,8 @@ class WallMesh {
   // unrelated directions (a ray through an edge or a vertex counts it twice or not at all).
   // Meaningless for an open mesh.
   bool encloses(const Vec3& p) const;
+  // How many triangles the ray from p along `direction` (any length > 0) crosses.
+  size_t crossings(const Vec3& p, const Vec3& direction) const;
   // The same distance (bit for bit, up to ties between closest points), seeded with the corner
   // of triangle *closest (a triangle index; an index >= the triangle count asks CGAL for a hint
   // from its k-d tree, which allocates); returns the triangle of the closest point in *closest.

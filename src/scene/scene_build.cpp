@@ -6,6 +6,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "geometry/container_interior.hpp"
 #include "geometry/mesh_frame.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
@@ -20,39 +21,20 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Random sequential addition of spheres into the body-frame cylinder r <= rho, z in [z0, z1],
-// largest first; a hash grid of cell `cell` holds every placed sphere in each cell it covers.
-// Every placed particle lies inside the container: clear of its wall by its radius, and for a
-// closed mesh enclosed by it. A particle placed outside is an error of the set-up (axis, origin,
-// fill height), said as such before any step.
-void check_placed_inside(const Scene& sc, const BuiltScene& b, bool closed) {
-  const ParticleStore& p = b.system.particles;
-  const PanPose pose0 = pan_pose_at(b.system.walls.meshes[0].motion, 0);
-  for (size_t i = 0; i < p.size(); ++i) {
-    const Vec3 x = pose0.to_body(p.x[i]);
-    const bool across = b.mesh->distance(x) < p.radius[i] * (1 - 1e-9);
-    if (!across && (!closed || b.mesh->encloses(x))) continue;
-    char text[400];
-    std::snprintf(text, sizeof text,
-                  "%s: particle %zu (diameter %g m) would be placed %s the container at "
-                  "(%.4g, %.4g, %.4g) m in the pan's frame: the fill region leaves the mesh %s; "
-                  "check pan.mesh_axis, pan.mesh_origin and particles.fill_height "
-                  "(pellet-mesh info FILE suggests the first two)",
-                  sc.source.empty() ? "scene" : sc.source.c_str(), i, 2 * p.radius[i],
-                  across ? "across the wall of" : "outside", x.x, x.y, x.z,
-                  sc.pan.mesh_resolved.c_str());
-    throw SceneError(text);
-  }
-}
-
-void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, double z1) {
+// Random sequential addition of spheres into the container's interior between the heights z0 and
+// z1 of its body frame, largest first: a candidate is uniform in the interior's bounding box, kept
+// when it overlaps no placed sphere (a hash grid of cell 4 r_min holds each in every cell it
+// covers) and the interior holds it clear of the wall. Every placed particle is inside the
+// container by construction.
+void place_in_interior(const Scene& sc, BuiltScene& b, const ContainerInterior& interior, double z1,
+                       bool closed) {
   const auto& ps = sc.particles;
   std::vector<int> order(ps.diameters.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = int(k);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int c) { return ps.diameters[a] > ps.diameters[c]; });
   const double rmin = *std::min_element(ps.diameters.begin(), ps.diameters.end()) / 2;
-  const double cell = 4 * rmin, gap = 0.02 * rmin;
+  const double cell = 4 * rmin, gap = 0.02 * rmin, wall_gap = 0.1 * rmin;
   std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
   auto key = [&](int64_t i, int64_t j, int64_t k) {
     return (uint64_t(i + (1 << 20)) << 42) | (uint64_t(j + (1 << 20)) << 21) |
@@ -65,16 +47,16 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
   std::uniform_real_distribution<double> u01(0, 1);
   ParticleStore& p = b.system.particles;
   const PanPose pose0 = pan_pose_at(b.system.walls.meshes[0].motion, 0);
+  const Aabb box = interior.bounds();
+  const double z0 = interior.bottom();
   for (int cls : order) {
     const double r = ps.diameters[cls] / 2;
-    if (rho - r <= 0 || z1 - r <= z0 + r)
-      throw SceneError(sc.source + ": particles of diameter " + std::to_string(ps.diameters[cls]) +
-                       " m do not fit in the pan's fill region");
     for (int64_t n = 0; n < ps.counts[cls]; ++n) {
       bool placed = false;
-      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
-        const double a = 2 * kPi * u01(rng), q = (rho - r) * std::sqrt(u01(rng));
-        const Vec3 x{q * std::cos(a), q * std::sin(a), z0 + r + (z1 - z0 - 2 * r) * u01(rng)};
+      for (int attempt = 0; attempt < 20000 && !placed && z1 - r > z0 + r; ++attempt) {
+        const Vec3 x{box.lo.x + r + (box.hi.x - box.lo.x - 2 * r) * u01(rng),
+                     box.lo.y + r + (box.hi.y - box.lo.y - 2 * r) * u01(rng),
+                     z0 + r + (z1 - z0 - 2 * r) * u01(rng)};
         bool free = true;
         for (int64_t i = ci(x.x - r - gap); i <= ci(x.x + r + gap) && free; ++i)
           for (int64_t j = ci(x.y - r - gap); j <= ci(x.y + r + gap) && free; ++j)
@@ -89,7 +71,7 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
                 }
               }
             }
-        if (!free) continue;
+        if (!free || !interior.holds(x, r + wall_gap)) continue;
         const uint32_t id = uint32_t(pos.size());
         pos.push_back(x);
         rad.push_back(r);
@@ -108,15 +90,20 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
                     std::to_string(ps.counts[c]) + " of " + std::to_string(ps.diameters[c] * 1e3) +
                     " mm";
         }
-        throw SceneError(
-            (sc.source.empty() ? std::string("scene") : sc.source) +
-            ": the charge does not fit in the fill region (radius " + std::to_string(rho) + " m, " +
-            std::to_string(z0) + " to " + std::to_string(z1) +
-            " m up the axis): could not place particle " + std::to_string(n + 1) + " of diameter " +
-            std::to_string(ps.diameters[cls]) +
-            " m without overlap after 20000 "
-            "tries. Placed: " +
-            fitted + ". Raise particles.fill_height (an open pan) or lower particles.counts");
+        char region[200];
+        std::snprintf(region, sizeof region,
+                      "the container's interior from z = %.4g to %.4g m of the pan's frame (%.4g "
+                      "m^3 in all, below its %s at %.4g m)",
+                      z0, z1, interior.volume(), closed ? "lid" : "mouth", interior.top());
+        throw SceneError((sc.source.empty() ? std::string("scene") : sc.source) +
+                         ": the charge does not fit in " + region + ": could not place particle " +
+                         std::to_string(n + 1) + " of diameter " +
+                         std::to_string(ps.diameters[cls]) +
+                         " m without overlap after 20000 tries. Placed: " + fitted +
+                         (z1 < interior.top() ? ". Raise particles.fill_height or lower "
+                                                "particles.counts"
+                                              : ". Lower particles.counts: the fill reaches the "
+                                                "container's top"));
       }
     }
   }
@@ -127,6 +114,44 @@ void place_in_cylinder(const Scene& sc, BuiltScene& b, double rho, double z0, do
                    [&](uint32_t a, uint32_t c) { return p.type[a] < p.type[c]; });
   p.permute(by_class);
   for (size_t k = 0; k < p.size(); ++k) p.id[k] = int64_t(k);
+}
+
+// Fills the container's interior from its bottom up to particles.fill_height, or (auto) to the
+// height whose interior holds the charge's solid volume at a packing fraction of 0.2 plus two
+// coarsest diameters; never above the mouth (an open pan) or the lid (a closed mesh).
+void fill_interior(const Scene& sc, BuiltScene& b, bool closed) {
+  const ContainerInterior interior(*b.mesh, closed);
+  // The spin axis (x = y = 0 of the pan's frame) must run through the interior.
+  bool axis_inside = false;
+  for (int k = 1; k < 64 && !axis_inside; ++k)
+    axis_inside = interior.contains(
+        {0, 0, interior.bottom() + (interior.top() - interior.bottom()) * k / 64.0});
+  if (!axis_inside)
+    throw SceneError(sc.source +
+                     ": the pan's axis (x = y = 0 in its frame) does not run "
+                     "through the container's interior (" +
+                     sc.pan.mesh_resolved +
+                     "): set pan.mesh_axis and pan.mesh_origin "
+                     "(pellet-mesh info FILE suggests them)");
+  double solid = 0;
+  for (size_t k = 0; k < b.type_mass.size(); ++k)
+    solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
+  const double dmax = 2 * *std::max_element(b.type_radius.begin(), b.type_radius.end());
+  double z1 = sc.particles.fill_height > 0 ? interior.bottom() + sc.particles.fill_height
+                                           : interior.height_holding(solid / 0.2) + 2 * dmax;
+  if (z1 > interior.top()) {
+    if (sc.particles.fill_height > 0) {
+      char w[200];
+      std::snprintf(w, sizeof w,
+                    "particles.fill_height = %g m reaches above the container's %s (%.4g m over "
+                    "its bottom); the fill stops there",
+                    sc.particles.fill_height, closed ? "lid" : "mouth",
+                    interior.top() - interior.bottom());
+      b.warnings.push_back(w);
+    }
+    z1 = interior.top();
+  }
+  place_in_interior(sc, b, interior, z1, closed);
 }
 
 // particles.bed: the particles of another run's checkpoint instead of a filling. Each keeps its
@@ -387,36 +412,7 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
   if (place_particles && !sc.particles.bed.empty()) {
     place_bed(sc, b);
   } else if (place_particles) {
-    // Fill region: the body-frame cylinder about the axis inside the mesh, from its bottom up.
-    // Radius: the wall vertex nearest the axis off the bottom plane (the rim), so a flared lip
-    // does not widen the region, and off the top plane of a closed container (its lid, whose
-    // centre lies on the axis); at most the distance from the axis to the box's sides.
-    const bool closed = !sc.pan.mesh.empty() && report.open_edges == 0;
-    const double eps = 1e-6 * norm(box.hi - box.lo);
-    double rho = std::min({box.hi.x, -box.lo.x, box.hi.y, -box.lo.y});
-    for (const Vec3& v : b.mesh->mesh().vertices)
-      if (v.z > box.lo.z + eps && (!closed || v.z < box.hi.z - eps))
-        rho = std::min(rho, std::hypot(v.x, v.y));
-    rho -= 1e-3;
-    if (!(rho > 0))
-      throw SceneError(sc.source +
-                       ": the pan's axis (x = y = 0 in its frame) is not inside the "
-                       "mesh (" +
-                       sc.pan.mesh_resolved +
-                       "): set pan.mesh_axis and pan.mesh_origin "
-                       "(pellet-mesh info FILE suggests them)");
-    double solid = 0;
-    for (size_t k = 0; k < b.type_mass.size(); ++k)
-      solid += sc.particles.counts[k] * b.type_mass[k] / sc.particles.density;
-    const double dmax = 2 * *std::max_element(b.type_radius.begin(), b.type_radius.end());
-    double h = sc.particles.fill_height > 0 ? sc.particles.fill_height
-                                            : solid / (0.2 * kPi * rho * rho) + 2 * dmax;
-    if (closed) h = std::min(h, box.hi.z - box.lo.z - 2e-3);  // under the lid
-    place_in_cylinder(sc, b, rho, box.lo.z + 1e-3, box.lo.z + 1e-3 + h);
-    check_placed_inside(sc, b, closed);
-    if (!closed && h > box.hi.z - box.lo.z)
-      b.warnings.push_back("fill region (" + std::to_string(h) +
-                           " m) is higher than the pan; particles start above the rim");
+    fill_interior(sc, b, !sc.pan.mesh.empty() && report.open_edges == 0);
   }
   if (place_particles && sc.particles.perturbation > 0)
     perturb_positions(s.particles, sc.particles.perturbation, sc.particles.seed ^ kPerturbSeed);

@@ -77,6 +77,7 @@ TriangleMesh transformed(TriangleMesh m, const Mat3& r, const Vec3& shift) {
 
 struct Settled {
   size_t particles = 0, outside = 0;
+  double fill_reach = 0;  // largest distance of a placed centre from the axis (m)
   std::string guard;
   std::vector<std::string> spilled;
 };
@@ -93,6 +94,11 @@ Settled fill_and_settle(std::vector<std::string> keys,
   System& s = b.system;
   const GuardLimits limits = guard_limits(sc, b);
   Settled out;
+  const PanPose pose0 = pan_pose_at(s.walls.meshes[0].motion, 0);
+  for (const Vec3& x : s.particles.x) {
+    const Vec3 xb = pose0.to_body(x);
+    out.fill_reach = std::max(out.fill_reach, std::hypot(xb.x, xb.y));
+  }
   Stepper<NoCohesion> st;
   st.prime(s);
   const int64_t end = std::llround(b.settle_end / s.dt);
@@ -128,6 +134,32 @@ TEST(AnyMesh, CappedDrumInMillimetres) {
   EXPECT_TRUE(r.spilled.empty());
   EXPECT_EQ(r.particles, 150u);
   EXPECT_EQ(r.outside, 0u);
+}
+
+// A bucket that widens upwards and a closed sphere are filled out to their walls, not in the
+// cylinder under their narrowest part (the bucket's 30 mm bottom, the sphere's poles).
+TEST(AnyMesh, BucketAndSphereAreFilledToTheirWalls) {
+  const double r0 = 0.03, r1 = 0.12, h = 0.12;
+  const std::string bucket = write_mesh(make_bucket(2 * r0, 2 * r1, h, 48, 3), "bucket.stl");
+  Settled r =
+      fill_and_settle({"--pan.mesh=" + bucket}, [=](const Vec3& x, double rad, const WallMesh&) {
+        return std::hypot(x.x, x.y) < r0 + (r1 - r0) * x.z / h - 0.5 * rad && x.z > 0.5 * rad &&
+               x.z < h;
+      });
+  EXPECT_EQ(r.guard, "");
+  EXPECT_EQ(r.particles, 150u);
+  EXPECT_EQ(r.outside, 0u);
+  EXPECT_GT(r.fill_reach, 0.04) << "the fill stayed within the bottom's radius (0.03 m)";
+  const std::string sphere = write_mesh(make_sphere(150, 48), "sphere_mm.stl");
+  r = fill_and_settle({"--pan.mesh=" + sphere, "--pan.mesh_scale=0.001"},
+                      [](const Vec3& x, double rad, const WallMesh& m) {
+                        return norm(x - Vec3{0, 0, 0.075}) < 0.075 - 0.5 * rad && m.encloses(x);
+                      });
+  EXPECT_EQ(r.guard, "");
+  EXPECT_TRUE(r.spilled.empty());
+  EXPECT_EQ(r.particles, 150u);
+  EXPECT_EQ(r.outside, 0u);
+  EXPECT_GT(r.fill_reach, 0.04) << "the fill stayed near the axis";
 }
 
 TEST(AnyMesh, PanOffTheAxisAndPanAlongY) {
