@@ -1,5 +1,7 @@
 # pellet_core: the DEM engine (particles, contact laws, neighbour search, integration,
-# liquid bridges, scenes, output). `pelletizer`: the command-line tool built on it.
+# liquid bridges, scenes, output). pellet_cli: the commands built on it (the accuracy report,
+# the sweep, the bridge probe), which also draw plots through pellet_viz. `pelletizer`: the
+# command-line tool.
 file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(FILTER core_sources EXCLUDE REGEX ".*/cli/.*")
 add_library(pellet_core STATIC ${core_sources})
@@ -12,5 +14,8 @@ if(PELLET_FUZZ)  # the tools need pellet_viz, which a fuzz build leaves out
   return()
 endif()
 file(GLOB cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
-add_executable(pelletizer ${cli_sources})
-target_link_libraries(pelletizer PRIVATE pellet_core pellet_viz)
+list(FILTER cli_sources EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(pellet_cli STATIC ${cli_sources})
+target_link_libraries(pellet_cli PUBLIC pellet_core pellet_viz)
+add_executable(pelletizer cli/main.cpp)
+target_link_libraries(pelletizer PRIVATE pellet_cli)

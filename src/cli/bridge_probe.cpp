@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "liquid/probe.hpp"
+#include "cli/probe.hpp"
 #include "viz/plot.hpp"
 
 int bridge_probe_main(int argc, char** argv) {

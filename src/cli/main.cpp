@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "cli/accuracy.hpp"
 #include "cli/bridge_probe.hpp"
 #include "cli/sweep.hpp"
 #include "geometry/stl.hpp"
-#include "scene/accuracy.hpp"
 #include "scene/run.hpp"
 #include "scene/scene_config.hpp"
 

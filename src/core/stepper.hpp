@@ -448,7 +448,7 @@ class Stepper {
                   if (st & kBridgeAlive) {
                     const double dist = std::sqrt(dist2);
                     const double gap = dist - rs;
-                    if (gap > coh.pair_rupture_gap(ti, pj.type)) {
+                    if (!bridge_alive(true, gap, coh.pair_rupture_gap(ti, pj.type))) {
                       state[k] = 0;
                       springs[k] = {};
                       share[tpos[k]] = {};
@@ -502,7 +502,7 @@ class Stepper {
               springs[k] = spring.vec3();
               V4 f = c.force;
               st = kTouching;
-              if constexpr (Cohesion::enabled) {
+              if constexpr (Cohesion::enabled) {  // touching: bridge_alive holds (gap < 0)
                 f -= coh.pair_force(ti, pj.type, -delta) * nrm;
                 st |= kBridgeAlive;
               }
@@ -628,7 +628,7 @@ class Stepper {
       sl.normal = UnitVec3f(hit.normal);
       if (!touching) {
         if constexpr (Cohesion::enabled) {
-          if ((sl.state & kBridgeAlive) && -hit.overlap <= coh_.wall_rupture_gap(pi.type)) {
+          if (bridge_alive(sl.state & kBridgeAlive, -hit.overlap, coh_.wall_rupture_gap(pi.type))) {
             f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
             sl.state = kBridgeAlive;
             sl.spring = {};
@@ -663,7 +663,7 @@ class Stepper {
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);
       sl.state = kTouching;
-      if constexpr (Cohesion::enabled) {
+      if constexpr (Cohesion::enabled) {  // touching: bridge_alive holds (gap < 0)
         f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
         sl.state |= kBridgeAlive;
       }

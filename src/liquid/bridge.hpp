@@ -1,6 +1,7 @@
 // Liquid-bridge force per contact in SI units: the front end the engine calls (model.md
 // section 3). Stateless: bridge existence (forms at touch, breaks beyond S_c, re-forms only at
-// the next touch) lives in the engine's contact history; bridge_alive() encodes that rule.
+// the next touch) lives in the engine's contact history; core/cohesion.hpp's bridge_alive() is that
+// rule.
 //
 // Every closure is scale free: F = gamma r_eff F*(V*, s, theta), V* = V / r_eff^3,
 // s = S / r_eff, with r_eff = 2 Ri Rj / (Ri + Rj) (paper eq. 3; = R for equal spheres) and
@@ -72,11 +73,5 @@ std::string validity_warning(double vstar, const BridgeParams& p);
 // What saturates at this V* (a toroid or catenoid cannot hold the volume at this contact angle),
 // one note each; empty when nothing does.
 std::vector<std::string> saturation_notes(double vstar, const BridgeParams& p);
-
-// The engine's hysteresis rule: a bridge forms when the surfaces touch (gap <= 0), survives
-// while gap <= rupture_gap, and once broken stays broken until the next touch.
-inline bool bridge_alive(bool was_alive, double gap, double rupture_gap) {
-  return gap <= 0 || (was_alive && gap <= rupture_gap);
-}
 
 }  // namespace pellet::liquid

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/bridge_cohesion.hpp"
+#include "core/cohesion.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/wall_mesh.hpp"
 #include "helpers.hpp"
@@ -434,6 +435,16 @@ static_assert(!NoCohesion::enabled, "the dry law must disable the bridge branche
 static_assert(std::is_empty_v<NoCohesion>, "the dry law carries no state");
 static_assert(sizeof(Stepper<NoCohesion>) == sizeof(NoCohesion),
               "a dry stepper holds nothing but the empty law");
+// The rule the force stage applies to pairs and walls (core/cohesion.hpp).
+TEST(Wet, BridgeHysteresisRule) {
+  EXPECT_TRUE(bridge_alive(false, 0.0, 1e-4));    // forms at touch
+  EXPECT_TRUE(bridge_alive(false, -1e-6, 1e-4));  // and in overlap
+  EXPECT_FALSE(bridge_alive(false, 1e-5, 1e-4));  // does not form at a distance
+  EXPECT_TRUE(bridge_alive(true, 1e-5, 1e-4));    // survives below S_c
+  EXPECT_TRUE(bridge_alive(true, 1e-4, 1e-4));
+  EXPECT_FALSE(bridge_alive(true, 1.01e-4, 1e-4));  // breaks beyond S_c
+}
+
 static_assert(BridgeCohesion::enabled && BridgeCohesionDirect::enabled);
 
 // Spheres of radii 1 and 2 mm in passing lanes (x-velocities +-0.1 m/s, lanes a surface gap

@@ -43,15 +43,6 @@ TEST(Bridge, ValidityWarning) {
   EXPECT_NE(validity_warning(3.0, BridgeParams{}).find("toroid"), std::string::npos);
 }
 
-TEST(Bridge, HysteresisRule) {
-  EXPECT_TRUE(bridge_alive(false, 0.0, 1e-4));    // forms at touch
-  EXPECT_TRUE(bridge_alive(false, -1e-6, 1e-4));  // and in overlap
-  EXPECT_FALSE(bridge_alive(false, 1e-5, 1e-4));  // does not form at a distance
-  EXPECT_TRUE(bridge_alive(true, 1e-5, 1e-4));    // survives below S_c
-  EXPECT_TRUE(bridge_alive(true, 1e-4, 1e-4));
-  EXPECT_FALSE(bridge_alive(true, 1.01e-4, 1e-4));  // breaks beyond S_c
-}
-
 // F = gamma R F*(V/R^3, S/R): doubling all lengths doubles the force; gamma scales linearly.
 TEST(Bridge, ScalingOverlapAndRupture) {
   for (Closure cl : {Closure::Toroidal, Closure::Gorge, Closure::Willett})

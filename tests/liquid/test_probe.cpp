@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "liquid/probe.hpp"
+#include "cli/probe.hpp"
 #include "liquid/toroidal.hpp"
 
 using namespace pellet::liquid;

@@ -1,4 +1,4 @@
-#include "scene/accuracy.hpp"
+#include "cli/accuracy.hpp"
 
 #include <omp.h>
 #include <unistd.h>

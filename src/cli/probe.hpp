@@ -1,5 +1,5 @@
-// `pelletizer bridge`: the single-bridge probe's option parsing and CSV table, kept in
-// pellet_core so tests can drive it; src/cli/bridge_probe.cpp adds printing and --plot.
+// `pelletizer bridge`: the single-bridge probe's option parsing and CSV table (in pellet_cli,
+// which the tests drive); bridge_probe.cpp adds printing and --plot.
 #pragma once
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 // Single-bridge probe: options and CSV (see probe.hpp).
-#include "liquid/probe.hpp"
+#include "cli/probe.hpp"
 
 #include <boost/program_options.hpp>
 #include <cctype>
