@@ -30,6 +30,7 @@
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 
 using namespace pellet;
 
@@ -391,21 +392,7 @@ int main(int argc, char** argv) {
                                ", --state " + g_state + ")");
     const Scene sc = load_scene(file, overrides);
     BuiltScene b = build_scene(sc, true);
-    if (sc.liquid.wet()) {
-      BridgeCohesion coh(bridge_setup(sc, b));
-      b.system.pairs.configure(b.system.pairs.skin(), coh.pair_reach_table(), coh.n_types());
-      b.system.walls.configure(b.system.walls.skin(), coh.wall_reach_table());
-      if (sc.liquid.table) {
-        Stepper<BridgeCohesion> st(std::move(coh));
-        measure(sc, b, st, steps, threads);
-      } else {
-        Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
-        measure(sc, b, st, steps, threads);
-      }
-    } else {
-      Stepper<NoCohesion> st;
-      measure(sc, b, st, steps, threads);
-    }
+    with_scene_stepper(sc, b, [&](auto& st) { measure(sc, b, st, steps, threads); });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

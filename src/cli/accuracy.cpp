@@ -30,6 +30,7 @@
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 #include "viz/plot.hpp"
 
 namespace pellet {
@@ -179,21 +180,7 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
   if (std::none_of(b.type_radius.begin(), b.type_radius.end(),
                    [](double x) { return x >= kCoarseMinRadius; }))
     coarse = *std::max_element(b.type_radius.begin(), b.type_radius.end());
-  if (sc.liquid.wet()) {
-    BridgeCohesion coh(bridge_setup(sc, b));
-    s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
-    s.walls.configure(s.walls.skin(), coh.wall_reach_table());
-    if (sc.liquid.table) {
-      Stepper<BridgeCohesion> st(std::move(coh));
-      advance(b, st, limits, sc.run.guards, coarse, r);
-    } else {
-      Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
-      advance(b, st, limits, sc.run.guards, coarse, r);
-    }
-  } else {
-    Stepper<NoCohesion> st;
-    advance(b, st, limits, sc.run.guards, coarse, r);
-  }
+  with_scene_stepper(sc, b, [&](auto& st) { advance(b, st, limits, sc.run.guards, coarse, r); });
   return r;
 }
 

@@ -25,6 +25,7 @@
 #include "scene/diagnostics.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 
 namespace pellet {
 namespace fs = std::filesystem;
@@ -373,17 +374,6 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const R
   return 0;
 }
 
-liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {
-  liquid::BridgeParams p;
-  p.gamma = sc.liquid.surface_tension;
-  p.theta = theta_deg * 3.14159265358979323846 / 180;
-  p.closure = sc.liquid.closure == "gorge"     ? liquid::Closure::Gorge
-              : sc.liquid.closure == "willett" ? liquid::Closure::Willett
-                                               : liquid::Closure::Toroidal;
-  p.rupture = sc.liquid.rupture == "lian" ? liquid::Rupture::Lian : liquid::Rupture::ZeroSuction;
-  return p;
-}
-
 }  // namespace
 
 void request_stop() { g_stop = true; }
@@ -398,18 +388,6 @@ std::string human_time(double s) {
   else
     std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
   return buf;
-}
-
-BridgeSetup bridge_setup(const Scene& sc, const BuiltScene& b) {
-  BridgeSetup bs;
-  bs.particle_params = bridge_params(sc, sc.liquid.contact_angle_deg);
-  bs.wall_params = bridge_params(sc, sc.pan.contact_angle_deg);
-  bs.bridge_fraction = sc.liquid.bridge_fraction;
-  bs.type_radius = b.type_radius;
-  for (double m : b.type_mass)
-    bs.type_liquid.push_back(
-        liquid::particle_liquid_volume(sc.liquid.water_content, m, sc.liquid.liquid_density));
-  return bs;
 }
 
 int run_scene(const Scene& sc, const RunOptions& opt) {
@@ -522,26 +500,16 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  if (sc.liquid.wet()) {
-    BridgeCohesion coh(bridge_setup(sc, b));
-    for (const auto& w : coh.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    if (!opt.quiet)
-      std::fprintf(
-          stderr,
-          "  liquid bridges: %s closure, largest rupture gap %.3e m (pairs), %.3e m (wall); "
-          "table error %.2e\n",
-          sc.liquid.closure.c_str(), coh.pair_reach(), coh.wall_reach(), coh.table_error());
-    s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
-    s.walls.configure(s.walls.skin(), coh.wall_reach_table());
-    if (sc.liquid.table) {
-      Stepper<BridgeCohesion> st(std::move(coh));
-      return run_loop(sc, b, st, opt);
-    }
-    Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
-    return run_loop(sc, b, st, opt);
-  }
-  Stepper<NoCohesion> st;
-  return run_loop(sc, b, st, opt);
+  SceneModelReport model;
+  return with_scene_stepper(
+      sc, b,
+      [&](auto& st) {
+        for (const auto& w : model.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        if (!opt.quiet && !model.bridges.empty())
+          std::fprintf(stderr, "  %s\n", model.bridges.c_str());
+        return run_loop(sc, b, st, opt);
+      },
+      &model);
 }
 
 }  // namespace pellet

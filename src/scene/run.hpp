@@ -19,11 +19,6 @@ struct RunOptions {
 
 int run_scene(const Scene& scene, const RunOptions& options);
 
-struct BuiltScene;
-struct BridgeSetup;
-// The liquid-bridge setup of a wet scene (closure parameters, per-class radius and liquid).
-BridgeSetup bridge_setup(const Scene& scene, const BuiltScene& built);
-
 // Set by SIGINT/SIGTERM; the run checkpoints and stops at the next chunk boundary.
 void request_stop();
 

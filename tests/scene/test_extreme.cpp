@@ -27,6 +27,7 @@
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 
 namespace pellet {
 namespace {
@@ -584,17 +585,9 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
       }
     }
   };
-  if (sc.liquid.wet()) {
-    BridgeCohesion coh(bridge_setup(sc, b));
-    for (const auto& w : coh.warnings()) out.warnings.push_back(w);
-    s.pairs.configure(s.pairs.skin(), coh.pair_reach_table(), coh.n_types());
-    s.walls.configure(s.walls.skin(), coh.wall_reach_table());
-    Stepper<BridgeCohesion> st(std::move(coh));
-    drive(st);
-  } else {
-    Stepper<NoCohesion> st;
-    drive(st);
-  }
+  SceneModelReport model;
+  with_scene_stepper(sc, b, drive, &model);
+  out.warnings = model.warnings;
   const PanMotion& m = s.walls.meshes[0].motion;
   const Mat3 tilt = tilt_rotation(m.tilt).transposed();
   const ParticleStore& p = s.particles;

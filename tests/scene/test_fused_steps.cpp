@@ -10,6 +10,7 @@
 #include "scene/run.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 
 namespace pellet {
 namespace {
@@ -19,17 +20,9 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
-TEST(FusedSteps, RunIsBitIdenticalToSingleSteps) {
-  const Scene sc = load_scene(
-      "", {"--pan.diameter=0.16", "--pan.rim_height=0.06", "--pan.segments=48",
-           "--particles.diameters=0.008,0.004,0.002", "--particles.counts=6,40,250",
-           "--particles.settle_time=0.15", "--liquid.water_content=0.08", "--run.threads=2"});
-  BuiltScene b = build_scene(sc, true);
-  BridgeCohesion coh(bridge_setup(sc, b));
-  b.system.pairs.configure(b.system.pairs.skin(), coh.pair_reach_table(), coh.n_types());
-  b.system.walls.configure(b.system.walls.skin(), coh.wall_reach_table());
-  b.system.reorder_every = 2;
-  Stepper<BridgeCohesion> st(std::move(coh));
+// Steps the scene with `st` fused (run) and a copy of it one step at a time, and compares them.
+template <class St>
+void run_fused_and_single(BuiltScene& b, St& st) {
   System& s = b.system;
   st.prime(s);
   // Settle a little in the resting pan, then spin: the charge moves against the wall.
@@ -53,6 +46,16 @@ TEST(FusedSteps, RunIsBitIdenticalToSingleSteps) {
   size_t bridges = 0;
   for (uint8_t st8 : s.pairs.state) bridges += (st8 & kBridgeAlive) != 0;
   EXPECT_GT(bridges, 50u) << "the charge must hold bridges for the test to cover them";
+}
+
+TEST(FusedSteps, RunIsBitIdenticalToSingleSteps) {
+  const Scene sc = load_scene(
+      "", {"--pan.diameter=0.16", "--pan.rim_height=0.06", "--pan.segments=48",
+           "--particles.diameters=0.008,0.004,0.002", "--particles.counts=6,40,250",
+           "--particles.settle_time=0.15", "--liquid.water_content=0.08", "--run.threads=2"});
+  BuiltScene b = build_scene(sc, true);
+  b.system.reorder_every = 2;
+  with_scene_stepper(sc, b, [&](auto& st) { run_fused_and_single(b, st); });
 }
 
 }  // namespace

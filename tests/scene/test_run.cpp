@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli_helpers.hpp"
+#include "core/bridge_cohesion.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 #include "io/checkpoint.hpp"
@@ -21,6 +22,7 @@
 #include "io/vtu_reader.hpp"
 #include "scene/scene_build.hpp"
 #include "scene/scene_config.hpp"
+#include "scene/scene_model.hpp"
 
 namespace pellet {
 namespace {
@@ -585,6 +587,44 @@ TEST(RunEndToEnd, PerturbedTwinAndTheWallBitsOfAFrame) {
                        b.string()),
             0);
 }
+// A wet run holds its bridges while they stretch: every pair within its rupture gap is in the
+// neighbour list of the run's last checkpoint, and bridges stretched beyond the list's skin are
+// alive there. A skin far below the rupture gaps makes the list's reach (scene_model.hpp) the
+// only thing that keeps those pairs listed.
+TEST(RunEndToEnd, AWetRunKeepsItsStretchedBridgesListed) {
+  const fs::path out = kDir / "wet_reach";
+  const double skin = 5e-5;  // m
+  ASSERT_EQ(pelletizer("run " + tiny_scene(0.25) + " --quiet --run.skin=" + std::to_string(skin) +
+                       " --output.dir=" + out.string()),
+            0);
+  const Scene sc = load_scene((out / "scene.cfg").string(), {});
+  BuiltScene b = build_scene(sc, false);
+  const BridgeCohesion coh(bridge_setup(sc, b));
+  const std::vector<double> reach = coh.pair_reach_table();  // per type pair (m)
+  const size_t nt = b.type_radius.size();
+  ASSERT_EQ(reach.size(), nt * nt);
+  for (double r : reach) ASSERT_GT(r, 4 * skin) << "the test needs gaps beyond the skin";
+  System& s = b.system;
+  set_pan_motion(b, true);  // the checkpoint is of the spinning pan
+  io::CheckpointMeta meta;
+  with_scene_stepper(
+      sc, b, [&](auto&) { io::load_checkpoint((out / "checkpoint.bin").string(), s, meta); });
+  const ParticleStore& p = s.particles;
+  size_t within = 0, stretched = 0;
+  for (uint32_t i = 0; i < p.size(); ++i)
+    for (uint32_t j = i + 1; j < p.size(); ++j) {
+      if (p.mass[i] == 0 || p.mass[j] == 0) continue;  // parked
+      const double gap = norm(p.x[i] - p.x[j]) - p.radius[i] - p.radius[j];
+      if (gap > reach[p.type[i] * nt + p.type[j]]) continue;
+      ++within;
+      const int64_t k = s.pairs.find(i, j);
+      EXPECT_GE(k, 0) << "pair " << i << "-" << j << " at a gap of " << gap << " m not listed";
+      if (k >= 0 && (s.pairs.state[size_t(k)] & kBridgeAlive) && gap > skin) ++stretched;
+    }
+  EXPECT_GT(within, 300u);
+  EXPECT_GT(stretched, 5u) << "no bridge stretched beyond the skin";
+}
+
 // SIGTERM while the run is still setting up (placing 300,000 spheres and checking each against
 // the pan takes seconds) ends it at once: killed before anything is written, or, if set-up was
 // over, stopped with its checkpoint.
