@@ -85,8 +85,8 @@ static std::string g_state;  // --state: checkpoint of the settled, spun-up bed 
 static std::string g_bed;    // --bed: another scene's bed to place in this one
 static int g_repeat = 1;     // --repeat: timed runs per setting, the fastest is reported
 
-template <class C>
-static void measure(const Scene& sc, BuiltScene& b, Stepper<C>& st, uint64_t steps,
+template <class C, class R>
+static void measure(const Scene& sc, BuiltScene& b, Stepper<C, R>& st, uint64_t steps,
                     const std::vector<int>& threads) {
   System& s = b.system;
   const uint64_t settle = uint64_t(std::llround(b.settle_end / s.dt));

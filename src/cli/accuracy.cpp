@@ -73,8 +73,8 @@ struct SceneResult {
 // Guards as in a run, except that a particle leaving the pan is counted (and left out of the
 // observables) instead of stopping the run: how many escape is itself a result of the ladder.
 // Particles that spill over the rim are parked as in a run, and so counted as escaped.
-template <class Cohesion>
-void advance(BuiltScene& b, Stepper<Cohesion>& st, GuardLimits limits, bool guards,
+template <class Cohesion, class Rolling>
+void advance(BuiltScene& b, Stepper<Cohesion, Rolling>& st, GuardLimits limits, bool guards,
              double coarse_radius, SceneResult& r) {
   const double bound_radius = limits.bound_radius;
   limits.bound_radius = std::numeric_limits<double>::infinity();

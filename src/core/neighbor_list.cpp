@@ -216,6 +216,14 @@ int64_t NeighborList::find(uint32_t i, uint32_t j) const {
   return -1;
 }
 
+void NeighborList::set_history_width(int width) {
+  if (width < 0 || width > 4)
+    throw std::invalid_argument("NeighborList: history width " + std::to_string(width) +
+                                " out of [0, 4]");
+  history_width_ = width;
+  if (width == 0) std::vector<Vec3>().swap(history);
+}
+
 namespace {
 // The previous list's pairs that carry history (a state bit; a pair without one holds a zero
 // spring, see NeighborList::spring), in CSR by owner like the list, partners ascending: the
@@ -228,13 +236,17 @@ struct KeptHistory {
   const uint32_t *start = nullptr, *partner = nullptr;
   const Vec3* spring = nullptr;
   const uint8_t* state = nullptr;
+  const Vec3* history = nullptr;  // NeighborList::history, `width` per kept pair
+  int width = 0;
 };
 
 KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<uint32_t>& partner,
                          const std::vector<Vec3>& spring, const std::vector<uint8_t>& state,
-                         Arena& arena) {
+                         const std::vector<Vec3>& history, int width, Arena& arena) {
   KeptHistory h;
   if (start.empty()) return h;
+  // A width changed since the last build keeps no model history (it starts from zero).
+  const bool with_history = width > 0 && history.size() == partner.size() * size_t(width);
   h.n = start.size() - 1;
   const int64_t nn = static_cast<int64_t>(h.n);
   uint32_t* kept_start = arena.take<uint32_t>(h.n + 1);
@@ -250,6 +262,7 @@ KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<u
   uint32_t* kept_partner = arena.take<uint32_t>(kept);
   Vec3* kept_spring = arena.take<Vec3>(kept);
   uint8_t* kept_state = arena.take<uint8_t>(kept);
+  Vec3* kept_history = with_history ? arena.take<Vec3>(kept * size_t(width)) : nullptr;
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
     uint32_t o = kept_start[i];
@@ -258,10 +271,14 @@ KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<u
       kept_partner[o] = partner[k];
       kept_spring[o] = spring[k];
       kept_state[o] = state[k];
+      if (kept_history)
+        std::copy_n(history.data() + size_t(k) * width, width, kept_history + size_t(o) * width);
       ++o;
     }
   }
   h.start = kept_start, h.partner = kept_partner, h.spring = kept_spring, h.state = kept_state;
+  h.history = kept_history;
+  h.width = kept_history ? width : 0;
   return h;
 }
 }  // namespace
@@ -283,7 +300,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   // All of the build's scratch: the kept history, the grids, the search output, the transpose
   // counts (about 130 B per particle in the 55k bed); in the lent memory where it fits.
   Arena arena(scratch);
-  const KeptHistory old = keep_history(start, partner, spring, state, arena);
+  const KeptHistory old =
+      keep_history(start, partner, spring, state, history, history_width_, arena);
   const double t_kept = omp_get_wtime();
   const int64_t nn = static_cast<int64_t>(n);
 
@@ -477,6 +495,17 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   resize_for_overwrite(partner, npairs);
   resize_for_overwrite(spring, npairs);
   resize_for_overwrite(state, npairs);
+  const size_t hw = size_t(history_width_);
+  resize_for_overwrite(history, npairs * hw);
+  // Pair pk takes the model history of the old list's pair ok, or none (ok < 0).
+  auto carry_history = [&](uint32_t pk, int64_t ok) {
+    if (hw == 0) return;
+    Vec3* to = history.data() + size_t(pk) * hw;
+    if (ok >= 0 && old.history)
+      std::copy_n(old.history + size_t(ok) * hw, hw, to);
+    else
+      std::fill_n(to, hw, Vec3{});
+  };
 
   const double t_search = omp_get_wtime();
   // Copy lists into place and carry history over from the previous list.
@@ -508,6 +537,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
           spring[pk] = Vec3{};
           state[pk] = 0;
         }
+        carry_history(pk, ok);
       }
       continue;
     }
@@ -517,7 +547,10 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       partner[pk] = j;
       spring[pk] = Vec3{};
       state[pk] = 0;
-      if (!had_list) continue;
+      if (!had_list) {
+        carry_history(pk, -1);
+        continue;
+      }
       const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
       int64_t ok = -1;
       if (oi < old.n) ok = find_sorted(old.partner, old.start[oi], old.start[oi + 1], oj);
@@ -526,6 +559,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         spring[pk] = old.spring[ok];
         state[pk] = old.state[ok];
       }
+      carry_history(pk, ok);
     }
   }
 
@@ -577,8 +611,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
 
 size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(tstart) +
-         bytes(tpos) + bytes(x_at_build_) + bytes(extra_skin_) + bytes(level_) +
+  return bytes(start) + bytes(partner) + bytes(spring) + bytes(state) + bytes(history) +
+         bytes(tstart) + bytes(tpos) + bytes(x_at_build_) + bytes(extra_skin_) + bytes(level_) +
          bytes(chunk_thread_) + bytes(chunk_offset_);
 }
 

@@ -131,6 +131,14 @@ class NeighborList {
   // rebuild carries over only pairs with a state bit.
   std::vector<Vec3> spring;
   std::vector<uint8_t> state;  // PairStateBits
+  // The contact model's own per-pair history beyond the spring (its laws declare it, e.g. the
+  // rolling spring of core/rolling_resistance.hpp): history_width() Vec3 per pair, pair k's at
+  // [k w, (k + 1) w); zero while state is 0 and carried over a rebuild as the spring is. Empty
+  // for a width of 0, the default.
+  std::vector<Vec3> history;
+  int history_width() const { return history_width_; }
+  // Sets the width (0 to 4); the next build sizes `history` for it.
+  void set_history_width(int width);
   // Transpose: the pairs in which particle j is the partner occupy the slots
   // [tstart[j], tstart[j+1]) of the transposed order, pair indices ascending; pair k sits at
   // slot tpos[k], so the force stage can write each pair's contribution to its partner where
@@ -190,6 +198,7 @@ class NeighborList {
   double skin_ = 0, reach_ = 0;
   std::vector<double> type_reach_;
   int n_types_ = 0;
+  int history_width_ = 0;
   size_t builds_ = 0, own_scratch_bytes_ = 0;
   std::vector<Vec3> x_at_build_;
   std::vector<float> extra_skin_;

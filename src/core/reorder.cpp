@@ -45,6 +45,7 @@ std::vector<uint32_t> space_filling_order(const std::vector<Vec3>& x,
 void permute_wall_history(WallHistory& h, const std::vector<uint32_t>& order) {
   std::vector<bool> done;
   permute_rows_in_place(h.slots, kWallSlots, order, done);
+  if (h.width > 0) permute_rows_in_place(h.history, kWallSlots * size_t(h.width), order, done);
 }
 
 }  // namespace pellet

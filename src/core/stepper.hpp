@@ -42,16 +42,22 @@
 #include "core/cohesion.hpp"
 #include "core/contact_laws.hpp"
 #include "core/reorder.hpp"
+#include "core/rolling_resistance.hpp"
 #include "core/system.hpp"
 #include "core/vec4.hpp"
 
 namespace pellet {
 
-template <class Cohesion>
+// Cohesion and Rolling: the contact model's laws beyond the spring-dashpot and friction
+// (core/cohesion.hpp, core/rolling_resistance.hpp); the empty NoCohesion and NoRolling compile
+// to none of their code.
+template <class Cohesion, class Rolling = NoRolling>
 class Stepper {
  public:
-  explicit Stepper(Cohesion cohesion = {}) : coh_(std::move(cohesion)) {}
+  explicit Stepper(Cohesion cohesion = {}, Rolling rolling = {})
+      : coh_(std::move(cohesion)), roll_(std::move(rolling)) {}
   const Cohesion& cohesion() const { return coh_; }
+  const Rolling& rolling() const { return roll_; }
 
   // Advances the system by `steps` time steps: the same arithmetic as `steps` calls of step(),
   // bit for bit, but each step's corrector and the next step's predictor run as one pass over
@@ -80,6 +86,7 @@ class Stepper {
 
   // Computes forces at the current state (first call, or after the state was edited).
   void prime(System& s) {
+    declare_history(s);
     rebuild(s, /*allow_reorder=*/false);
     pack_partners(s);
     forces(s, /*half_step=*/false);
@@ -100,7 +107,21 @@ class Stepper {
   }
 
  private:
-  Cohesion coh_;
+  // Empty laws (NoCohesion, NoRolling) take no room: a dry stepper is one byte.
+  [[no_unique_address]] Cohesion coh_;
+  [[no_unique_address]] Rolling roll_;
+
+  // The lists and the wall slots carry the history the laws declare (Rolling::history Vec3 per
+  // contact); a system that held another width starts that history from zero.
+  static void declare_history(System& s) {
+    constexpr int width = Rolling::history;
+    if (s.pairs.history_width() != width) s.pairs.set_history_width(width);
+    WallHistory& h = s.wall_history;
+    if (h.width != width || h.history.size() != h.slots.size() * size_t(width)) {
+      h.width = width;
+      h.history.assign(h.slots.size() * size_t(width), Vec3{});
+    }
+  }
   // How far ahead the force stages prefetch scattered records (tuned on the 55k paper bed).
   static constexpr uint32_t kPairPrefetchAhead = 16;  // listed pairs
   static constexpr uint32_t kPrefetchAhead = 6;       // wall-stage particles
@@ -352,11 +373,18 @@ class Stepper {
       if (!std::all_of(row, row + kWallSlots, is_empty_slot)) carried_row[i] = n_carried++;
     }
     std::vector<WallSlot> carried(size_t(n_carried) * kWallSlots);
+    const size_t hw = size_t(kWallSlots) * size_t(h.width);  // model history per row
+    std::vector<Vec3> carried_history(size_t(n_carried) * hw);
     for (size_t i = 0; i < n; ++i)
-      if (carried_row[i] >= 0)
-        std::copy_n(h.of(static_cast<size_t>(s.walls.near_slot(i))), kWallSlots,
-                    carried.data() + size_t(carried_row[i]) * kWallSlots);
+      if (carried_row[i] >= 0) {
+        const size_t from = static_cast<size_t>(s.walls.near_slot(i));
+        std::copy_n(h.of(from), kWallSlots, carried.data() + size_t(carried_row[i]) * kWallSlots);
+        if (hw)
+          std::copy_n(h.history_of(from, 0), hw,
+                      carried_history.data() + size_t(carried_row[i]) * hw);
+      }
     std::vector<WallSlot>().swap(h.slots);
+    std::vector<Vec3>().swap(h.history);
     s.walls.build_candidates(s.particles, s.time);
     const std::vector<uint32_t>& near = s.walls.mesh_candidates();
     h.resize(near.size());
@@ -369,6 +397,13 @@ class Stepper {
         std::copy_n(carried.data() + size_t(c) * kWallSlots, kWallSlots, to);
       else
         std::fill_n(to, kWallSlots, WallSlot{});
+      if (hw) {
+        Vec3* hto = h.history_of(static_cast<size_t>(q), 0);
+        if (c >= 0)
+          std::copy_n(carried_history.data() + size_t(c) * hw, hw, hto);
+        else
+          std::fill_n(hto, hw, Vec3{});
+      }
     }
   }
 
@@ -420,6 +455,8 @@ class Stepper {
           const size_t n_types = static_cast<size_t>(s.contacts.n_types());
           const law::PairMaterial* const materials = s.contacts.pair_materials();
           const Cohesion& coh = coh_;
+          const Rolling& roll = roll_;
+          Vec3* const rolling = Rolling::enabled ? nl.history.data() : nullptr;  // M_k per pair
           for (int64_t ii = begin; ii < end; ++ii) {
             const uint32_t i = static_cast<uint32_t>(ii);
             const PartnerData& pi = pd[i];
@@ -451,6 +488,7 @@ class Stepper {
                     if (!bridge_alive(true, gap, coh.pair_rupture_gap(ti, pj.type))) {
                       state[k] = 0;
                       springs[k] = {};
+                      if constexpr (Rolling::enabled) rolling[k] = {};
                       share[tpos[k]] = {};
                       continue;
                     }
@@ -460,12 +498,14 @@ class Stepper {
                     share[tpos[k]] = {(-f).vec3(), {}};
                     state[k] = kBridgeAlive;
                     springs[k] = {};
+                    if constexpr (Rolling::enabled) rolling[k] = {};
                     continue;
                   }
                 }
                 if (st) {
                   state[k] = 0;
                   springs[k] = {};
+                  if constexpr (Rolling::enabled) rolling[k] = {};
                   share[tpos[k]] = {};
                 }
                 continue;
@@ -509,7 +549,16 @@ class Stepper {
               const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
               fi += f;
               tqi -= bi * dxf;
-              share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
+              if constexpr (Rolling::enabled) {
+                V4 mk = V4::of(rolling[k]);
+                const V4 mr =
+                    law::rolling_torque(roll.pair(ti, pj.type), nrm, whi - whj, c.fn, dt, mk);
+                rolling[k] = mk.vec3();
+                tqi += mr;
+                share[tpos[k]] = {(-f).vec3(), (-bj * dxf - mr).vec3()};
+              } else {
+                share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
+              }
               state[k] = st;
             }
             force[i] = fi.vec3();
@@ -604,8 +653,16 @@ class Stepper {
       slot_of[h] = (k >= 0 && slots[k].state != 0) ? k : -1;
       if (slot_of[h] >= 0) used[k] = true;
     }
+    // The slot's model history (Rolling::history Vec3), zeroed with the slot.
+    auto slot_history = [&](int k) { return s.wall_history.history_of(size_t(row), k); };
+    auto clear_history = [&](int k) {
+      if constexpr (Rolling::enabled) std::fill_n(slot_history(k), Rolling::history, Vec3{});
+    };
     for (int k = 0; k < kWallSlots; ++k)
-      if (!used[k] && slots[k].state) slots[k] = WallSlot{};
+      if (!used[k] && slots[k].state) {
+        slots[k] = WallSlot{};
+        clear_history(k);
+      }
     Vec3 f{}, tq{};
     const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
     const double mi = pi.mass;
@@ -632,10 +689,12 @@ class Stepper {
             f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
             sl.state = kBridgeAlive;
             sl.spring = {};
+            clear_history(slot_of[h]);
             continue;
           }
         }
         sl = WallSlot{};
+        clear_history(slot_of[h]);
         continue;
       }
       // Particle at t + dt/2 (its half-step velocities; at prime the kicks are 0 and this is the
@@ -662,6 +721,15 @@ class Stepper {
                               vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching));
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);
+      if constexpr (Rolling::enabled) {
+        // The spin relative to the wall's material: a mesh turns at its pose's omega, a plane
+        // does not turn.
+        const Vec3 w_wall = hit.wall >= half.n_planes
+                                ? half.walls->pose(hit.wall - half.n_planes).omega_world
+                                : Vec3{};
+        tq += law::rolling_torque(roll_.wall(pi.type), hit.normal, pi.w_half - w_wall, c.fn, s.dt,
+                                  *slot_history(slot_of[h]));
+      }
       sl.state = kTouching;
       if constexpr (Cohesion::enabled) {  // touching: bridge_alive holds (gap < 0)
         f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;

@@ -40,6 +40,11 @@ struct TimestepReport {
   // and t_c / 10 (2e-3 m/s).
   double dt_packed_spin = 0;
   std::string packed_spin_pair;
+  // With rolling resistance (core/rolling_resistance.hpp): the rolling spring-dashpot's limit for
+  // one contact, EpsdRolling::stable_dt (s); infinite without. With k_r = 2.25 k_n mu_r^2 R^2 it
+  // lies above dt_stable unless mu_r is about 1 or more.
+  double dt_rolling = INFINITY;
+  std::string rolling_pair;
   std::vector<std::string> lines;  // one per pair: t_c and the stability limits
 };
 

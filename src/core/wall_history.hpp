@@ -48,11 +48,27 @@ inline bool is_empty_slot(const WallSlot& sl) {
 // touch any particle); a scene of mesh walls only keeps one row per mesh candidate
 // (WallSet::mesh_candidates()), so the few particles near the pan hold history and the wall
 // stage reads it contiguously. wall_history_row() (system.hpp) gives a particle's row.
+// The contact model's own history beyond the spring (NeighborList::history's counterpart) sits in
+// `history`: `width` Vec3 per slot, row i's at [i kWallSlots width, (i + 1) kWallSlots width),
+// zero while its slot is free. Empty for a width of 0, the default.
 struct WallHistory {
   std::vector<WallSlot> slots;  // kWallSlots per row
-  void resize(size_t rows) { slots.resize(rows * kWallSlots); }
+  std::vector<Vec3> history;
+  int width = 0;
+  void resize(size_t rows) {
+    slots.resize(rows * kWallSlots);
+    history.resize(rows * kWallSlots * size_t(width));
+  }
+  size_t rows() const { return slots.size() / kWallSlots; }
   WallSlot* of(size_t i) { return slots.data() + i * kWallSlots; }
   const WallSlot* of(size_t i) const { return slots.data() + i * kWallSlots; }
+  // Slot k of row i's model history (width Vec3).
+  Vec3* history_of(size_t i, int k) {
+    return history.data() + (i * kWallSlots + size_t(k)) * size_t(width);
+  }
+  const Vec3* history_of(size_t i, int k) const {
+    return history.data() + (i * kWallSlots + size_t(k)) * size_t(width);
+  }
 };
 
 // Slot of `hits` contact with (wall, normal) among the particle's slots, or a free one; -1 when

@@ -30,7 +30,9 @@ constexpr char kMagic[8] = {'P', 'E', 'L', 'L', 'E', 'T', 'C', 'K'};
 // (core/wall_history.hpp); version 1 files (one row per particle) are converted on load.
 // Version 3: the pair list's extra skins (NeighborList::extra_skin) follow x_at_build; a file
 // of version 1 or 2 has none (its lists were built without).
-constexpr uint32_t kVersion = 3;
+// Version 4: the contact model's own history (NeighborList::history, WallHistory::history) with
+// its width ends NLST and WHST; a file of an earlier version has none (width 0).
+constexpr uint32_t kVersion = 4;
 
 // v[tpos[k]] -> out[k], when v holds one value per pair in the transposed order.
 // One part (the force or the torque) of each partner share, in pair order.
@@ -205,6 +207,8 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
   w.put_vec(nl.state);
   w.put_vec(nl.tstart);
   w.put_vec(nl.transposed_pairs());
+  w.put<int32_t>(nl.history_width());
+  w.put_vec(nl.history);
 
   w.tag("WHST");  // field by field: WallSlot has padding
   const std::vector<WallSlot>& slots = s.wall_history.slots;
@@ -215,6 +219,8 @@ void write_payload(Writer& w, const System& s, const CheckpointMeta& meta) {
     w.put<uint16_t>(sl.wall);
     w.put<uint8_t>(sl.state);
   }
+  w.put<int32_t>(s.wall_history.width);
+  w.put_vec(s.wall_history.history);
 
   w.tag("WALL");
   const WallSet::Snapshot ws = s.walls.snapshot();
@@ -305,6 +311,8 @@ struct Loaded {
   std::vector<uint32_t> start, partner, tstart, tpair;
   std::vector<Vec3> spring;
   std::vector<uint8_t> state;
+  int32_t history_width = 0, wall_history_width = 0;  // the model's history per contact (Vec3)
+  std::vector<Vec3> history, wall_history;
   std::vector<WallSlot> slots;
   WallSet::Snapshot walls;
 };
@@ -391,6 +399,10 @@ void read_payload(Reader& r, Loaded& L, uint32_t version) {
   r.get_vec(L.state, "neighbor state");
   r.get_vec(L.tstart, "neighbor tstart");
   r.get_vec(L.tpair, "neighbor tpair");
+  if (version >= 4) {
+    L.history_width = r.get<int32_t>("neighbor history width");
+    r.get_vec(L.history, "neighbor history");
+  }
 
   r.expect_tag("WHST");
   const uint64_t ns = r.get<uint64_t>("wall history size");
@@ -401,6 +413,10 @@ void read_payload(Reader& r, Loaded& L, uint32_t version) {
     sl.spring = r.get<Vec3>("wall slot spring");
     sl.wall = r.get<uint16_t>("wall slot wall");
     sl.state = r.get<uint8_t>("wall slot state");
+  }
+  if (version >= 4) {
+    L.wall_history_width = r.get<int32_t>("wall history width");
+    r.get_vec(L.wall_history, "wall model history");
   }
 
   r.expect_tag("WALL");
@@ -528,6 +544,18 @@ void check_consistency(const Reader& r, const Loaded& L) {
   for (size_t k = 0; k < npairs; ++k)
     if (L.state[k] == 0 && std::memcmp(&L.spring[k], &kZeroSpring, sizeof(Vec3)) != 0)
       bad("neighbor history: pair " + std::to_string(k) + " holds a spring but no contact state");
+  if (L.history_width < 0 || L.history_width > 4 || L.wall_history_width < 0 ||
+      L.wall_history_width > 4)
+    bad("contact model history width out of [0, 4]");
+  const size_t hw = size_t(L.history_width), whw = size_t(L.wall_history_width);
+  if (L.history.size() != npairs * hw) bad("neighbor model history does not match the list");
+  for (size_t k = 0; k < npairs; ++k)
+    for (size_t c = 0; c < hw && L.state[k] == 0; ++c)
+      if (std::memcmp(&L.history[k * hw + c], &kZeroSpring, sizeof(Vec3)) != 0)
+        bad("neighbor history: pair " + std::to_string(k) +
+            " holds model history but no contact state");
+  if (L.wall_history.size() != L.slots.size() * whw)
+    bad("wall model history does not match the wall history");
   if (L.primed && (L.start.size() != n + 1 || L.pair_force_j.size() != npairs ||
                    L.pair_torque_j.size() != npairs || L.kick_v.size() != L.kick_w.size()))
     bad("primed, but the force scratch does not match the neighbor list");
@@ -717,7 +745,11 @@ void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   // Back to the transposed order; a pair out of contact contributes zero (the force stage
   // writes a pair's slot only while it interacts).
   s.partner_share = to_transposed_order(L.pair_force_j, L.pair_torque_j, nl.tpos, nl.state);
+  nl.set_history_width(L.history_width);
+  nl.history = std::move(L.history);
   s.wall_history.slots = std::move(L.slots);
+  s.wall_history.width = L.wall_history_width;
+  s.wall_history.history = std::move(L.wall_history);
   s.walls.restore(std::move(L.walls));
   // The scene asks for another skin (e.g. run.skin = auto at another dt): take it; both lists
   // are rebuilt at the next step (the bookkeeping of their builds is dropped).

@@ -164,8 +164,9 @@ void check_run_size(const Scene& sc, const BuiltScene& b) {
   }
 }
 
-template <class Cohesion>
-int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion>& stepper, const RunOptions& opt) {
+template <class Cohesion, class Rolling>
+int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper,
+             const RunOptions& opt) {
   System& s = b.system;
   const bool wet = Cohesion::enabled;
   const fs::path dir = sc.output.dir;
@@ -432,6 +433,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                  ts.dt_packed, ts.tc_min / ts.dt_packed, ts.dt_packed_spin,
                  ts.tc_min / ts.dt_packed_spin, ts.dt_tangential);
     std::fprintf(stderr, "  normal dashpot velocity: %s\n", sc.run.dashpot_velocity.c_str());
+    if (std::isfinite(ts.dt_rolling))
+      std::fprintf(
+          stderr,
+          "  rolling resistance: EPSD, mu_r = %g (wall %g), eta_r = %g; the rolling "
+          "spring's stability limit %.3e s (%s)\n",
+          sc.contact.rolling_friction,
+          sc.pan.rolling_friction >= 0 ? sc.pan.rolling_friction : sc.contact.rolling_friction,
+          sc.contact.rolling_damping, ts.dt_rolling, ts.rolling_pair.c_str());
     for (const DiscreteDampingLine& l : b.discrete_damping)
       if (l.derived && l.name == ts.tc_min_pair)
         std::fprintf(stderr,

@@ -21,6 +21,7 @@ struct PanSpec {
   double tilt_deg = 50;  // gradient angle: pan bottom to horizontal (deg)
   double rpm = 39;       // spin (rev/min)
   double kn = -1, restitution = -1, friction = -1;  // wall material; < 0 = the particles'
+  double rolling_friction = -1;                     // wall mu_r; < 0 = contact.rolling_friction
   double contact_angle_deg = 0;                     // liquid contact angle on the pan surface (deg)
 };
 
@@ -51,6 +52,10 @@ struct ContactSpec {
   // Re-derive the normal damping for the discrete scheme at the run's dt, so that an isolated
   // head-on collision gives the law's restitution (core/discrete_restitution.hpp).
   bool discrete_damping = true;
+  // Rolling resistance (core/rolling_resistance.hpp, EPSD): mu_r (0 = none, the paper's model)
+  // and the rolling dashpot's fraction of critical damping eta_r.
+  double rolling_friction = 0;
+  double rolling_damping = 0.3;
 };
 
 struct LiquidSpec {

@@ -260,6 +260,17 @@ law::DashpotVelocity dashpot_velocity(const Scene& sc) {
                                                 : law::DashpotVelocity::half_step;
 }
 
+bool scene_has_rolling(const Scene& sc) {
+  return sc.contact.rolling_friction > 0 || sc.pan.rolling_friction > 0;
+}
+
+EpsdRolling scene_rolling(const Scene& sc, const BuiltScene& b) {
+  const double wall =
+      sc.pan.rolling_friction >= 0 ? sc.pan.rolling_friction : sc.contact.rolling_friction;
+  return EpsdRolling(b.system.contacts, b.type_radius, b.type_mass, sc.contact.rolling_friction,
+                     wall, sc.contact.rolling_damping);
+}
+
 void set_pan_motion(BuiltScene& b, bool spinning) {
   PanMotion m = b.spinning;
   if (!spinning) {  // at rest in the pose it starts to spin from, at settle_end
@@ -390,6 +401,17 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
                   spin ? " of the spins" : "", s.dt, ts.tc_min / s.dt,
                   (spin ? ts.packed_spin_pair : ts.packed_pair).c_str());
     b.notes.push_back(note);
+  }
+  if (scene_has_rolling(sc)) {
+    b.timestep.dt_rolling = scene_rolling(sc, b).stable_dt(&b.timestep.rolling_pair);
+    if (s.dt > b.timestep.dt_rolling) {
+      char w[300];
+      std::snprintf(w, sizeof w,
+                    "dt = %.3e s is beyond the rolling spring's stability limit %.3e s (%s): the "
+                    "rolling torques will oscillate; lower contact.rolling_friction or run.dt",
+                    s.dt, b.timestep.dt_rolling, b.timestep.rolling_pair.c_str());
+      b.warnings.push_back(w);
+    }
   }
   for (const DiscreteDampingLine& l : b.discrete_damping)
     if (!l.derived) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/discrete_restitution.hpp"
+#include "core/rolling_resistance.hpp"
 #include "core/system.hpp"
 #include "core/timestep.hpp"
 #include "geometry/stl.hpp"
@@ -50,6 +51,11 @@ double auto_skin(double r_min, double dt);
 law::Damping contact_damping(const Scene& scene);
 // run.dashpot_velocity as the law's enum (validated: "half_step" or "predicted").
 law::DashpotVelocity dashpot_velocity(const Scene& scene);
+// Whether the scene has rolling resistance (contact.rolling_friction or pan.rolling_friction >
+// 0), and its law: EPSD with the scene's mu_r (pan.rolling_friction at the wall), eta_r, and the
+// built scene's springs, radii and masses.
+bool scene_has_rolling(const Scene& scene);
+EpsdRolling scene_rolling(const Scene& scene, const BuiltScene& built);
 
 // The pan's motion at time t: at rest until settle_end, then spinning with phase 0 there.
 void set_pan_motion(BuiltScene& b, bool spinning);

@@ -132,6 +132,9 @@ const std::vector<Key>& keys() {
                     [](Scene& s) -> double& { return s.pan.restitution; }));
     k.push_back(dbl("pan.friction", "-", "wall friction coefficient (-1 = contact.friction)",
                     [](Scene& s) -> double& { return s.pan.friction; }));
+    k.push_back(dbl("pan.rolling_friction", "-",
+                    "wall rolling friction coefficient mu_r (-1 = contact.rolling_friction)",
+                    [](Scene& s) -> double& { return s.pan.rolling_friction; }));
     k.push_back(dbl("pan.contact_angle", "deg", "liquid contact angle on the pan",
                     [](Scene& s) -> double& { return s.pan.contact_angle_deg; }));
     // [particles]
@@ -195,6 +198,16 @@ const std::vector<Key>& keys() {
                     [](Scene& s) -> double& { return s.contact.restitution; }));
     k.push_back(dbl("contact.friction", "-", "Coulomb friction coefficient",
                     [](Scene& s) -> double& { return s.contact.friction; }));
+    k.push_back(dbl("contact.rolling_friction", "-",
+                    "rolling friction coefficient mu_r of the EPSD rolling resistance: a rolling "
+                    "spring whose torque is capped at mu_r R* F_n, so a sphere rolling on a flat "
+                    "decelerates at 5/7 mu_r g and rests on a slope of tan a < mu_r (0 = none, as "
+                    "in the paper)",
+                    [](Scene& s) -> double& { return s.contact.rolling_friction; }));
+    k.push_back(dbl("contact.rolling_damping", "-",
+                    "the rolling dashpot as a fraction of critical damping, eta_r in [0, 1] (off "
+                    "while the rolling torque is at its cap)",
+                    [](Scene& s) -> double& { return s.contact.rolling_damping; }));
     k.push_back(boolean("contact.clamp_attractive",
                         "clamp the normal force at zero (no dashpot suction)",
                         [](Scene& s) -> bool& { return s.contact.clamp_attractive; }));
@@ -364,6 +377,10 @@ void validate(Scene& s) {
   require(c.restitution > 0 && c.restitution <= 1, "contact.restitution",
           "must be in (0, 1] (is " + fmt(c.restitution) + ")", s);
   require(c.friction >= 0, "contact.friction", "must be >= 0 (is " + fmt(c.friction) + ")", s);
+  require(c.rolling_friction >= 0, "contact.rolling_friction",
+          "must be >= 0 (is " + fmt(c.rolling_friction) + ")", s);
+  require(c.rolling_damping >= 0 && c.rolling_damping <= 1, "contact.rolling_damping",
+          "must be in [0, 1] (is " + fmt(c.rolling_damping) + ")", s);
   require(c.damping == "model" || c.damping == "exact_clamped", "contact.damping",
           "'" + c.damping + "' is not one of model, exact_clamped", s);
   require(c.damping != "exact_clamped" || c.clamp_attractive, "contact.damping",
@@ -375,6 +392,8 @@ void validate(Scene& s) {
   require(pan.restitution == -1 || (pan.restitution > 0 && pan.restitution <= 1), "pan.restitution",
           "must be in (0, 1] or -1", s);
   require(pan.friction == -1 || pan.friction >= 0, "pan.friction", "must be >= 0 or -1", s);
+  require(pan.rolling_friction == -1 || pan.rolling_friction >= 0, "pan.rolling_friction",
+          "must be >= 0 or -1", s);
   require(pan.mesh_scale > 0, "pan.mesh_scale", "must be > 0", s);
   try {
     parse_mesh_axis(pan.mesh_axis);
@@ -531,10 +550,24 @@ std::map<std::string, std::string> scene_text_values(const std::string& text) {
   }
   return v;
 }
+// Keys that later builds added with a default that reproduces what earlier builds did: a
+// checkpoint whose scene lacks one ran with its default.
+bool absent_means_default(const std::string& key) {
+  return key == "contact.rolling_friction" || key == "contact.rolling_damping" ||
+         key == "pan.rolling_friction";
+}
 bool may_change_on_resume(const std::string& key) {
   return key == "run.duration" || key == "run.threads" || key == "run.guards" ||
          key == "run.force_dt" || key == "run.max_overlap" || key == "particles.bed" ||
          key.rfind("output.", 0) == 0;
+}
+
+// A key's default as the effective scene text writes it.
+std::string default_value(const std::string& key) {
+  const Scene defaults;
+  for (const auto& k : keys())
+    if (k.name == key) return k.get(defaults);
+  return "(none)";
 }
 }  // namespace
 
@@ -544,7 +577,9 @@ std::vector<std::string> resume_differences(const std::string& checkpoint_text,
   std::vector<std::string> out;
   auto value = [](const std::map<std::string, std::string>& m, const std::string& k) {
     const auto it = m.find(k);
-    return it == m.end() ? std::string("(none)") : it->second;
+    if (it != m.end()) return it->second;
+    if (absent_means_default(k)) return default_value(k);
+    return std::string("(none)");
   };
   std::map<std::string, bool> keys_seen;
   for (const auto& [k, _] : a) keys_seen[k] = true;

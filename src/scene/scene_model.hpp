@@ -2,6 +2,8 @@
 // Stepper for a scene and sets up what its model needs, so the run, the accuracy report, the
 // benchmarks and the tests never wire a model themselves.
 //  - dry: Stepper<NoCohesion> (no bridge code is instantiated);
+//  - rolling friction (contact.rolling_friction or pan.rolling_friction > 0): EpsdRolling, else
+//    NoRolling (no rolling code, no rolling history);
 //  - wet: the liquid bridges as a table (BridgeCohesion) or, with liquid.table = false, the direct
 //    law (BridgeCohesionDirect); the neighbour list and the wall candidates first get the
 //    bridges' reach (their rupture gaps per type pair), so a stretched bridge stays listed until
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "core/bridge_cohesion.hpp"
+#include "core/rolling_resistance.hpp"
 #include "core/stepper.hpp"
 #include "scene/scene.hpp"
 #include "scene/scene_build.hpp"
@@ -29,13 +32,11 @@ struct SceneModelReport {
   std::string bridges;
 };
 
-// Calls run(stepper) with the scene's Stepper, its reach set in b.system; returns what run
-// returns.
-template <class Run>
-decltype(auto) with_scene_stepper(const Scene& sc, BuiltScene& b, Run&& run,
-                                  SceneModelReport* report = nullptr) {
+template <class Rolling, class Run>
+decltype(auto) with_scene_cohesion(const Scene& sc, BuiltScene& b, Rolling rolling, Run&& run,
+                                   SceneModelReport* report) {
   if (!sc.liquid.wet()) {
-    Stepper<NoCohesion> st;
+    Stepper<NoCohesion, Rolling> st({}, std::move(rolling));
     return run(st);
   }
   BridgeCohesion coh(bridge_setup(sc, b));
@@ -52,11 +53,22 @@ decltype(auto) with_scene_stepper(const Scene& sc, BuiltScene& b, Run&& run,
     report->bridges = line;
   }
   if (sc.liquid.table) {
-    Stepper<BridgeCohesion> st(std::move(coh));
+    Stepper<BridgeCohesion, Rolling> st(std::move(coh), std::move(rolling));
     return run(st);
   }
-  Stepper<BridgeCohesionDirect> st(BridgeCohesionDirect(bridge_setup(sc, b)));
+  Stepper<BridgeCohesionDirect, Rolling> st(BridgeCohesionDirect(bridge_setup(sc, b)),
+                                            std::move(rolling));
   return run(st);
+}
+
+// Calls run(stepper) with the scene's Stepper, its reach set in b.system; returns what run
+// returns.
+template <class Run>
+decltype(auto) with_scene_stepper(const Scene& sc, BuiltScene& b, Run&& run,
+                                  SceneModelReport* report = nullptr) {
+  if (scene_has_rolling(sc))
+    return with_scene_cohesion(sc, b, scene_rolling(sc, b), std::forward<Run>(run), report);
+  return with_scene_cohesion(sc, b, NoRolling{}, std::forward<Run>(run), report);
 }
 
 }  // namespace pellet

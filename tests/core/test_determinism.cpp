@@ -61,6 +61,24 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   expect_same_state(a, b);
 }
 
+// With rolling resistance (its torques, and its history carried over the rebuilds) as well.
+TEST(Determinism, RollingResistanceGivesBitIdenticalResultsOnOneAndTwoThreads) {
+  const int saved = omp_get_max_threads();
+  System a = settling_box(5), b = settling_box(5);
+  const double r = 0.001, m = 2600 * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+  const EpsdRolling rolling(a.contacts, {r}, {m}, 0.2, 0.2, 0.3);
+  omp_set_num_threads(1);
+  Stepper<NoCohesion, EpsdRolling>({}, rolling).run(a, 3000);
+  omp_set_num_threads(2);
+  Stepper<NoCohesion, EpsdRolling>({}, rolling).run(b, 3000);
+  omp_set_num_threads(saved);
+  ASSERT_GT(a.pairs.builds(), 3u);
+  size_t wound = 0;
+  for (const Vec3& mk : a.pairs.history) wound += norm2(mk) > 0;
+  ASSERT_GT(wound, 20u) << "rolling springs in the landing bed";
+  expect_same_state(a, b);
+}
+
 // The stages hand the threads dynamic chunks of particles (Stepper::chunk_of): with 3 threads,
 // and with the thread count changed between steps, every particle is still computed once, so
 // the result is the one thread's.

@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "core/rolling_resistance.hpp"
 #include "core/stepper.hpp"
 #include "geometry/mesh_generators.hpp"
 #include "geometry/wall_mesh.hpp"
@@ -121,6 +122,8 @@ void expect_bit_identical(const System& a, const System& b) {
   EXPECT_TRUE(same_bits(a.pairs.partner, b.pairs.partner));
   EXPECT_TRUE(same_bits(a.pairs.spring, b.pairs.spring)) << "pair springs";
   EXPECT_TRUE(same_bits(a.pairs.state, b.pairs.state));
+  EXPECT_TRUE(same_bits(a.pairs.history, b.pairs.history)) << "pair model history";
+  EXPECT_TRUE(same_bits(a.wall_history.history, b.wall_history.history)) << "wall model history";
   ASSERT_EQ(a.wall_history.slots.size(), b.wall_history.slots.size());
   for (size_t k = 0; k < a.wall_history.slots.size(); ++k) {
     const WallSlot &s = a.wall_history.slots[k], &t = b.wall_history.slots[k];
@@ -135,10 +138,14 @@ void expect_bit_identical(const System& a, const System& b) {
 }
 
 // Runs `first` steps, checkpoints, runs `second` more (A); loads the checkpoint into `fresh`
-// (the same scene, not run) and runs `second` steps (B); A and B must agree bit for bit.
-void check_resume(System a, System fresh, uint64_t first, uint64_t second, const char* name) {
+// (the same scene, not run) and runs `second` steps (B); A and B must agree bit for bit. With
+// `rolling`, its law's history (one Vec3 per contact) is in the checkpoint too.
+template <class Rolling = NoRolling>
+void check_resume(System a, System fresh, uint64_t first, uint64_t second, const char* name,
+                  Rolling rolling = {}) {
   const fs::path file = scratch_dir() / name;
-  Stepper<NoCohesion>().run(a, first);
+  using St = Stepper<NoCohesion, Rolling>;
+  St({}, rolling).run(a, first);
   const size_t builds_at_ckpt = a.pairs.builds(), wall_builds_at_ckpt = a.walls.builds();
   ASSERT_GE(builds_at_ckpt, 3u) << "a reordering must happen before the checkpoint";
   // The checkpoint must carry live contact history, or the test would prove little.
@@ -148,13 +155,20 @@ void check_resume(System a, System fresh, uint64_t first, uint64_t second, const
   ASSERT_GT(touching, 10u) << "particle contacts at the checkpoint";
   ASSERT_GT(wall_touching, 5u) << "wall contacts at the checkpoint";
   ASSERT_FALSE(a.pairs.extra_skin().empty()) << "the fastest particles' extra skins";
+  if constexpr (Rolling::enabled) {
+    size_t rolling_pairs = 0, rolling_walls = 0;
+    for (const Vec3& m : a.pairs.history) rolling_pairs += norm2(m) > 0;
+    for (const Vec3& m : a.wall_history.history) rolling_walls += norm2(m) > 0;
+    ASSERT_GT(rolling_pairs, 10u) << "rolling springs at the checkpoint";
+    ASSERT_GT(rolling_walls, 5u) << "rolling springs at the walls at the checkpoint";
+  }
   io::CheckpointMeta meta;
   meta.scene_text = "[scene]\nname = \"test\"\n";
   meta.frames_written = 12;
   meta.next_frame_time = 0.125;
   meta.next_checkpoint_time = 0.5;
   io::save_checkpoint(file.string(), a, meta);
-  Stepper<NoCohesion>().run(a, second);
+  St({}, rolling).run(a, second);
   ASSERT_GE(a.pairs.builds(), builds_at_ckpt + 2)
       << "a reordering must happen after the checkpoint";
   if (!a.walls.meshes.empty()) {
@@ -178,12 +192,25 @@ void check_resume(System a, System fresh, uint64_t first, uint64_t second, const
   io::save_checkpoint(again.string(), fresh, got);
   EXPECT_TRUE(bytes_of(file) == bytes_of(again)) << "re-saved checkpoint differs";
 
-  Stepper<NoCohesion>().run(fresh, second);
+  St({}, rolling).run(fresh, second);
   expect_bit_identical(a, fresh);
+}
+
+// The rolling resistance of the boxes' particles (one type; radius 2 mm for its parameters).
+EpsdRolling box_rolling(const System& s) {
+  const double r = 0.002, m = 2600 * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+  return EpsdRolling(s.contacts, {r}, {m}, 0.1, 0.1, 0.3);
 }
 
 TEST(Checkpoint, ResumeInPlaneBoxIsBitIdentical) {
   check_resume(plane_box(200), plane_box(200), 800, 400, "plane.ckpt");
+}
+
+TEST(Checkpoint, ResumeWithRollingResistanceIsBitIdentical) {
+  const System plane = plane_box(200);
+  check_resume(plane, plane, 800, 400, "plane_rolling.ckpt", box_rolling(plane));
+  const System mesh = mesh_box(3.0);
+  check_resume(mesh, mesh, 400, 400, "mesh_rolling.ckpt", box_rolling(mesh));
 }
 
 TEST(Checkpoint, ResumeInSpinningMeshBoxIsBitIdentical) {

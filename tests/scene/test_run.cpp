@@ -625,6 +625,35 @@ TEST(RunEndToEnd, AWetRunKeepsItsStretchedBridgesListed) {
   EXPECT_GT(stretched, 5u) << "no bridge stretched beyond the skin";
 }
 
+// Rolling resistance through the production path: the run reports its law and limit, and a dry
+// bed settling in the resting pan comes to rest, spins included (kinetic plus rotational energy
+// below 1e-15 J after 1.5 s; 3e-22 J when measured). Twisting about a contact normal is not
+// resisted, but this bed holds no particle that twists.
+TEST(RunEndToEnd, RollingResistanceBringsASettlingBedToRest) {
+  const fs::path out = kDir / "rolling";
+  int rc = -1;
+  const std::string text =
+      pelletizer_output("run " + tiny_scene(0.001) +
+                            " --liquid.water_content=0 --particles.settle_time=1.5 --output.fps=10 "
+                            "--contact.rolling_friction=0.1 --output.dir=" +
+                            out.string(),
+                        &rc);
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("rolling resistance: EPSD, mu_r = 0.1"), std::string::npos) << text;
+  std::ifstream log(out / "log.csv");
+  std::string line, header;
+  std::getline(log, header);
+  ASSERT_EQ(header.rfind("time,kinetic,rotational,", 0), 0u) << header;
+  double kinetic = -1, rotational = -1;
+  for (std::string row; std::getline(log, row);) {
+    double t = 0, k = 0, r = 0;
+    if (std::sscanf(row.c_str(), "%lf,%lf,%lf", &t, &k, &r) == 3 && t < 1.5)
+      kinetic = k, rotational = r;  // the last frame before the pan spins
+  }
+  ASSERT_GE(kinetic, 0) << "no frame before the spin";
+  EXPECT_LT(kinetic + rotational, 1e-15);
+}
+
 // SIGTERM while the run is still setting up (placing 300,000 spheres and checking each against
 // the pan takes seconds) ends it at once: killed before anything is written, or, if set-up was
 // over, stopped with its checkpoint.

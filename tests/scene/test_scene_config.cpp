@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "scene/scene_config.hpp"
 
@@ -76,6 +78,12 @@ TEST(SceneConfig, ErrorsNameTheKeyAndTheSource) {
   EXPECT_NE(error_of(e).find("contact.restitution"), std::string::npos) << error_of(e);
   const std::string mu = write_cfg("m.cfg", "[contact]\nfriction = -0.1\n");
   EXPECT_NE(error_of(mu).find("contact.friction"), std::string::npos);
+  for (const char* bad : {"--contact.rolling_friction=-0.1", "--contact.rolling_damping=1.5",
+                          "--pan.rolling_friction=-2"}) {
+    const std::string m = error_of("", {bad});
+    const std::string key = std::string(bad).substr(2, std::string(bad).find('=') - 2);
+    EXPECT_NE(m.find(key), std::string::npos) << bad << ": " << m;
+  }
   const std::string stl = write_cfg("s.cfg", "[pan]\nmesh = no_such_pan.stl\n");
   EXPECT_NE(error_of(stl).find("no_such_pan.stl"), std::string::npos) << error_of(stl);
   EXPECT_NE(error_of(stl).find("pan.mesh"), std::string::npos);
@@ -126,5 +134,31 @@ TEST(SceneCli, BadInputExitsNonZeroAndWritesNothing) {
   EXPECT_NE(text.find("stability limit"), std::string::npos) << text;
 }
 
+}  // namespace
+}  // namespace pellet
+
+namespace pellet {
+namespace {
+// A checkpoint from a build without the rolling keys resumes with them at their defaults (which
+// reproduce that build's physics); any other missing key still counts as a change.
+TEST(SceneConfig, ResumeTakesAnAbsentRollingKeyAsItsDefault) {
+  auto without = [](const std::string& text, const std::string& key) {
+    std::istringstream in(text);
+    std::string out;
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind(key + " = ", 0) != 0) out += line + "\n";
+    return out;
+  };
+  const std::string now = load_scene("", {}).effective_text;
+  std::string old = without(now, "rolling_friction");
+  old = without(old, "rolling_damping");
+  ASSERT_NE(old, now);
+  EXPECT_TRUE(resume_differences(old, now).empty());
+  const std::string rolling = load_scene("", {"--contact.rolling_friction=0.1"}).effective_text;
+  const std::vector<std::string> d = resume_differences(old, rolling);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], "contact.rolling_friction: 0 -> 0.1");
+  EXPECT_FALSE(resume_differences(without(now, "discrete_damping"), now).empty());
+}
 }  // namespace
 }  // namespace pellet
