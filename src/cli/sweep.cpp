@@ -295,8 +295,7 @@ int sweep_main(int argc, char** argv) {
       records[k].status = "failed";
       write_index(dir, o.axes, runs, records);
       // The shared bed does not fit this run's pan (or charge): say how to settle each run.
-      const bool bed_misfit =
-          !bed_each && std::string(e.what()).find("particles.bed") != std::string::npos;
+      const bool bed_misfit = !bed_each && dynamic_cast<const BedError*>(&e) != nullptr;
       throw SceneError(
           "sweep run " + r.name + ": " + e.what() +
           (bed_misfit ? " (give --bed none to fill and settle each run in its own pan)" : ""));

@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace pellet {
 namespace {
@@ -499,7 +500,6 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   resize_for_overwrite(history, npairs * hw);
   // Pair pk takes the model history of the old list's pair ok, or none (ok < 0).
   auto carry_history = [&](uint32_t pk, int64_t ok) {
-    if (hw == 0) return;
     Vec3* to = history.data() + size_t(pk) * hw;
     if (ok >= 0 && old.history)
       std::copy_n(old.history + size_t(ok) * hw, hw, to);
@@ -508,60 +508,69 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
   };
 
   const double t_search = omp_get_wtime();
-  // Copy lists into place and carry history over from the previous list.
+  // Copy lists into place and carry history over from the previous list; with_history: the model
+  // history too (a separate instantiation, so a list without it runs the plain loop).
   const bool remap = !old_index.empty();
+  auto copy_lists = [&](auto with_history) {
+    constexpr bool kHistory = decltype(with_history)::value;
 #pragma omp parallel for schedule(static)
-  for (int64_t ii = 0; ii < nn; ++ii) {
-    const uint32_t i = static_cast<uint32_t>(ii);
-    const int64_t c = ii / kSearchChunk;
-    const uint32_t base = start[i], count = start[i + 1] - base;
-    const uint32_t* src =
-        out_of_thread[chunk_thread_[c]] + chunk_offset_[c] + (base - start[c * kSearchChunk]);
-    if (had_list && !remap && i < old.n) {
-      // Same indices as at the last build: both lists of i are sorted by partner, so one merge
-      // walk carries the history over; a pair whose owner changed (one of its particles
-      // moved to another cell) is looked up in the other particle's old list.
-      uint32_t o = old.start[i];
-      const uint32_t oe = old.start[i + 1];
+    for (int64_t ii = 0; ii < nn; ++ii) {
+      const uint32_t i = static_cast<uint32_t>(ii);
+      const int64_t c = ii / kSearchChunk;
+      const uint32_t base = start[i], count = start[i + 1] - base;
+      const uint32_t* src =
+          out_of_thread[chunk_thread_[c]] + chunk_offset_[c] + (base - start[c * kSearchChunk]);
+      if (had_list && !remap && i < old.n) {
+        // Same indices as at the last build: both lists of i are sorted by partner, so one merge
+        // walk carries the history over; a pair whose owner changed (one of its particles
+        // moved to another cell) is looked up in the other particle's old list.
+        uint32_t o = old.start[i];
+        const uint32_t oe = old.start[i + 1];
+        for (uint32_t k = 0; k < count; ++k) {
+          const uint32_t j = src[k];
+          const uint32_t pk = base + k;
+          partner[pk] = j;
+          while (o < oe && old.partner[o] < j) ++o;
+          int64_t ok = (o < oe && old.partner[o] == j) ? int64_t(o) : -1;
+          if (ok < 0 && j < old.n) ok = find_sorted(old.partner, old.start[j], old.start[j + 1], i);
+          if (ok >= 0) {
+            spring[pk] = old.spring[ok];
+            state[pk] = old.state[ok];
+          } else {
+            spring[pk] = Vec3{};
+            state[pk] = 0;
+          }
+          if constexpr (kHistory) carry_history(pk, ok);
+        }
+        continue;
+      }
       for (uint32_t k = 0; k < count; ++k) {
         const uint32_t j = src[k];
         const uint32_t pk = base + k;
         partner[pk] = j;
-        while (o < oe && old.partner[o] < j) ++o;
-        int64_t ok = (o < oe && old.partner[o] == j) ? int64_t(o) : -1;
-        if (ok < 0 && j < old.n) ok = find_sorted(old.partner, old.start[j], old.start[j + 1], i);
+        spring[pk] = Vec3{};
+        state[pk] = 0;
+        if (!had_list) {
+          if constexpr (kHistory) carry_history(pk, -1);
+          continue;
+        }
+        const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
+        int64_t ok = -1;
+        if (oi < old.n) ok = find_sorted(old.partner, old.start[oi], old.start[oi + 1], oj);
+        if (ok < 0 && oj < old.n)
+          ok = find_sorted(old.partner, old.start[oj], old.start[oj + 1], oi);
         if (ok >= 0) {
           spring[pk] = old.spring[ok];
           state[pk] = old.state[ok];
-        } else {
-          spring[pk] = Vec3{};
-          state[pk] = 0;
         }
-        carry_history(pk, ok);
+        if constexpr (kHistory) carry_history(pk, ok);
       }
-      continue;
     }
-    for (uint32_t k = 0; k < count; ++k) {
-      const uint32_t j = src[k];
-      const uint32_t pk = base + k;
-      partner[pk] = j;
-      spring[pk] = Vec3{};
-      state[pk] = 0;
-      if (!had_list) {
-        carry_history(pk, -1);
-        continue;
-      }
-      const uint32_t oi = remap ? old_index[i] : i, oj = remap ? old_index[j] : j;
-      int64_t ok = -1;
-      if (oi < old.n) ok = find_sorted(old.partner, old.start[oi], old.start[oi + 1], oj);
-      if (ok < 0 && oj < old.n) ok = find_sorted(old.partner, old.start[oj], old.start[oj + 1], oi);
-      if (ok >= 0) {
-        spring[pk] = old.spring[ok];
-        state[pk] = old.state[ok];
-      }
-      carry_history(pk, ok);
-    }
-  }
+  };
+  if (hw)
+    copy_lists(std::true_type{});
+  else
+    copy_lists(std::false_type{});
 
   const double t_history = omp_get_wtime();
   // Transpose: a counting sort by partner, pair indices ascending within each particle. Each

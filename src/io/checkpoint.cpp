@@ -721,6 +721,8 @@ std::string checkpoint_scene_text(const std::string& path) {
   return read_checked(path, nullptr).meta.scene_text;
 }
 
+uint64_t checkpoint_step(const std::string& path) { return read_checked(path, nullptr).step; }
+
 void load_checkpoint(const std::string& path, System& s, CheckpointMeta& meta) {
   Loaded L = read_checked(path, &s);
 

@@ -59,4 +59,9 @@ CheckpointBed load_checkpoint_bed(const std::string& path);
 // checked as load_checkpoint checks it. Throws std::runtime_error naming `path`.
 std::string checkpoint_scene_text(const std::string& path);
 
+// The step a checkpoint was saved at (its file checked as load_checkpoint checks it), e.g. to
+// set the scene's pan in motion or at rest before loading it. Throws std::runtime_error naming
+// `path`.
+uint64_t checkpoint_step(const std::string& path);
+
 }  // namespace pellet::io

@@ -194,15 +194,10 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
                    stale, dir.c_str());
   }
   if (opt.resume) {
-    // The checkpoint holds the pan's motion at its time: at rest (settling) or spinning.
-    try {
-      set_pan_motion(b, false);
-      io::load_checkpoint(ckpt.string(), s, meta);
-    } catch (const std::runtime_error& e) {
-      if (std::string(e.what()).find("motion omega") == std::string::npos) throw;
-      set_pan_motion(b, true);
-      io::load_checkpoint(ckpt.string(), s, meta);
-    }
+    // The checkpoint holds the pan's motion at its step: at rest (settling) or spinning; the
+    // scene's pan must be in the same motion for it to load.
+    set_pan_motion(b, int64_t(io::checkpoint_step(ckpt.string())) >= settle_step);
+    io::load_checkpoint(ckpt.string(), s, meta);
     if (meta.scene_text != sc.effective_text && !opt.quiet)
       std::fprintf(stderr, "note: the scene differs from the one the checkpoint was made with\n");
     set_pan_motion(b, int64_t(s.step) >= settle_step);

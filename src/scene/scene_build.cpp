@@ -167,7 +167,7 @@ void place_bed(const Scene& sc, BuiltScene& b) {
     return std::string(t);
   };
   auto fail = [&](const std::string& why) {
-    throw SceneError("particles.bed = " + sc.particles.bed + " (" + path + "): " + why);
+    throw BedError("particles.bed = " + sc.particles.bed + " (" + path + "): " + why);
   };
   io::CheckpointBed bed;
   try {

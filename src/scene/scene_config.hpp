@@ -14,6 +14,11 @@ namespace pellet {
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// particles.bed cannot start this scene: not found or unreadable, or its particles do not fit
+// this scene's classes, counts or pan.
+struct BedError : SceneError {
+  using SceneError::SceneError;
+};
 
 // Reads `path` (may be empty: defaults only) and applies `overrides` ("--section.key=value"
 // or "section.key=value"). Validates everything; throws SceneError.
