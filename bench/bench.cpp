@@ -154,7 +154,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C, R>& st, uint64_t 
     size_t parked = 0;
     double vmax = 0;
     for (size_t i = 0; i < s.particles.size(); ++i) {
-      if (is_parked(s.particles, i))
+      if (s.particles.parked(i))
         ++parked;
       else
         vmax = std::max(vmax, norm(s.particles.v[i]));
@@ -227,7 +227,7 @@ static void measure(const Scene& sc, BuiltScene& b, Stepper<C, R>& st, uint64_t 
               speed_before.push_back(norm(trial.particles.v[i]));
           spilled += park_spilled(trial, limits).size();
           for (size_t i = 0; i < speed_before.size(); ++i)
-            if (is_parked(trial.particles, i) && speed_before[i] > 0)
+            if (trial.particles.parked(i) && speed_before[i] > 0)
               spill_notes.push_back("id " + std::to_string(trial.particles.id[i]) + " at " +
                                     std::to_string(speed_before[i]).substr(0, 5) + " m/s");
           if (guard_failure.empty()) guard_failure = check_guards(trial, limits);

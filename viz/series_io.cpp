@@ -25,6 +25,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "src/io/frame_schema.hpp"  // the frames' array names (shared with the writer)
+
 namespace fs = std::filesystem;
 
 namespace pellet::viz {
@@ -244,21 +246,21 @@ ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_t
     ug->GetPoint(i, x);
     f.position[i] = {x[0], x[1], x[2]};
   }
-  read_scalars(point_array(ug, "radius", 1, vtu_path, true), f.radius);
-  read_scalars(point_array(ug, "id", 1, vtu_path, false), f.id);
-  read_scalars(point_array(ug, "size_class", 1, vtu_path, false), f.size_class);
-  read_vectors(point_array(ug, "velocity", 3, vtu_path, false), f.velocity);
-  read_vectors(point_array(ug, "angular_velocity", 3, vtu_path, false), f.angular_velocity);
-  read_vectors(point_array(ug, "force", 3, vtu_path, false), f.force);
-  read_scalars(point_array(ug, "coordination", 1, vtu_path, false), f.coordination);
-  read_scalars(point_array(ug, "bridges", 1, vtu_path, false), f.bridges);
-  read_scalars(point_array(ug, "wall", 1, vtu_path, false), f.wall);
+  read_scalars(point_array(ug, frame::kRadius, 1, vtu_path, true), f.radius);
+  read_scalars(point_array(ug, frame::kId, 1, vtu_path, false), f.id);
+  read_scalars(point_array(ug, frame::kSizeClass, 1, vtu_path, false), f.size_class);
+  read_vectors(point_array(ug, frame::kVelocity, 3, vtu_path, false), f.velocity);
+  read_vectors(point_array(ug, frame::kAngularVelocity, 3, vtu_path, false), f.angular_velocity);
+  read_vectors(point_array(ug, frame::kForce, 3, vtu_path, false), f.force);
+  read_scalars(point_array(ug, frame::kCoordination, 1, vtu_path, false), f.coordination);
+  read_scalars(point_array(ug, frame::kBridges, 1, vtu_path, false), f.bridges);
+  read_scalars(point_array(ug, frame::kWall, 1, vtu_path, false), f.wall);
   double v[3];
-  f.time = field_value(ug, "TIME", 1, v) ? v[0] : fallback_time;
-  const bool tilt = field_value(ug, "pan_tilt", 1, v);
+  f.time = field_value(ug, frame::kTime, 1, v) ? v[0] : fallback_time;
+  const bool tilt = field_value(ug, frame::kPanTilt, 1, v);
   if (tilt) f.pan_tilt = v[0];
-  if (field_value(ug, "pan_phase", 1, v)) f.pan_phase = v[0];
-  const bool origin = field_value(ug, "pan_origin", 3, v);
+  if (field_value(ug, frame::kPanPhase, 1, v)) f.pan_phase = v[0];
+  const bool origin = field_value(ug, frame::kPanOrigin, 3, v);
   if (origin) f.pan_origin = {v[0], v[1], v[2]};
   f.has_pan_pose = tilt && origin;
   // Particles the simulator took out of the run (spilled over the rim) sit parked 100 m below
@@ -331,22 +333,22 @@ void require_arrays(const ParticleFrame& f, const std::vector<std::string>& name
       f.source.empty() ? std::string("frame at t = ") + std::to_string(f.time) : f.source;
   for (const auto& name : names) {
     bool ok = true;
-    if (name == "radius")
+    if (name == frame::kRadius)
       ok = f.radius.size() == f.size();
-    else if (name == "id")
+    else if (name == frame::kId)
       ok = f.id.size() == f.size();
-    else if (name == "size_class")
+    else if (name == frame::kSizeClass)
       ok = f.size_class.size() == f.size();
-    else if (name == "velocity")
+    else if (name == frame::kVelocity)
       ok = f.velocity.size() == f.size();
-    else if (name == "wall")
+    else if (name == frame::kWall)
       ok = f.wall.size() == f.size();
-    else if (name == "pan_tilt" || name == "pan_origin")
+    else if (name == frame::kPanTilt || name == frame::kPanOrigin)
       ok = f.has_pan_pose;
     else
       throw std::logic_error("require_arrays: unknown array " + name);
     if (!ok) {
-      const bool field = name == "pan_tilt" || name == "pan_origin";
+      const bool field = name == frame::kPanTilt || name == frame::kPanOrigin;
       throw std::runtime_error(src + ": missing " + (field ? "field data" : "point array") + " '" +
                                name + "'");
     }
@@ -363,22 +365,22 @@ void write_particle_vtu(const ParticleFrame& f, const std::string& path, bool id
     ug->InsertNextCell(VTK_VERTEX, 1, &id);
   }
   if (id_int64)
-    add_scalars<vtkTypeInt64Array>(ug, "id", f.id, n);
+    add_scalars<vtkTypeInt64Array>(ug, frame::kId, f.id, n);
   else
-    add_scalars<vtkIntArray>(ug, "id", f.id, n);
-  add_scalars<vtkDoubleArray>(ug, "radius", f.radius, n);
-  add_scalars<vtkIntArray>(ug, "size_class", f.size_class, n);
-  add_vectors(ug, "velocity", f.velocity, n);
-  add_vectors(ug, "angular_velocity", f.angular_velocity, n);
-  add_vectors(ug, "force", f.force, n);
-  add_scalars<vtkIntArray>(ug, "coordination", f.coordination, n);
-  add_scalars<vtkIntArray>(ug, "bridges", f.bridges, n);
-  add_scalars<vtkIntArray>(ug, "wall", f.wall, n);
-  add_field(ug, "TIME", {f.time});
+    add_scalars<vtkIntArray>(ug, frame::kId, f.id, n);
+  add_scalars<vtkDoubleArray>(ug, frame::kRadius, f.radius, n);
+  add_scalars<vtkIntArray>(ug, frame::kSizeClass, f.size_class, n);
+  add_vectors(ug, frame::kVelocity, f.velocity, n);
+  add_vectors(ug, frame::kAngularVelocity, f.angular_velocity, n);
+  add_vectors(ug, frame::kForce, f.force, n);
+  add_scalars<vtkIntArray>(ug, frame::kCoordination, f.coordination, n);
+  add_scalars<vtkIntArray>(ug, frame::kBridges, f.bridges, n);
+  add_scalars<vtkIntArray>(ug, frame::kWall, f.wall, n);
+  add_field(ug, frame::kTime, {f.time});
   if (f.has_pan_pose) {
-    add_field(ug, "pan_tilt", {f.pan_tilt});
-    add_field(ug, "pan_phase", {f.pan_phase});
-    add_field(ug, "pan_origin", {f.pan_origin.x, f.pan_origin.y, f.pan_origin.z});
+    add_field(ug, frame::kPanTilt, {f.pan_tilt});
+    add_field(ug, frame::kPanPhase, {f.pan_phase});
+    add_field(ug, frame::kPanOrigin, {f.pan_origin.x, f.pan_origin.y, f.pan_origin.z});
   }
   write_ug(ug, path);
 }
@@ -391,7 +393,7 @@ void write_pan_vtu(const TriMesh& mesh, const std::string& path, double time) {
     vtkIdType ids[3] = {t[0], t[1], t[2]};
     ug->InsertNextCell(VTK_TRIANGLE, 3, ids);
   }
-  add_field(ug, "TIME", {time});
+  add_field(ug, frame::kTime, {time});
   write_ug(ug, path);
 }
 

@@ -201,7 +201,7 @@ int run(const Options& o) {
   double ke_t = 0, ke_r = 0, mass_spread = 0;
   Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < p.size(); ++i) {
-    if (is_parked(p, i)) {
+    if (p.parked(i)) {
       ++parked;
       continue;
     }

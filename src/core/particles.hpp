@@ -47,6 +47,17 @@ struct ParticleStore {
     return x.size() - 1;
   }
 
+  // Parked: taken out of the run (it went over the pan's rim) but kept, so that ids and the
+  // arrays stay as they were. Its state is mass = inv_mass = 0, which only park() sets: no force
+  // moves it, it adds no energy, and the force stages leave it out of their type tables.
+  bool parked(size_t i) const { return mass[i] == 0 && inv_mass[i] == 0; }
+  // Parks particle i at `where` (m; far from everything, so it has no contact), at rest.
+  void park(size_t i, const Vec3& where) {
+    x[i] = where;
+    v[i] = w[i] = f[i] = t[i] = Vec3{};
+    mass[i] = inv_mass[i] = inv_inertia[i] = 0;
+  }
+
   // Reorders every array so that new index k holds old particle order[k].
   void permute(const std::vector<uint32_t>& order);
 };

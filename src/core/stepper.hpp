@@ -308,7 +308,7 @@ class Stepper {
     std::vector<double> type_radius(nt, 0.0), type_mass(nt, 0.0);
     bool uniform = nt > 0;
     for (size_t i = 0; i < p.size(); ++i) {
-      if (p.mass[i] == 0) continue;  // parked
+      if (p.parked(i)) continue;
       const size_t t = p.type[i];
       if (t >= nt) {
         uniform = false;

@@ -21,6 +21,7 @@
 #include <type_traits>
 
 #include "io/atomic_file.hpp"
+#include "io/frame_schema.hpp"
 
 namespace pellet::io {
 
@@ -76,7 +77,7 @@ void add_field_data(vtkUnstructuredGrid* grid, const FieldData& field) {
     for (int c = 0; c < components; ++c) a->SetValue(c, v[c]);
     fd->AddArray(a);
   };
-  add("TIME", &field.time, 1);
+  add(frame::kTime, &field.time, 1);
   for (const auto& [name, v] : field.scalars) add(name, &v, 1);
   for (const auto& [name, v] : field.vectors) {
     const double xyz[3] = {v.x, v.y, v.z};

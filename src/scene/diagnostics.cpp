@@ -18,7 +18,7 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vecto
   if (bridges) bridges->assign(n, 0);
   if (wall) wall->assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
-    if (is_parked(p, i)) continue;  // inv_inertia 0: its 0 / 0 would make the sum NaN
+    if (p.parked(i)) continue;  // inv_inertia 0: its 0 / 0 would make the sum NaN
     st.kinetic += 0.5 * p.mass[i] * norm2(p.v[i]);
     st.rotational += 0.5 * norm2(p.w[i]) / p.inv_inertia[i];
     st.potential -= p.mass[i] * dot(s.gravity, p.x[i]);
@@ -57,15 +57,13 @@ FrameStats frame_stats(System& s, std::vector<int32_t>* coordination, std::vecto
   return st;
 }
 
-bool is_parked(const ParticleStore& p, size_t i) { return p.mass[i] == 0 && p.inv_mass[i] == 0; }
-
 std::vector<std::string> park_spilled(System& s, const GuardLimits& g) {
   std::vector<std::string> reports;
   if (!g.has_pan || s.walls.meshes.empty()) return reports;
   ParticleStore& p = s.particles;
   const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
   for (size_t i = 0; i < p.size(); ++i) {
-    if (is_parked(p, i)) continue;
+    if (p.parked(i)) continue;
     const Vec3 xb = pose.to_body(p.x[i]);
     const double m = p.radius[i];
     // Within 4 radii of the rim top, a centre beyond the wall's radius has gone over the edge.
@@ -86,10 +84,7 @@ std::vector<std::string> park_spilled(System& s, const GuardLimits& g) {
 }
 
 void park(ParticleStore& p, size_t i, const Vec3& origin) {
-  // No mass, no motion, far from everything, so no contact and no energy.
-  p.x[i] = origin + Vec3{0, 0, -100.0 - 0.05 * double(p.id[i])};
-  p.v[i] = p.w[i] = p.f[i] = p.t[i] = Vec3{};
-  p.mass[i] = p.inv_mass[i] = p.inv_inertia[i] = 0;
+  p.park(i, origin + Vec3{0, 0, -100.0 - 0.05 * double(p.id[i])});
 }
 
 GuardLimits guard_limits(const Scene& sc, const BuiltScene& b) {
@@ -125,7 +120,7 @@ std::string check_guards(const System& s, const GuardLimits& g) {
   const bool pan = g.has_pan && !s.walls.meshes.empty();
   const PanPose pose = pan ? pan_pose_at(s.walls.meshes[0].motion, s.time) : PanPose{};
   for (size_t i = 0; i < p.size(); ++i) {
-    if (is_parked(p, i)) continue;
+    if (p.parked(i)) continue;
     if (pan) {
       const Vec3 xb = pose.to_body(p.x[i]);
       const double m = p.radius[i];
@@ -199,7 +194,7 @@ SettleCheck settle_check(const System& s, const GuardLimits& g, double omega) {
   const ParticleStore& p = s.particles;
   double sum = 0;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (is_parked(p, i)) continue;
+    if (p.parked(i)) continue;
     sum += norm2(p.v[i]);
     ++c.particles;
   }

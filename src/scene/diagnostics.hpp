@@ -47,8 +47,7 @@ GuardLimits guard_limits(const Scene& sc, const BuiltScene& b);
 // Particles that went over the pan's open rim are reported and parked (taken out of the run:
 // massless, at rest, far below the pan): a pan that spills is physics, not a failure.
 std::vector<std::string> park_spilled(System& s, const GuardLimits& g);
-bool is_parked(const ParticleStore& p, size_t i);
-// Parks particle i: massless, at rest, 100 m (plus 5 cm per id) below `origin` (the pan's).
+// Parks particle i (ParticleStore::park) 100 m (plus 5 cm per id) below `origin` (the pan's).
 void park(ParticleStore& p, size_t i, const Vec3& origin);
 
 // Empty when all is well; otherwise the diagnostic.
@@ -59,8 +58,8 @@ std::string check_guards(const System& s, const GuardLimits& g);
 // charge is still falling or sliding from the fill: the settling did not finish, and the start
 // of the spinning run carries that motion. A settled charge in the resting pan is at rest: the
 // quick scene's bed at about 1e-6 m/s median; its rms speed of 3-8 mm/s, against a rim speed of
-// 0.57 m/s, is carried by a dozen fine doublets rolling in the pan's corner (the model has no
-// rolling resistance, model.md).
+// 0.57 m/s, is carried by a dozen fine doublets rolling in the pan's corner (the paper's model
+// has no rolling resistance; contact.rolling_friction > 0 brings them to rest).
 struct SettleCheck {
   double rms_speed = 0, rim_speed = 0;  // m/s
   size_t particles = 0;                 // in the pan

@@ -21,6 +21,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_log.hpp"
+#include "io/frame_schema.hpp"
 #include "io/output_series.hpp"
 #include "scene/diagnostics.hpp"
 #include "scene/scene_build.hpp"
@@ -48,11 +49,11 @@ struct ShownParticles {
   size_t parked = 0;
 
   explicit ShownParticles(const ParticleStore& p) {
-    for (size_t i = 0; i < p.size(); ++i) parked += is_parked(p, i);
+    for (size_t i = 0; i < p.size(); ++i) parked += p.parked(i);
     if (parked == 0) return;
     slot.assign(p.size(), -1);
     for (size_t i = 0; i < p.size(); ++i)
-      if (!is_parked(p, i)) {
+      if (!p.parked(i)) {
         slot[i] = int32_t(index.size());
         index.push_back(uint32_t(i));
       }
@@ -78,11 +79,12 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   const PanPose pose = pan_pose_at(s.walls.meshes[0].motion, s.time);
   io::FieldData field;
   field.time = s.time;
-  field.add("pan_tilt", s.walls.meshes[0].motion.tilt);
-  field.add("pan_phase", s.walls.meshes[0].motion.phase0 + s.walls.meshes[0].motion.omega * s.time);
-  field.add("pan_origin", s.walls.meshes[0].motion.origin);
+  field.add(frame::kPanTilt, s.walls.meshes[0].motion.tilt);
+  field.add(frame::kPanPhase,
+            s.walls.meshes[0].motion.phase0 + s.walls.meshes[0].motion.omega * s.time);
+  field.add(frame::kPanOrigin, s.walls.meshes[0].motion.origin);
   const ShownParticles shown(p);
-  if (shown.parked) field.add("parked", double(shown.parked));  // left out of the frame
+  if (shown.parked) field.add(frame::kParked, double(shown.parked));  // left out of the frame
   std::vector<Vec3> x, v, w, force;
   std::vector<int64_t> id;
   std::vector<double> radius;
@@ -91,15 +93,15 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   f.n = shown.count(p.size());
   f.positions = shown.of(p.x, x);
   f.field = field;
-  f.add("id", shown.of(p.id, id))
-      .add("radius", shown.of(p.radius, radius))
-      .add("size_class", shown.of(fa.size_class, size_class));
-  f.add("velocity", shown.of(p.v, v))
-      .add("angular_velocity", shown.of(p.w, w))
-      .add("force", shown.of(p.f, force));
-  f.add("coordination", shown.of(fa.coordination, coordination))
-      .add("bridges", shown.of(fa.bridges, bridges))
-      .add("wall", shown.of(fa.wall, wall));
+  f.add(frame::kId, shown.of(p.id, id))
+      .add(frame::kRadius, shown.of(p.radius, radius))
+      .add(frame::kSizeClass, shown.of(fa.size_class, size_class));
+  f.add(frame::kVelocity, shown.of(p.v, v))
+      .add(frame::kAngularVelocity, shown.of(p.w, w))
+      .add(frame::kForce, shown.of(p.f, force));
+  f.add(frame::kCoordination, shown.of(fa.coordination, coordination))
+      .add(frame::kBridges, shown.of(fa.bridges, bridges))
+      .add(frame::kWall, shown.of(fa.wall, wall));
   out.write_particles(f);
   out.write_pan(pose.body_to_world, pose.origin, field);
   if (wet && out.bridges()) {
@@ -113,7 +115,7 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
         gap.push_back(norm(p.x[i] - p.x[j]) - p.radius[i] - p.radius[j]);
       }
     });
-    out.write_bridges(io::Span<Vec3>{f.positions, f.n}, seg, {{"gap", gap.data()}}, field);
+    out.write_bridges(io::Span<Vec3>{f.positions, f.n}, seg, {{frame::kGap, gap.data()}}, field);
   }
   log.row({s.time, st.kinetic, st.rotational, st.potential, st.elastic, double(st.contacts),
            double(st.bridges), double(st.wall_contacts), wall_elapsed, steps_per_s});

@@ -211,7 +211,7 @@ void place_bed(const Scene& sc, BuiltScene& b) {
         p.add(x, q.radius[k], ps.density, q.type[k],
               to.dir_to_world(u) + cross(spin_to, x - to.origin), to.dir_to_world(wb) + spin_to);
     p.id[i] = q.id[k];
-    if (is_parked(q, k)) {
+    if (q.parked(k)) {
       park(p, i, to.origin);
       ++parked;
       continue;

@@ -22,7 +22,7 @@ TEST(Diagnostics, ParkedParticleLeavesEnergiesFinite) {
   s.particles.add({0, 0, -100}, 0.002, 2600, 0);
   ParticleStore& p = s.particles;
   p.mass[1] = p.inv_mass[1] = p.inv_inertia[1] = 0;  // as park_spilled leaves it
-  ASSERT_TRUE(is_parked(p, 1));
+  ASSERT_TRUE(p.parked(1));
   Stepper<NoCohesion> stepper;
   stepper.prime(s);  // builds the neighbour list frame_stats visits
   const FrameStats st = frame_stats(s, nullptr, nullptr);
@@ -89,9 +89,9 @@ TEST(Diagnostics, OverTheRimIsSpilledThroughTheWallIsAGuard) {
   const std::vector<std::string> spilled = park_spilled(s, g);
   ASSERT_EQ(spilled.size(), 1u);
   EXPECT_NE(spilled[0].find("particle id 1 "), std::string::npos) << spilled[0];
-  EXPECT_FALSE(is_parked(s.particles, 0));
-  EXPECT_TRUE(is_parked(s.particles, 1));
-  EXPECT_FALSE(is_parked(s.particles, 2));
+  EXPECT_FALSE(s.particles.parked(0));
+  EXPECT_TRUE(s.particles.parked(1));
+  EXPECT_FALSE(s.particles.parked(2));
   const std::string why = check_guards(s, g);
   EXPECT_NE(why.find("particle id 2 "), std::string::npos) << why;
   EXPECT_NE(why.find("outside the pan wall"), std::string::npos) << why;

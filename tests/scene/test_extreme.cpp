@@ -595,7 +595,7 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
   int upper = 0, rim = 0, live = 0;
   const double R = 0.5 * sc.pan.diameter;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (is_parked(p, i)) continue;
+    if (p.parked(i)) continue;
     ++live;
     out.finite = out.finite && isfinite(p.x[i]) && isfinite(p.v[i]) && isfinite(p.w[i]);
     out.max_speed = std::max(out.max_speed, norm(p.v[i]));
@@ -670,7 +670,7 @@ PanObserver watch_wall_side(WallSide& w) {
     ++w.samples;
     for (size_t i = 0; i < p.size(); ++i) {
       const Vec3 xb = pose.to_body(p.x[i]);
-      if (is_parked(p, i) || xb.z > top) continue;
+      if (p.parked(i) || xb.z > top) continue;
       uint32_t tri = 0;
       const Vec3 q = b.mesh->closest_point(xb, &tri);
       const double sd = dot(xb - q, b.mesh->normal(tri)) >= 0 ? norm(xb - q) : -norm(xb - q);
@@ -930,12 +930,12 @@ TEST(Extreme, SizeRatioSixteenNothingTunnelsOrIsSwallowed) {
     const ParticleStore& p = s.particles;
     worst_end = weight = 0;
     for (size_t i = 0; i < p.size(); ++i) {
-      if (is_parked(p, i)) continue;
+      if (p.parked(i)) continue;
       weight += p.mass[i] * g;
       if (p.radius[i] == 0.008) v16 = std::max(v16, norm(p.v[i])), m16 = p.mass[i];
       if (p.radius[i] < 0.002) continue;
       for (size_t j = 0; j < p.size(); ++j) {
-        if (p.radius[j] >= p.radius[i] || is_parked(p, j)) continue;
+        if (p.radius[j] >= p.radius[i] || p.parked(j)) continue;
         const double ratio = (p.radius[i] + p.radius[j] - norm(p.x[i] - p.x[j])) / p.radius[j];
         worst_end = std::max(worst_end, ratio);
         worst = std::max(worst, ratio);

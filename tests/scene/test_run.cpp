@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "cli_helpers.hpp"
@@ -18,6 +19,7 @@
 #include "geometry/mesh_generators.hpp"
 #include "geometry/stl.hpp"
 #include "io/checkpoint.hpp"
+#include "io/frame_schema.hpp"
 #include "io/pvd_series.hpp"
 #include "io/vtu_reader.hpp"
 #include "scene/scene_build.hpp"
@@ -613,7 +615,7 @@ TEST(RunEndToEnd, AWetRunKeepsItsStretchedBridgesListed) {
   size_t within = 0, stretched = 0;
   for (uint32_t i = 0; i < p.size(); ++i)
     for (uint32_t j = i + 1; j < p.size(); ++j) {
-      if (p.mass[i] == 0 || p.mass[j] == 0) continue;  // parked
+      if (p.parked(i) || p.parked(j)) continue;
       const double gap = norm(p.x[i] - p.x[j]) - p.radius[i] - p.radius[j];
       if (gap > reach[p.type[i] * nt + p.type[j]]) continue;
       ++within;
@@ -652,6 +654,51 @@ TEST(RunEndToEnd, RollingResistanceBringsASettlingBedToRest) {
   }
   ASSERT_GE(kinetic, 0) << "no frame before the spin";
   EXPECT_LT(kinetic + rotational, 1e-15);
+}
+
+// The frames hold exactly the arrays of io/frame_schema.hpp, with its components and types, and
+// README.md's output table names each of them.
+TEST(RunEndToEnd, FramesHoldTheSchemasArrays) {
+  const fs::path out = kDir / "schema";
+  ASSERT_EQ(pelletizer("run " + tiny_scene(0.02) + " --quiet --output.dir=" + out.string()), 0);
+  auto check = [](const std::vector<io::VtuArray>& got, const auto& schema, const char* what,
+                  bool all_required) {
+    std::set<std::string> names;
+    for (const io::VtuArray& a : got) {
+      names.insert(a.name);
+      bool known = false;
+      for (const frame::ArraySpec& spec : schema)
+        if (a.name == spec.name) {
+          known = true;
+          EXPECT_EQ(a.components, spec.components) << what << " " << a.name;
+          EXPECT_EQ(a.type, spec.type) << what << " " << a.name;
+        }
+      EXPECT_TRUE(known) << what << " array '" << a.name << "' is not in the schema";
+    }
+    if (!all_required) return;
+    for (const frame::ArraySpec& spec : schema) {
+      EXPECT_TRUE(names.count(spec.name)) << what << " lacks '" << spec.name << "'";
+    }
+  };
+  const io::VtuContents last = last_frame(out);
+  check(last.point_data, frame::kParticleArrays, "particle frame", true);
+  check(last.field_data, frame::kFieldData, "field data", false);  // parked: only once one is
+  for (const char* name : {frame::kTime, frame::kPanTilt, frame::kPanPhase, frame::kPanOrigin})
+    EXPECT_NE(last.field_array(name), nullptr) << name;
+  const auto bridges = io::PvdSeries::read(out / "bridges.pvd");
+  ASSERT_FALSE(bridges.empty());
+  const io::VtuContents b = io::read_vtu(out / bridges.back().file);
+  check(b.cell_data, frame::kBridgeArrays, "bridge frame", true);
+  std::ifstream readme(std::string(PELLET_SOURCE_DIR) + "/README.md");
+  const std::string text((std::istreambuf_iterator<char>(readme)), {});
+  auto named = [&](const auto& schema) {
+    for (const frame::ArraySpec& spec : schema)
+      EXPECT_NE(text.find("| `" + std::string(spec.name) + "` |"), std::string::npos)
+          << "README.md's output table does not name " << spec.name;
+  };
+  named(frame::kParticleArrays);
+  named(frame::kFieldData);
+  named(frame::kBridgeArrays);
 }
 
 // SIGTERM while the run is still setting up (placing 300,000 spheres and checking each against
