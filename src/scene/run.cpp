@@ -166,29 +166,48 @@ void check_run_size(const Scene& sc, const BuiltScene& b) {
   }
 }
 
-template <class Cohesion, class Rolling>
-int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper,
-             const RunOptions& opt) {
-  System& s = b.system;
-  const bool wet = Cohesion::enabled;
-  const fs::path dir = sc.output.dir;
-  const fs::path ckpt = dir / "checkpoint.bin";
-  const double dt = s.dt;
-  const int64_t settle_step = std::llround(b.settle_end / dt);
-  const int64_t end_step = std::llround(b.end_time / dt);
-  const double frame_every =
-      sc.output.fps > 0 ? 1.0 / sc.output.fps : std::numeric_limits<double>::infinity();
-  auto frame_step = [&](uint64_t k) {
-    return std::isfinite(frame_every) ? std::llround(k * frame_every / dt)
-                                      : (k == 0 ? 0 : end_step);
-  };
-  const std::vector<std::string> log_columns = {
-      "time",     "kinetic", "rotational",    "potential",  "elastic",
-      "contacts", "bridges", "wall_contacts", "wall_clock", "steps_per_s"};
-  io::CheckpointMeta meta;
-  std::optional<io::OutputSeries> out;
+// When the frames fall: frame k at frame_step(k), k = 0, 1, ... while that is <= end_step (the
+// first and the last only when output.fps = 0), and one more at the end when that falls between
+// two frames (by more than a step's rounding), so that a series always ends with the run's last
+// state.
+struct FrameClock {
+  double every = 0;  // s between frames (infinite for output.fps = 0)
+  double dt = 0;
+  int64_t end_step = 0;
+  uint64_t total = 2;      // frames a run writes in all
+  bool end_frame = false;  // the last frame is the extra one at the end
+
+  FrameClock(double fps, double dt_, int64_t end)
+      : every(fps > 0 ? 1.0 / fps : std::numeric_limits<double>::infinity()),
+        dt(dt_),
+        end_step(end) {
+    if (!std::isfinite(every)) return;
+    for (total = 0; step(total) <= end_step;) ++total;
+    end_frame = end_step - step(total - 1) > 1;
+    total += end_frame;
+  }
+  int64_t step(uint64_t k) const {
+    return std::isfinite(every) ? std::llround(k * every / dt) : (k == 0 ? 0 : end_step);
+  }
+};
+
+const std::vector<std::string> kLogColumns = {
+    "time",     "kinetic", "rotational",    "potential",  "elastic",
+    "contacts", "bridges", "wall_contacts", "wall_clock", "steps_per_s"};
+
+// The run's folder opened for its frames and log: a fresh run replaces an earlier one there, a
+// resume loads the checkpoint (the pan in the motion of its step) and keeps what came before it.
+struct RunOutput {
+  std::optional<io::OutputSeries> series;
   std::optional<io::CsvLog> log;
+  io::CheckpointMeta meta;
   uint64_t next_frame = 0;
+};
+RunOutput open_run_output(const Scene& sc, BuiltScene& b, const RunOptions& opt,
+                          const FrameClock& frames, int64_t settle_step, bool wet) {
+  System& s = b.system;
+  const fs::path dir = sc.output.dir, ckpt = dir / "checkpoint.bin";
+  RunOutput o;
   if (fs::is_directory(dir)) {  // a killed run's half-written files (never listed in a series)
     const size_t stale = io::remove_stale_temporaries(dir);
     if (stale && !opt.quiet)
@@ -199,18 +218,18 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
     // The checkpoint holds the pan's motion at its step: at rest (settling) or spinning; the
     // scene's pan must be in the same motion for it to load.
     set_pan_motion(b, int64_t(io::checkpoint_step(ckpt.string())) >= settle_step);
-    io::load_checkpoint(ckpt.string(), s, meta);
-    if (meta.scene_text != sc.effective_text && !opt.quiet)
+    io::load_checkpoint(ckpt.string(), s, o.meta);
+    if (o.meta.scene_text != sc.effective_text && !opt.quiet)
       std::fprintf(stderr, "note: the scene differs from the one the checkpoint was made with\n");
     set_pan_motion(b, int64_t(s.step) >= settle_step);
-    next_frame = meta.frames_written;
+    o.next_frame = o.meta.frames_written;
     // A checkpoint taken at a frame's step comes before that frame (written at the top of the
     // next pass), so a run killed after it has written the frame at the checkpoint's own time.
     // The resumed run writes it again: the series and the log then keep only what came before.
-    const bool frame_due = frame_step(next_frame) <= int64_t(s.step);
+    const bool frame_due = frames.step(o.next_frame) <= int64_t(s.step);
     const double keep_until = frame_due ? std::nextafter(s.time, -INFINITY) : s.time;
-    out.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, keep_until));
-    log.emplace(io::CsvLog::resume(dir / "log.csv", log_columns, keep_until));
+    o.series.emplace(io::OutputSeries::resume(dir, wet && sc.output.bridges, keep_until));
+    o.log.emplace(io::CsvLog::resume(dir / "log.csv", kLogColumns, keep_until));
     if (!opt.quiet)
       std::fprintf(stderr, "resumed at t = %.6g s (step %llu)\n", s.time,
                    (unsigned long long)s.step);
@@ -219,60 +238,129 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
     // A fresh run replaces an earlier one in its folder: frames (OutputSeries), log and the
     // checkpoint, which --resume would otherwise take up under this run's frames.
     const bool had_checkpoint = fs::remove(ckpt);
-    out.emplace(dir, wet && sc.output.bridges);
-    log.emplace(dir / "log.csv", log_columns);
-    if (!opt.quiet && (had_checkpoint || out->stale_files_removed() > 0))
+    o.series.emplace(dir, wet && sc.output.bridges);
+    o.log.emplace(dir / "log.csv", kLogColumns);
+    if (!opt.quiet && (had_checkpoint || o.series->stale_files_removed() > 0))
       std::fprintf(stderr,
                    "note: %s held an earlier run; this run replaces it (%zu files of its series%s "
                    "removed)\n",
-                   dir.c_str(), out->stale_files_removed(),
+                   dir.c_str(), o.series->stale_files_removed(),
                    had_checkpoint ? " and its checkpoint" : "");
   }
-  {
-    const TriangleMesh& m = b.mesh->mesh();
-    out->set_pan_mesh(m.vertices, m.triangles);
+  const TriangleMesh& m = b.mesh->mesh();
+  o.series->set_pan_mesh(m.vertices, m.triangles);
+  return o;
+}
+
+// The run's progress on stderr: on a terminal one line rewritten at most every 0.5 s; into a log
+// file a line per frame and at least one a minute; nothing with --quiet or output.progress off.
+class Progress {
+ public:
+  Progress(const Scene& sc, const BuiltScene& b, const RunOptions& opt, int64_t settle_step,
+           int64_t end_step)
+      : b_(b),
+        on_(sc.output.progress && !opt.quiet),
+        tty_(isatty(2)),
+        settle_step_(settle_step),
+        end_step_(end_step),
+        step0_(b.system.step),
+        t_start_(std::chrono::steady_clock::now()) {}
+
+  bool tty() const { return tty_; }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
   }
-  const auto t_start = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  };
-  double last_progress = -1, last_log_line = 0;
-  double next_ckpt = std::min(sc.output.first_checkpoint, sc.output.checkpoint_every);
-  // Frames a run writes in all: k = 0, 1, ... while frame_step(k) <= end_step (first and last
-  // only when output.fps = 0), and one more at the end when that falls between two frames (by
-  // more than a step's rounding), so that the series always ends with the run's last state.
-  uint64_t total_frames = 2;
-  bool end_frame = false;
-  if (std::isfinite(frame_every)) {
-    for (total_frames = 0; frame_step(total_frames) <= end_step;) ++total_frames;
-    end_frame = end_step - frame_step(total_frames - 1) > 1;
-    total_frames += end_frame;
+  uint64_t first_step() const { return step0_; }
+  // Steps per second since this run (or resume) began, and the wall time left at that rate (s).
+  std::pair<double, double> rate_and_eta() const {
+    const System& s = b_.system;
+    const double rate = (s.step - step0_) / std::max(elapsed(), 1e-9);
+    return {rate, std::max<int64_t>(end_step_ - int64_t(s.step), 0) / std::max(rate, 1e-9)};
   }
-  const uint64_t step0 = s.step;
-  // Steps per second since this run (or resume) began, and the wall time left at that rate.
-  auto rate_and_eta = [&] {
-    const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
-    return std::pair<double, double>{
-        rate, std::max<int64_t>(end_step - int64_t(s.step), 0) / std::max(rate, 1e-9)};
-  };
-  const bool tty = isatty(2);
-  // Writes the next frame and, into a log file, its line.
-  auto emit_frame = [&] {
+  // After frame `frame` of `total` was written.
+  void frame_written(uint64_t frame, uint64_t total) {
+    if (tty_ || !on_) return;
+    const System& s = b_.system;
     const auto [rate, eta] = rate_and_eta();
-    write_frame(sc, b, *out, *log, wet, elapsed(), rate);
-    ++next_frame;
-    if (!tty && sc.output.progress && !opt.quiet) {
-      last_log_line = elapsed();
-      std::fprintf(stderr, "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA %s\n",
-                   (unsigned long long)next_frame - 1, (unsigned long long)total_frames - 1, s.time,
-                   b.end_time, rate * s.particles.size(),
-                   s.step == step0 ? "?" : human_time(eta).c_str());
+    last_line_ = elapsed();
+    std::fprintf(stderr, "frame %llu/%llu  t = %.4f / %.4f s  %.3g particle-steps/s  ETA %s\n",
+                 (unsigned long long)frame, (unsigned long long)total - 1, s.time, b_.end_time,
+                 rate * s.particles.size(), s.step == step0_ ? "?" : human_time(eta).c_str());
+  }
+  // Between frames, after each stretch of steps.
+  void tick() {
+    if (!on_) return;
+    const System& s = b_.system;
+    const double now = elapsed();
+    const char* phase = int64_t(s.step) < settle_step_ ? "settling" : "spinning";
+    if (!tty_ && now - last_line_ > 60) {  // frames far apart: a line at least every minute
+      last_line_ = now;
+      const auto [rate, eta] = rate_and_eta();
+      std::fprintf(stderr, "  t = %.4f / %.4f s  %s  %.3g particle-steps/s  ETA %s\n", s.time,
+                   b_.end_time, phase, rate * s.particles.size(), human_time(eta).c_str());
     }
+    if (tty_ && now - last_redraw_ > 0.5) {
+      last_redraw_ = now;
+      const auto [rate, eta] = rate_and_eta();
+      std::fprintf(
+          stderr, "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ",
+          s.time, b_.end_time, phase, rate, rate * s.particles.size(), human_time(eta).c_str());
+    }
+  }
+
+ private:
+  const BuiltScene& b_;
+  bool on_, tty_;
+  int64_t settle_step_, end_step_;
+  uint64_t step0_;
+  std::chrono::steady_clock::time_point t_start_;
+  double last_line_ = 0, last_redraw_ = -1;
+};
+
+// The closing report: steps, rate, the stages' shares, spills and where the output is.
+void report_done(const Scene& sc, const System& s, const Progress& progress, int spilled) {
+  const double wall = progress.elapsed();
+  const StageTimes& t = s.times;
+  const uint64_t steps = s.step - progress.first_step();
+  std::fprintf(stderr,
+               "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: neighbours %.0f%%, "
+               "pairs %.0f%%, walls %.0f%%, predict+correct %.0f%%\n",
+               (unsigned long long)steps, human_time(wall).c_str(),
+               steps * double(s.particles.size()) / std::max(wall, 1e-9),
+               100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(),
+               100 * t.wall_forces / t.total(), 100 * (t.predict + t.correct) / t.total());
+  if (spilled)
+    std::fprintf(stderr,
+                 "%d particle(s) spilled over the rim and were taken out of the run (see above)\n",
+                 spilled);
+  std::fprintf(stderr, "output: %s (open particles.pvd and pan.pvd in ParaView)\n",
+               sc.output.dir.c_str());
+}
+
+// The run itself: settle in the resting pan until settle_step, spin to end_step; a frame at each
+// of the clock's steps, the guards and spills checked and progress shown every 200 steps or
+// sooner, checkpoints on the wall clock, and on SIGINT/SIGTERM a checkpoint and exit 130.
+template <class Cohesion, class Rolling>
+int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper,
+             const RunOptions& opt) {
+  System& s = b.system;
+  const bool wet = Cohesion::enabled;
+  const fs::path ckpt = fs::path(sc.output.dir) / "checkpoint.bin";
+  const int64_t settle_step = std::llround(b.settle_end / s.dt);
+  const int64_t end_step = std::llround(b.end_time / s.dt);
+  const FrameClock frames(sc.output.fps, s.dt, end_step);
+  RunOutput out = open_run_output(sc, b, opt, frames, settle_step, wet);
+  Progress progress(sc, b, opt, settle_step, end_step);
+  double next_ckpt = std::min(sc.output.first_checkpoint, sc.output.checkpoint_every);
+  auto emit_frame = [&] {
+    write_frame(sc, b, *out.series, *out.log, wet, progress.elapsed(),
+                progress.rate_and_eta().first);
+    progress.frame_written(out.next_frame++, frames.total);
   };
   auto save = [&] {
-    meta.scene_text = sc.effective_text;
-    meta.frames_written = next_frame;
-    io::save_checkpoint(ckpt.string(), s, meta);
+    out.meta.scene_text = sc.effective_text;
+    out.meta.frames_written = out.next_frame;
+    io::save_checkpoint(ckpt.string(), s, out.meta);
   };
   const GuardLimits limits = guard_limits(sc, b);
   int spilled = 0;
@@ -284,17 +372,18 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
       // Did the charge come to rest? (A run started from a bed with no settling is not asked,
       // nor one whose pan never spins: pan.rpm = 0 has no spin start to settle for.)
       // (Nor a finished run resumed: it said so when it ran.)
-      const bool finished_before = opt.resume && int64_t(step0) >= end_step;
+      const bool finished_before = opt.resume && int64_t(progress.first_step()) >= end_step;
       if (settle_step > 0 && b.spinning.omega != 0 && !finished_before) {
         const SettleCheck c = settle_check(s, limits, b.spinning.omega);
         if (!c.settled() || !opt.quiet)
-          std::fprintf(stderr, "%s%s\n", tty ? "\n" : "", settle_report(c, s.time).c_str());
+          std::fprintf(stderr, "%s%s\n", progress.tty() ? "\n" : "",
+                       settle_report(c, s.time).c_str());
       }
     }
-    if (frame_step(next_frame) <= step) emit_frame();
+    if (frames.step(out.next_frame) <= step) emit_frame();
     if (step >= end_step) {
       // The end, when it falls between two frames.
-      if (end_frame && next_frame + 1 == total_frames) emit_frame();
+      if (frames.end_frame && out.next_frame + 1 == frames.total) emit_frame();
       break;
     }
     if (g_stop) {
@@ -305,7 +394,7 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
       return 130;
     }
     // Advance to the next event: frame, spin-up, end, or a guard/progress check (<= 200 steps).
-    int64_t target = std::min<int64_t>(end_step, frame_step(next_frame));
+    int64_t target = std::min<int64_t>(end_step, frames.step(out.next_frame));
     if (step < settle_step) target = std::min(target, settle_step);
     target = std::min<int64_t>(target, step + 200);
     stepper.run(s, uint64_t(std::max<int64_t>(1, target - step)));
@@ -318,57 +407,26 @@ int run_loop(const Scene& sc, BuiltScene& b, Stepper<Cohesion, Rolling>& stepper
       if (!why.empty()) {
         std::fprintf(stderr, "\n%s\n", why.c_str());
         try {
-          const double rate = (s.step - step0) / std::max(elapsed(), 1e-9);
-          write_frame(sc, b, *out, *log, wet, elapsed(), rate);
-          ++next_frame;
+          write_frame(sc, b, *out.series, *out.log, wet, progress.elapsed(),
+                      progress.rate_and_eta().first);
+          ++out.next_frame;
           save();
           std::fprintf(stderr, "last frame and checkpoint written to %s for inspection\n",
-                       dir.c_str());
+                       sc.output.dir.c_str());
         } catch (const std::exception& e) {
           std::fprintf(stderr, "could not write the last frame: %s\n", e.what());
         }
         return 3;
       }
     }
-    const double now = elapsed();
-    if (now >= next_ckpt) {
+    if (progress.elapsed() >= next_ckpt) {
       save();
-      next_ckpt = now + sc.output.checkpoint_every;
+      next_ckpt = progress.elapsed() + sc.output.checkpoint_every;
     }
-    if (!tty && sc.output.progress && !opt.quiet && now - last_log_line > 60) {
-      // Frames far apart (a low output.fps, a large scene): a line at least every minute.
-      last_log_line = now;
-      const auto [rate, eta] = rate_and_eta();
-      std::fprintf(stderr, "  t = %.4f / %.4f s  %s  %.3g particle-steps/s  ETA %s\n", s.time,
-                   b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning",
-                   rate * s.particles.size(), human_time(eta).c_str());
-    }
-    if (tty && sc.output.progress && !opt.quiet && now - last_progress > 0.5) {
-      last_progress = now;
-      const auto [rate, eta] = rate_and_eta();
-      std::fprintf(stderr,
-                   "\r  t = %.4f / %.4f s  %s  %.0f steps/s  %.3g particle-steps/s  ETA %s   ",
-                   s.time, b.end_time, int64_t(s.step) < settle_step ? "settling" : "spinning",
-                   rate, rate * s.particles.size(), human_time(eta).c_str());
-    }
+    progress.tick();
   }
   save();
-  if (!opt.quiet) {
-    const double wall = elapsed();
-    const StageTimes& t = s.times;
-    std::fprintf(stderr,
-                 "\ndone: %llu steps in %s, %.3g particle-steps/s; stages: neighbours %.0f%%, "
-                 "pairs %.0f%%, walls %.0f%%, predict+correct %.0f%%\n",
-                 (unsigned long long)(s.step - step0), human_time(wall).c_str(),
-                 (s.step - step0) * double(s.particles.size()) / std::max(wall, 1e-9),
-                 100 * t.neighbors / t.total(), 100 * t.pair_forces / t.total(),
-                 100 * t.wall_forces / t.total(), 100 * (t.predict + t.correct) / t.total());
-    if (spilled)
-      std::fprintf(
-          stderr, "%d particle(s) spilled over the rim and were taken out of the run (see above)\n",
-          spilled);
-    std::fprintf(stderr, "output: %s (open particles.pvd and pan.pvd in ParaView)\n", dir.c_str());
-  }
+  if (!opt.quiet) report_done(sc, s, progress, spilled);
   return 0;
 }
 
