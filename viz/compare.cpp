@@ -8,8 +8,10 @@
 #include <limits>
 #include <numeric>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
+#include "src/scene/scene_text.hpp"  // the scene-file reader the simulator uses
 #include "viz/analysis_io.hpp"
 #include "viz/plot.hpp"
 #include "viz/run_log.hpp"
@@ -22,12 +24,6 @@ namespace pellet::viz {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
-}
 
 // Keys that say where and how a run wrote its output or how many threads it used: they differ
 // between runs without changing what is simulated (the results do not depend on the threads).
@@ -75,21 +71,10 @@ std::string log_num(const SeriesStats& st, double v) { return st.frames ? num(v)
 std::map<std::string, std::string> read_scene_keys(const std::string& run_dir) {
   const fs::path dir =
       fs::is_directory(run_dir) ? fs::path(run_dir) : fs::path(run_dir).parent_path();
-  std::map<std::string, std::string> keys;
   std::ifstream in(dir / "scene.cfg");
-  std::string line, section;
-  while (std::getline(in, line)) {
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#' || t[0] == ';') continue;
-    if (t[0] == '[') {
-      section = trim(t.substr(1, t.find(']') - 1));
-      continue;
-    }
-    const size_t eq = t.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string key = trim(t.substr(0, eq));
-    keys[section.empty() ? key : section + "." + key] = trim(t.substr(eq + 1));
-  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::map<std::string, std::string> keys = scene_text_values(text.str());
   return keys;
 }
 

@@ -114,21 +114,11 @@ BridgeProbeOptions parse_bridge_probe_args(int argc, const char* const* argv) {
   if (!(o.params.gamma > 0)) throw std::invalid_argument("--gamma must be > 0 [N/m]");
 
   const std::string cl = get("closure");
-  if (cl == "toroidal")
-    o.params.closure = Closure::Toroidal;
-  else if (cl == "gorge")
-    o.params.closure = Closure::Gorge;
-  else if (cl == "willett")
-    o.params.closure = Closure::Willett;
-  else
-    throw std::invalid_argument("--closure: '" + cl + "' is not toroidal, gorge or willett");
+  if (!closure_from_name(cl, &o.params.closure))
+    throw std::invalid_argument("--closure: '" + cl + "' is not one of " + kClosureNames);
   const std::string ru = get("rupture");
-  if (ru == "zero-suction")
-    o.params.rupture = Rupture::ZeroSuction;
-  else if (ru == "lian")
-    o.params.rupture = Rupture::Lian;
-  else
-    throw std::invalid_argument("--rupture: '" + ru + "' is not zero-suction or lian");
+  if (!rupture_from_name(ru, &o.params.rupture))
+    throw std::invalid_argument("--rupture: '" + ru + "' is not one of " + kRuptureNames);
   if (vm.count("plot")) {
     o.plot_path = get("plot");
     if (o.plot_path.empty()) throw std::invalid_argument("--plot needs a file name");

@@ -22,6 +22,22 @@ enum class Rupture {
   Lian          // Lian et al. (1993): S_c = (1 + theta/2) V^(1/3)
 };
 
+// The names the scene keys (liquid.closure, liquid.rupture) and `pelletizer bridge` use, and
+// the enums they name: false, and `out` untouched, for a name that is none of them.
+inline constexpr const char* kClosureNames = "toroidal, gorge, willett";
+inline constexpr const char* kRuptureNames = "zero-suction, lian";
+inline bool closure_from_name(const std::string& name, Closure* out) {
+  if (name == "toroidal") return *out = Closure::Toroidal, true;
+  if (name == "gorge") return *out = Closure::Gorge, true;
+  if (name == "willett") return *out = Closure::Willett, true;
+  return false;
+}
+inline bool rupture_from_name(const std::string& name, Rupture* out) {
+  if (name == "zero-suction") return *out = Rupture::ZeroSuction, true;
+  if (name == "lian") return *out = Rupture::Lian, true;
+  return false;
+}
+
 struct BridgeParams {
   double gamma = 0.0725;  // surface tension [N/m] (paper Table 1, water)
   double theta = 0;       // contact angle [rad], in [0, pi/2)

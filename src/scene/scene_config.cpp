@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "geometry/mesh_frame.hpp"
+#include "liquid/bridge.hpp"
+#include "scene/scene_text.hpp"
 
 namespace pellet {
 namespace po = boost::program_options;
@@ -450,10 +452,12 @@ void validate(Scene& s) {
   require(l.bridge_fraction > 0 && l.bridge_fraction <= 1, "liquid.bridge_fraction",
           "must be in (0, 1]", s);
   require(l.liquid_density > 0, "liquid.density", "must be > 0", s);
-  require(l.closure == "toroidal" || l.closure == "gorge" || l.closure == "willett",
-          "liquid.closure", "'" + l.closure + "' is not one of toroidal, gorge, willett", s);
-  require(l.rupture == "zero-suction" || l.rupture == "lian", "liquid.rupture",
-          "'" + l.rupture + "' is not one of zero-suction, lian", s);
+  liquid::Closure closure;
+  liquid::Rupture rupture;
+  require(liquid::closure_from_name(l.closure, &closure), "liquid.closure",
+          "'" + l.closure + "' is not one of " + liquid::kClosureNames, s);
+  require(liquid::rupture_from_name(l.rupture, &rupture), "liquid.rupture",
+          "'" + l.rupture + "' is not one of " + liquid::kRuptureNames, s);
   const auto& r = s.run;
   require(r.duration >= 0, "run.duration", "must be >= 0", s);
   require(r.dt >= 0 && std::isfinite(r.dt), "run.dt", "must be > 0 or auto", s);
@@ -535,21 +539,6 @@ std::string scene_to_text(const Scene& s) {
 }
 
 namespace {
-// "section.key" -> value from an effective scene text.
-std::map<std::string, std::string> scene_text_values(const std::string& text) {
-  std::map<std::string, std::string> v;
-  std::istringstream in(text);
-  std::string section;
-  for (std::string line; std::getline(in, line);) {
-    if (line.size() > 2 && line.front() == '[' && line.back() == ']') {
-      section = line.substr(1, line.size() - 2);
-      continue;
-    }
-    const size_t eq = line.find(" = ");
-    if (eq != std::string::npos) v[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
-  }
-  return v;
-}
 // Keys that later builds added with a default that reproduces what earlier builds did: a
 // checkpoint whose scene lacks one ran with its default.
 bool absent_means_default(const std::string& key) {

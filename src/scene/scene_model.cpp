@@ -9,10 +9,9 @@ liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {
   liquid::BridgeParams p;
   p.gamma = sc.liquid.surface_tension;
   p.theta = theta_deg * 3.14159265358979323846 / 180;
-  p.closure = sc.liquid.closure == "gorge"     ? liquid::Closure::Gorge
-              : sc.liquid.closure == "willett" ? liquid::Closure::Willett
-                                               : liquid::Closure::Toroidal;
-  p.rupture = sc.liquid.rupture == "lian" ? liquid::Rupture::Lian : liquid::Rupture::ZeroSuction;
+  // Both names were checked when the scene was loaded (scene_config.cpp).
+  liquid::closure_from_name(sc.liquid.closure, &p.closure);
+  liquid::rupture_from_name(sc.liquid.rupture, &p.rupture);
   return p;
 }
 }  // namespace
