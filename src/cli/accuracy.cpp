@@ -454,35 +454,109 @@ std::vector<double> orders(const std::vector<double>& err, const std::vector<dou
 
 }  // namespace
 
-int run_accuracy(const AccuracyOptions& opt) {
-  const auto t_all = Clock::now();
-  const std::string file = opt.scene_file.empty() ? find_default_scene() : opt.scene_file;
+// The accuracy report's knobs share their runs and results: each measure_* step runs one knob
+// and appends its rows, recommend() applies the rule, and write_* write the report. The rows go
+// out in the order the steps ran.
+constexpr double kRestitutionTolerance = 0.01;  // the recommendation's head-on criterion
+struct AccuracyReport {
+  const AccuracyOptions& opt;
+  Clock::time_point t_all = Clock::now();
+  std::string file;             // the scene file
+  std::vector<std::string> ov;  // the report's overrides, then the user's
+  Scene base;
+  fs::path dir;
+  std::vector<std::string> notes;
+  std::vector<Row> rows;
+  std::vector<double> ladder;  // steps per contact, ascending; the last is the reference
+  double spc_default = 0;      // the scene's own run.steps_per_contact
+  // The time-step ladder: one run per rung, and the rungs' errors below the reference.
+  std::vector<SceneResult> res;
+  std::vector<double> e_com, e_h, e_en, e_cell, spcs;
+  bool old_scheme = false;  // the ladder again with the predicted dashpot and the law's damping
+  std::vector<Row> old_rows;
+  Row floor_row;  // the chaos floor
+  // Head-on restitution: per e the (wall, error) points, the errors, the spread over onset
+  // phases ("t_c/5: lo..hi, ...") and the scene law's exact restitution.
+  double e_scene = 0;
+  bool clamp = true;
+  law::Damping damping = law::Damping::model;
+  std::map<double, std::vector<std::pair<double, double>>> rest_curves;
+  std::map<double, std::vector<double>> rest_err;
+  std::map<double, std::string> rest_spread;
+  std::map<double, double> rest_analytic;
+  std::vector<std::pair<double, double>> rest_curve_old;  // the scene's e, old scheme
+  std::vector<Row> mesh_rows;                             // coarse against fine pan mesh
+  std::vector<BridgeRow> brows;                           // the bridge closures
+  // The recommendation and its rule's parts.
+  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, packed_spc = kNaN;
+  std::string why, bulk_why;
+
+  explicit AccuracyReport(const AccuracyOptions& o);
+  const SceneResult& ref() const { return res.back(); }
+  void say(const std::string& m) const {
+    if (!opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
+  }
+  Row ladder_row(const std::string& knob, const SceneResult& r) const;
+  void measure_ladder();
+  void measure_old_scheme();
+  void note_fastest_cell();
+  void measure_chaos_floor();
+  void measure_restitution();
+  void measure_mesh();
+  void measure_bridges();
+  void recommend();
+  void write_csv() const;
+  void write_plots();  // a plot that fails becomes a note
+  void write_markdown() const;
+};
+
+AccuracyReport::AccuracyReport(const AccuracyOptions& o) : opt(o) {
+  file = opt.scene_file.empty() ? find_default_scene() : opt.scene_file;
   // Shortened by default: 0.3 s of settling (quick.cfg's own: after 0.1 s the charge is still
   // falling and spinning it then threw a 2 mm sphere over the rim at one rung of the ladder) and
   // 0.2 s of spinning; the user's overrides come after.
   // One thread by default: timings of a ladder are compared with each other, and a second
   // thread spinning at OpenMP barriers on a busy machine makes them erratic.
-  std::vector<std::string> ov{"--particles.settle_time=0.3", "--run.duration=0.2",
-                              "--run.threads=1", "--output.progress=false"};
+  ov = {"--particles.settle_time=0.3", "--run.duration=0.2", "--run.threads=1",
+        "--output.progress=false"};
   ov.insert(ov.end(), opt.overrides.begin(), opt.overrides.end());
-  const Scene base = load_scene(file, ov);
-  const fs::path dir = opt.out_dir;
+  base = load_scene(file, ov);
+  dir = opt.out_dir;
   fs::create_directories(dir);
-  std::vector<std::string> notes;
   if (base.run.threads > 0) omp_set_num_threads(base.run.threads);
-  auto say = [&](const std::string& m) {
-    if (!opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
-  };
-  std::vector<Row> rows;
-  std::vector<double> ladder = opt.steps_per_contact;
+  ladder = opt.steps_per_contact;
   std::sort(ladder.begin(), ladder.end());
   ladder.erase(std::unique(ladder.begin(), ladder.end()), ladder.end());
   if (ladder.size() < 2)
     throw SceneError("pelletizer accuracy: the time-step ladder needs at least two settings");
-  const double spc_default = base.run.steps_per_contact;
+  spc_default = base.run.steps_per_contact;
+  e_scene = base.contact.restitution;
+  clamp = base.contact.clamp_attractive;
+  damping = contact_damping(base);
+}
 
+// A time-step rung's row: its errors against the reference.
+Row AccuracyReport::ladder_row(const std::string& knob, const SceneResult& r) const {
+  const SceneResult& ref = this->ref();
+  Row row;
+  row.knob = knob;
+  row.setting = "dt = t_c/" + num(r.steps_per_contact, "%g") + " = " + num(r.dt, "%.3e") + " s";
+  row.spc = r.steps_per_contact;
+  row.wall_s = r.wall_s;
+  row.escaped = r.escaped;
+  if (r.ok) {
+    row.com_err = norm(r.com - ref.com);
+    row.height_err = std::fabs(r.max_height - ref.max_height);
+    row.energy_err = std::fabs(r.energy - ref.energy);
+    row.cell_err = cell_speed_rel_l2(r.cells, ref.cells);
+  } else {
+    row.status = "unstable";
+  }
+  return row;
+}
+
+void AccuracyReport::measure_ladder() {
   // ---- time step ladder ----
-  std::vector<SceneResult> res;
   for (double spc : ladder) {
     say("time step: dt = t_c / " + num(spc, "%g") + " ...");
     res.push_back(run_scene_in_process(base, spc));
@@ -490,28 +564,8 @@ int run_accuracy(const AccuracyOptions& opt) {
     say("  " + std::to_string(r.steps) + " steps of " + num(r.dt) + " s, " + num(r.wall_s, "%.2f") +
         " s wall" + (r.ok ? "" : " (STOPPED: " + r.failure + ")"));
   }
-  const SceneResult& ref = res.back();
-  if (!ref.ok)
-    throw SceneError("pelletizer accuracy: the reference run (finest dt) failed: " + ref.failure);
-  // A time-step rung's row: its errors against the reference.
-  auto ladder_row = [&](const std::string& knob, const SceneResult& r) {
-    Row row;
-    row.knob = knob;
-    row.setting = "dt = t_c/" + num(r.steps_per_contact, "%g") + " = " + num(r.dt, "%.3e") + " s";
-    row.spc = r.steps_per_contact;
-    row.wall_s = r.wall_s;
-    row.escaped = r.escaped;
-    if (r.ok) {
-      row.com_err = norm(r.com - ref.com);
-      row.height_err = std::fabs(r.max_height - ref.max_height);
-      row.energy_err = std::fabs(r.energy - ref.energy);
-      row.cell_err = cell_speed_rel_l2(r.cells, ref.cells);
-    } else {
-      row.status = "unstable";
-    }
-    return row;
-  };
-  std::vector<double> e_com, e_h, e_en, e_cell, spcs;
+  if (!ref().ok)
+    throw SceneError("pelletizer accuracy: the reference run (finest dt) failed: " + ref().failure);
   for (size_t k = 0; k < res.size(); ++k) {
     const SceneResult& r = res[k];
     Row row = ladder_row("time step", r);
@@ -525,13 +579,14 @@ int run_accuracy(const AccuracyOptions& opt) {
     }
     rows.push_back(row);
   }
+}
 
+void AccuracyReport::measure_old_scheme() {
   // ---- the same ladder with the predicted-velocity dashpot and the law's damping ----
   // Errors against the same reference (the scene's scheme at the finest dt): both schemes
   // converge to the same solution.
-  const bool old_scheme = opt.old_scheme && !(base.run.dashpot_velocity == "predicted" &&
-                                              !base.contact.discrete_damping);
-  std::vector<Row> old_rows;
+  old_scheme = opt.old_scheme &&
+               !(base.run.dashpot_velocity == "predicted" && !base.contact.discrete_damping);
   if (old_scheme) {
     std::vector<std::string> o = ov;
     o.insert(o.end(), {"--run.dashpot_velocity=predicted", "--contact.discrete_damping=false"});
@@ -544,10 +599,13 @@ int run_accuracy(const AccuracyOptions& opt) {
       rows.push_back(row);
     }
   }
+}
 
+void AccuracyReport::note_fastest_cell() {
   {
     // The field's error is an unweighted sum over cells: a few sparsely sampled cells crossed
     // by a fast particle can dominate it. The largest cell mean shows such outliers.
+    const SceneResult& ref = this->ref();
     const std::vector<double> m = ref.cells.means();
     size_t kmax = 0;
     for (size_t k = 0; k < m.size(); ++k)
@@ -563,9 +621,10 @@ int run_accuracy(const AccuracyOptions& opt) {
           " m, " + std::to_string(ref.cells.samples()[kmax]) + " samples); the pan rim moves at " +
           num(std::fabs(base.pan.rpm) * 2 * law::kPi / 60 * ref.pan_radius, "%.2f") + " m/s");
   }
+}
 
+void AccuracyReport::measure_chaos_floor() {
   // ---- chaos floor: the same run at the default dt with round-off-level perturbations ----
-  Row floor_row;
   if (opt.chaos_floor) {
     const SceneResult* b = nullptr;
     for (const auto& r : res)
@@ -611,22 +670,16 @@ int run_accuracy(const AccuracyOptions& opt) {
     floor_row.wall_s = wall_sum / kFloorRuns;  // the cost of one run
     rows.push_back(floor_row);
   }
+}
 
+void AccuracyReport::measure_restitution() {
   // ---- analytic join: restitution against dt ----
   const double rmin =
       *std::min_element(base.particles.diameters.begin(), base.particles.diameters.end()) / 2;
-  std::map<double, std::vector<std::pair<double, double>>> rest_curves;  // e -> (wall, err)
-  std::map<double, std::vector<double>> rest_err;
-  std::map<double, std::string> rest_spread;  // e -> "t_c/5: lo..hi, ..." over onset phases
-  std::map<double, double> rest_analytic;     // e -> the scene law's exact restitution
-  const double e_scene = base.contact.restitution;
-  const bool clamp = base.contact.clamp_attractive;
-  const law::Damping damping = contact_damping(base);
   const law::DashpotVelocity velocity = dashpot_velocity(base);
   const bool discrete = base.contact.discrete_damping;
   std::vector<double> es{0.1, 0.5};
   if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
-  std::vector<std::pair<double, double>> rest_curve_old;  // the scene's e, old scheme
   if (old_scheme)
     for (double spc : ladder) {
       const RestitutionResult r =
@@ -660,9 +713,10 @@ int run_accuracy(const AccuracyOptions& opt) {
                 num(r.lo, "%.4g") + ".." + num(r.hi, "%.4g");
     }
   }
+}
 
+void AccuracyReport::measure_mesh() {
   // ---- mesh: coarse vs fine pan STL at the default dt ----
-  std::vector<Row> mesh_rows;
   if (opt.mesh) {
     const fs::path meshes = fs::path(file).parent_path() / ".." / "geometry" / "meshes";
     const fs::path coarse = meshes / "pan_280x70_coarse.stl", fine = meshes / "pan_280x70_fine.stl";
@@ -712,9 +766,10 @@ int run_accuracy(const AccuracyOptions& opt) {
                       " not found");
     }
   }
+}
 
+void AccuracyReport::measure_bridges() {
   // ---- liquid-bridge closures ----
-  std::vector<BridgeRow> brows;
   if (opt.bridges) {
     say("liquid-bridge closures ...");
     brows = bridge_knob(base, notes);
@@ -729,7 +784,9 @@ int run_accuracy(const AccuracyOptions& opt) {
       rows.push_back(row);
     }
   }
+}
 
+void AccuracyReport::recommend() {
   // ---- recommendation ----
   // Per criterion, the smallest steps per contact that meets it: the scene errors (centre of
   // mass, coarse max height) within twice the chaos floor (or, without a floor, within the
@@ -738,10 +795,8 @@ int run_accuracy(const AccuracyOptions& opt) {
   // onset phases) within kRestitutionTolerance, and dt within the packed-bed stability limits
   // (beyond them a settled bed boils, whatever this scene's errors show). The recommendation
   // meets all three.
-  constexpr double kRestitutionTolerance = 0.01;
-  double recommended = kNaN, bulk_spc = kNaN, rest_tol_spc = kNaN, packed_spc = kNaN;
-  std::string why, bulk_why;
   {
+    const SceneResult& ref = this->ref();
     double tol_com = kNaN, tol_h = kNaN;
     std::string tol_name;
     if (opt.chaos_floor && floor_row.status == "ok") {
@@ -782,7 +837,9 @@ int run_accuracy(const AccuracyOptions& opt) {
       << ")";
     why = o.str();
   }
+}
 
+void AccuracyReport::write_csv() const {
   // ---- CSV ----
   {
     std::ostringstream csv;
@@ -797,7 +854,9 @@ int run_accuracy(const AccuracyOptions& opt) {
           << num(r.rel_err_exact, "%.6g") << ',' << r.escaped << ',' << r.status << '\n';
     io::write_text_atomically(dir / "accuracy.csv", csv.str());
   }
+}
 
+void AccuracyReport::write_plots() {
   // ---- plots ----
   auto scene_plot = [&](const char* name, const char* ylabel, double Row::*field) {
     viz::PlotSpec p;
@@ -877,8 +936,11 @@ int run_accuracy(const AccuracyOptions& opt) {
            notes);
     }
   }
+}
 
+void AccuracyReport::write_markdown() const {
   // ---- Markdown ----
+  const SceneResult& ref = this->ref();
   std::ostringstream md;
   md << "# Error against run time\n\n";
   md << "Scene: `" << file << "`, " << ref.particles << " particles, " << base.particles.settle_time
@@ -989,8 +1051,23 @@ int run_accuracy(const AccuracyOptions& opt) {
         "(against ns per call).\n";
   for (const auto& n : notes) md << "\nNote: " << n << '\n';
   io::write_text_atomically(dir / "accuracy.md", md.str());
-  say("recommended steps per contact: " + num(recommended, "%g"));
-  say("report: " + (dir / "accuracy.md").string() + ", " + (dir / "accuracy.csv").string());
+}
+
+int run_accuracy(const AccuracyOptions& opt) {
+  AccuracyReport a(opt);
+  a.measure_ladder();
+  a.measure_old_scheme();
+  a.note_fastest_cell();
+  a.measure_chaos_floor();
+  a.measure_restitution();
+  a.measure_mesh();
+  a.measure_bridges();
+  a.recommend();
+  a.write_csv();
+  a.write_plots();
+  a.write_markdown();
+  a.say("recommended steps per contact: " + num(a.recommended, "%g"));
+  a.say("report: " + (a.dir / "accuracy.md").string() + ", " + (a.dir / "accuracy.csv").string());
   return 0;
 }
 
