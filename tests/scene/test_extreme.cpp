@@ -587,7 +587,7 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
   };
   SceneModelReport model;
   with_scene_stepper(sc, b, drive, &model);
-  out.warnings = model.warnings;
+  out.warnings.insert(out.warnings.end(), model.warnings.begin(), model.warnings.end());
   const PanMotion& m = s.walls.meshes[0].motion;
   const Mat3 tilt = tilt_rotation(m.tilt).transposed();
   const ParticleStore& p = s.particles;
