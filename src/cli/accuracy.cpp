@@ -59,7 +59,9 @@ struct SceneResult {
   bool ok = false;
   std::string failure;  // guard diagnostic when !ok
   double dt = 0, steps_per_contact = 0, wall_s = 0;
-  double tc_min = 0, dt_packed = 0;  // shortest contact; packed-bed limit (core/timestep.hpp, s)
+  // Shortest contact; the tightest limit of a packed bed (core/timestep.hpp) and, with rolling
+  // resistance, of the rolling spring (s).
+  double tc_min = 0, dt_packed = 0;
   uint64_t steps = 0;
   size_t particles = 0;
   Vec3 com;                  // bed centre of mass at the end (m, world)
@@ -169,7 +171,7 @@ SceneResult run_scene_in_process(const Scene& sc, double spc, double perturb = 0
       kSpeedCell, std::max(kSpeedHalfExtent, std::ceil(rim / kSpeedCell - 1e-6) * kSpeedCell));
   r.dt = s.dt;
   r.tc_min = b.timestep.tc_min;
-  r.dt_packed = std::min(b.timestep.dt_packed, b.timestep.dt_packed_spin);
+  r.dt_packed = std::min({b.timestep.dt_packed, b.timestep.dt_packed_spin, b.timestep.dt_rolling});
   r.particles = s.particles.size();
   if (perturb > 0) {
     s.reorder_every = 0;
@@ -833,8 +835,9 @@ void AccuracyReport::recommend() {
     o << "head-on restitution of the scene's law (e = " << num(e_scene, "%g") << ", "
       << (clamp ? "clamped" : "unclamped") << ": exactly " << num(rest_analytic[e_scene], "%.4g")
       << ", mean over onset phases) within " << num(100 * kRestitutionTolerance, "%g")
-      << " % and dt within the packed-bed limits (t_c / " << num(ref.tc_min / ref.dt_packed, "%.1f")
-      << ")";
+      << " % and dt within the packed-bed limits"
+      << (scene_has_rolling(base) ? " and the rolling spring's" : "") << " (t_c / "
+      << num(ref.tc_min / ref.dt_packed, "%.1f") << ")";
     why = o.str();
   }
 }
