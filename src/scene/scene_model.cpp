@@ -3,6 +3,14 @@
 #include "liquid/bridge.hpp"
 
 namespace pellet {
+
+template class Stepper<NoCohesion, NoRolling>;
+template class Stepper<NoCohesion, EpsdRolling>;
+template class Stepper<BridgeCohesion, NoRolling>;
+template class Stepper<BridgeCohesion, EpsdRolling>;
+template class Stepper<BridgeCohesionDirect, NoRolling>;
+template class Stepper<BridgeCohesionDirect, EpsdRolling>;
+
 namespace {
 // The closure and rupture of the scene's liquid keys, at a contact angle of theta_deg (degrees).
 liquid::BridgeParams bridge_params(const Scene& sc, double theta_deg) {

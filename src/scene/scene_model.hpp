@@ -22,6 +22,15 @@
 
 namespace pellet {
 
+// The six Steppers a scene can run are compiled once, in scene_model.cpp; a file that steps a
+// scene through with_scene_stepper compiles only its own code.
+extern template class Stepper<NoCohesion, NoRolling>;
+extern template class Stepper<NoCohesion, EpsdRolling>;
+extern template class Stepper<BridgeCohesion, NoRolling>;
+extern template class Stepper<BridgeCohesion, EpsdRolling>;
+extern template class Stepper<BridgeCohesionDirect, NoRolling>;
+extern template class Stepper<BridgeCohesionDirect, EpsdRolling>;
+
 // The liquid-bridge setup of a wet scene (closure parameters, per-class radius and liquid).
 BridgeSetup bridge_setup(const Scene& scene, const BuiltScene& built);
 
