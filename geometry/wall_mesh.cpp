@@ -445,11 +445,7 @@ bool WallMesh::encloses(const Vec3& p) const {
       {-0.3110728205378263, 0.8426152466245367, -0.4395628118963741},
       {0.7071067811865476, -0.2236067977499790, -0.6708203932499369}};
   int odd = 0;
-  const K::Point_3 q = to_cgal(p);
-  for (const Vec3& d : kDirections) {
-    const K::Ray_3 ray(q, K::Vector_3(d.x, d.y, d.z));
-    odd += impl_->tree.number_of_intersected_primitives(ray) % 2;
-  }
+  for (const Vec3& d : kDirections) odd += int(crossings(p, d) % 2);
   return odd >= 2;
 }
 

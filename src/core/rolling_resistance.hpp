@@ -58,7 +58,6 @@ class EpsdRolling {
 
   const RollingPair& pair(uint16_t ti, uint16_t tj) const { return pp_[size_t(ti) * n_ + tj]; }
   const RollingPair& wall(uint16_t ti) const { return pw_[ti]; }
-  int n_types() const { return int(n_); }
 
   // The explicit rolling spring-dashpot's stability limit (s) over every pair and wall contact:
   // 2 (sqrt(1 + eta_r^2) - eta_r) / sqrt(k_r / I_r), for a contact alone. *which names the

@@ -57,7 +57,6 @@ class Stepper {
   explicit Stepper(Cohesion cohesion = {}, Rolling rolling = {})
       : coh_(std::move(cohesion)), roll_(std::move(rolling)) {}
   const Cohesion& cohesion() const { return coh_; }
-  const Rolling& rolling() const { return roll_; }
 
   // Advances the system by `steps` time steps: the same arithmetic as `steps` calls of step(),
   // bit for bit, but each step's corrector and the next step's predictor run as one pass over

@@ -59,14 +59,10 @@ struct WallHistory {
     slots.resize(rows * kWallSlots);
     history.resize(rows * kWallSlots * size_t(width));
   }
-  size_t rows() const { return slots.size() / kWallSlots; }
   WallSlot* of(size_t i) { return slots.data() + i * kWallSlots; }
   const WallSlot* of(size_t i) const { return slots.data() + i * kWallSlots; }
   // Slot k of row i's model history (width Vec3).
   Vec3* history_of(size_t i, int k) {
-    return history.data() + (i * kWallSlots + size_t(k)) * size_t(width);
-  }
-  const Vec3* history_of(size_t i, int k) const {
     return history.data() + (i * kWallSlots + size_t(k)) * size_t(width);
   }
 };

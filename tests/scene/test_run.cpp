@@ -643,7 +643,7 @@ TEST(RunEndToEnd, RollingResistanceBringsASettlingBedToRest) {
   EXPECT_EQ(rc, 0) << text;
   EXPECT_NE(text.find("rolling resistance: EPSD, mu_r = 0.1"), std::string::npos) << text;
   std::ifstream log(out / "log.csv");
-  std::string line, header;
+  std::string header;
   std::getline(log, header);
   ASSERT_EQ(header.rfind("time,kinetic,rotational,", 0), 0u) << header;
   double kinetic = -1, rotational = -1;
