@@ -10,7 +10,7 @@ foreach(area core geometry liquid io scene viz)
   file(GLOB area_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
   if(area_sources)
     add_executable(test_${area} ${area_sources})
-    target_link_libraries(test_${area} PRIVATE pellet_cli pellet_core pellet_geometry pellet_viz GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_${area} PRIVATE pellet_cli pellet_core pellet_geometry pellet_viz Eigen3::Eigen GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${area} PRIVATE
       PELLET_TEST_DATA_DIR="${PELLET_TEST_DATA_DIR}"
       PELLET_SOURCE_DIR="${PELLET_SOURCE_DIR}"

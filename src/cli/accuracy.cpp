@@ -207,7 +207,8 @@ constexpr int kOnsetPhases = 16;
 // phase (the start gap grows by (k + 1/2) / kOnsetPhases of the closing in one step; with the
 // 2e-6 m start gap these are not the phases the damping was derived on).
 RestitutionResult head_on(double r, double density, double kn, double e, double spc, bool clamp,
-                          law::Damping damping, law::DashpotVelocity velocity, bool discrete) {
+                          law::Damping damping, law::DashpotVelocity velocity, bool discrete,
+                          bool cap) {
   const double v0 = 0.5;
   const law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, e, 0.5, clamp, damping);
   RestitutionResult res;
@@ -220,12 +221,14 @@ RestitutionResult head_on(double r, double density, double kn, double e, double 
     s.contacts = ContactTable(1, 1, mat);
     s.gravity = {0, 0, 0};
     s.dashpot = velocity;
+    s.dashpot_cap = cap;
     s.pairs.configure(0.2 * r, 0.0);
     s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
     s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
     const double mstar = s.particles.mass[0] / 2;
     s.dt = material_contact_duration(mat, mstar, damping) / spc;  // as dt = auto
-    if (discrete) derive_discrete_damping(s.contacts, {s.particles.mass[0]}, false, s.dt, velocity);
+    if (discrete)
+      derive_discrete_damping(s.contacts, {s.particles.mass[0]}, false, s.dt, velocity, cap);
     const double shift = 0.5 * v0 * s.dt * (phase + 0.5) / kOnsetPhases;  // per sphere (m)
     s.particles.x[0].x -= shift;
     s.particles.x[1].x += shift;
@@ -474,7 +477,7 @@ struct AccuracyReport {
   // The time-step ladder: one run per rung, and the rungs' errors below the reference.
   std::vector<SceneResult> res;
   std::vector<double> e_com, e_h, e_en, e_cell, spcs;
-  bool old_scheme = false;  // the ladder again with the predicted dashpot and the law's damping
+  bool old_scheme = false;  // the ladder again with the dashpots uncapped
   std::vector<Row> old_rows;
   Row floor_row;  // the chaos floor
   // Head-on restitution: per e the (wall, error) points, the errors, the spread over onset
@@ -584,19 +587,18 @@ void AccuracyReport::measure_ladder() {
 }
 
 void AccuracyReport::measure_old_scheme() {
-  // ---- the same ladder with the predicted-velocity dashpot and the law's damping ----
-  // Errors against the same reference (the scene's scheme at the finest dt): both schemes
-  // converge to the same solution.
-  old_scheme = opt.old_scheme &&
-               !(base.run.dashpot_velocity == "predicted" && !base.contact.discrete_damping);
+  // ---- the same ladder with the dashpots uncapped (run.dashpot_cap = false) ----
+  // Errors against the same reference (the scene's scheme at the finest dt, where the cap does
+  // not bind): both schemes converge to the same solution.
+  old_scheme = opt.old_scheme && base.run.dashpot_cap;
   if (old_scheme) {
     std::vector<std::string> o = ov;
-    o.insert(o.end(), {"--run.dashpot_velocity=predicted", "--contact.discrete_damping=false"});
+    o.insert(o.end(), {"--run.dashpot_cap=false", "--run.force_dt=true"});
     const Scene old = load_scene(file, o);
     for (double spc : ladder) {
       if (spc == ladder.back()) continue;
-      say("time step, predicted dashpot, law's damping: dt = t_c / " + num(spc, "%g") + " ...");
-      const Row row = ladder_row("time step, predicted dashpot", run_scene_in_process(old, spc));
+      say("time step, dashpots uncapped: dt = t_c / " + num(spc, "%g") + " ...");
+      const Row row = ladder_row("time step, dashpots uncapped", run_scene_in_process(old, spc));
       old_rows.push_back(row);
       rows.push_back(row);
     }
@@ -684,11 +686,10 @@ void AccuracyReport::measure_restitution() {
   if (std::find(es.begin(), es.end(), e_scene) == es.end()) es.push_back(e_scene);
   if (old_scheme)
     for (double spc : ladder) {
-      const RestitutionResult r =
-          head_on(rmin, base.particles.density, base.contact.kn, e_scene, spc, clamp, damping,
-                  law::DashpotVelocity::predicted, false);
+      const RestitutionResult r = head_on(rmin, base.particles.density, base.contact.kn, e_scene,
+                                          spc, clamp, damping, velocity, discrete, false);
       Row row;
-      row.knob = "restitution e=" + num(e_scene, "%g") + ", predicted dashpot";
+      row.knob = "restitution e=" + num(e_scene, "%g") + ", dashpots uncapped";
       row.setting = "dt = t_c/" + num(spc, "%g");
       row.spc = spc;
       row.wall_s = r.wall_s;
@@ -699,7 +700,7 @@ void AccuracyReport::measure_restitution() {
   for (double e : es) {
     for (double spc : ladder) {
       const RestitutionResult r = head_on(rmin, base.particles.density, base.contact.kn, e, spc,
-                                          clamp, damping, velocity, discrete);
+                                          clamp, damping, velocity, discrete, base.run.dashpot_cap);
       rest_analytic[e] = r.analytic;
       Row row;
       row.knob = "restitution e=" + num(e, "%g");
@@ -876,7 +877,7 @@ void AccuracyReport::write_plots() {
       dt.x.push_back(rows[k].wall_s), dt.y.push_back(rows[k].*field);
     p.series.push_back(dt);
     if (!old_rows.empty()) {
-      viz::PlotSeries old{"predicted dashpot, law's damping (same rungs)", {}, {}};
+      viz::PlotSeries old{"dashpots uncapped (same rungs)", {}, {}};
       for (const Row& r : old_rows) old.x.push_back(r.wall_s), old.y.push_back(r.*field);
       p.series.push_back(old);
     }
@@ -909,7 +910,7 @@ void AccuracyReport::write_plots() {
       p.series.push_back(s);
     }
     if (!rest_curve_old.empty()) {
-      viz::PlotSeries s{"e = " + num(e_scene, "%g") + ", predicted dashpot, law's damping", {}, {}};
+      viz::PlotSeries s{"e = " + num(e_scene, "%g") + ", dashpots uncapped", {}, {}};
       for (auto& [x, y] : rest_curve_old) s.x.push_back(x), s.y.push_back(y);
       p.series.push_back(s);
     }
@@ -1093,11 +1094,8 @@ int accuracy_main(int argc, char** argv) {
           "Error against run time: runs the scene (default cases/quick.cfg, shortened to\n"
           "--particles.settle_time=0.3 --run.duration=0.2 --run.threads=1; override as usual) over "
           "a ladder of time steps\n"
-          "dt = t_c / steps (the finest the reference), the same ladder with the "
-          "predicted-velocity "
-          "dashpot and the\n"
-          "law's damping (the scheme before the half-step dashpot; --no-old-scheme leaves it out), "
-          "the coarse and\n"
+          "dt = t_c / steps (the finest the reference), the same ladder with the dashpots\n"
+          "uncapped (run.dashpot_cap = false; --no-old-scheme leaves it out), the coarse and\n"
           "fine pan meshes, head-on restitution and the liquid-bridge closures, and writes "
           "DIR/accuracy.csv,\n"
           "DIR/accuracy.md and PNG plots (default DIR: out/accuracy).\n");

@@ -11,7 +11,7 @@
 //    scene/cell_speed.hpp: mean speed per 2 cm pan-plane cell over the spin, relative L2 over
 //    the cells occupied in both runs); the chaos floor is the same errors between two runs at
 //    the default dt that differ only in round-off (particle reordering on/off); the same ladder
-//    with the predicted-velocity dashpot and the law's damping, side by side;
+//    with the dashpots uncapped (run.dashpot_cap = false), side by side;
 //  - analytic join: head-on restitution of two of the scene's smallest spheres with the scene's
 //    normal law (clamped or not, its damping rule) against that law's exact restitution, for
 //    e = 0.1, 0.5 and the scene's e, against dt;
@@ -33,8 +33,8 @@ struct AccuracyOptions {
   bool mesh = true;                                              // run the coarse/fine mesh knob
   bool chaos_floor = true;  // run the round-off perturbation at the default dt
   bool bridges = true;      // liquid-bridge closure knob
-  // The ladder again with the predicted-velocity dashpot and the law's damping (the scheme
-  // before the half-step dashpot and the discrete damping), against the same reference.
+  // The ladder again with the dashpots uncapped (run.dashpot_cap = false, the scheme before the
+  // cap), against the same reference.
   bool old_scheme = true;
   bool quiet = false;
 };

@@ -79,15 +79,16 @@ using ContactForce = ContactForceT<Vec3>;
 //  core/stepper.hpp); xi: the tangential spring (m), updated in place; first_step: the surfaces
 //  were apart at the previous step (contact_onset). sqrt_mstar: the square root of the reduced
 //  mass m* (kg^1/2), which the dashpots scale with; spring_dashpot below takes m* itself.
+//  cap: the dashpots' cap (normal_law.hpp's DashpotCap; none by default).
 template <class V>
 [[gnu::always_inline]] inline ContactForceT<V> spring_dashpot_sqrt_mass(
     const PairMaterial& m, double sqrt_mstar, const V& n, double delta, const V& vc, const V& vc_t,
-    double dt, V& xi, bool first_step = false) {
+    double dt, V& xi, bool first_step = false, const DashpotCap& cap = {}) {
   ContactForceT<V> c;
   const double vn = dot(vc, n);
   const ContactOnset o = contact_onset(vn, delta, dt, first_step);
-  c.fn = normal_force(m, sqrt_mstar, vn, delta, o);
-  c.ft = tangential_force(m, sqrt_mstar, n, vc_t, dt, o, c.fn, xi);
+  c.fn = normal_force(m, sqrt_mstar, vn, delta, o, cap);
+  c.ft = tangential_force(m, sqrt_mstar, n, vc_t, dt, o, c.fn, xi, cap);
   c.force = c.fn * n + c.ft;
   return c;
 }
@@ -96,8 +97,9 @@ template <class V>
 [[gnu::always_inline]] inline ContactForceT<V> spring_dashpot(const PairMaterial& m, double mstar,
                                                               const V& n, double delta, const V& vc,
                                                               const V& vc_t, double dt, V& xi,
-                                                              bool first_step = false) {
-  return spring_dashpot_sqrt_mass(m, std::sqrt(mstar), n, delta, vc, vc_t, dt, xi, first_step);
+                                                              bool first_step = false,
+                                                              const DashpotCap& cap = {}) {
+  return spring_dashpot_sqrt_mass(m, std::sqrt(mstar), n, delta, vc, vc_t, dt, xi, first_step, cap);
 }
 
 // Relative velocity of i against j at the contact point (model.md section 2):

@@ -9,7 +9,7 @@
 namespace pellet::law {
 
 double discrete_restitution_at_phase(double h, double c, bool clamp, DashpotVelocity velocity,
-                                     double phase) {
+                                     double phase, bool cap) {
   PairMaterial m = make_material(1.0, 0.0, 1.0, 0.0, clamp);
   m.cn = m.cn_law = c;
   m.cn_sqrt_kn = c;
@@ -18,6 +18,9 @@ double discrete_restitution_at_phase(double h, double c, bool clamp, DashpotVelo
   double delta = -phase * h, v = -1, a = 0;
   bool touching = false;
   Vec3 spring{};
+  // The cap of a pair that touches nothing else: m_split = 1 / (1/m_i + 1/m_j) = m* = 1.
+  DashpotCap dashpot_cap;
+  if (cap) dashpot_cap = {1.0, 1.0, h};
   // A contact lasts about pi (undamped) to ~2 c (overdamped) time units: bound the steps far
   // above that.
   const long max_steps = static_cast<long>(100.0 * (4.0 + c) / h) + 100;
@@ -28,7 +31,7 @@ double discrete_restitution_at_phase(double h, double c, bool clamp, DashpotVelo
     if (delta > 0) {
       const double vd = velocity == DashpotVelocity::half_step ? v_half : v_half + 0.5 * h * a;
       const ContactForce f = spring_dashpot(m, 1.0, n, delta, Vec3{vd, 0, 0}, Vec3{v_half, 0, 0}, h,
-                                            spring, !touching);
+                                            spring, !touching, dashpot_cap);
       a_new = f.fn;
       touching = true;
     } else if (touching) {
@@ -41,12 +44,12 @@ double discrete_restitution_at_phase(double h, double c, bool clamp, DashpotVelo
 }
 
 DiscreteRestitution discrete_restitution(double h, double c, bool clamp, DashpotVelocity velocity,
-                                         int phases) {
+                                         int phases, bool cap) {
   DiscreteRestitution r;
   r.lo = INFINITY, r.hi = -INFINITY;
   double sum = 0;
   for (int k = 0; k < phases; ++k) {
-    const double e = discrete_restitution_at_phase(h, c, clamp, velocity, (k + 0.5) / phases);
+    const double e = discrete_restitution_at_phase(h, c, clamp, velocity, (k + 0.5) / phases, cap);
     sum += e;
     r.lo = std::min(r.lo, e), r.hi = std::max(r.hi, e);
   }
@@ -55,9 +58,11 @@ DiscreteRestitution discrete_restitution(double h, double c, bool clamp, Dashpot
 }
 
 double discrete_damping_factor(double h, double target, bool clamp, DashpotVelocity velocity,
-                               double c_guess) {
+                               double c_guess, bool cap) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto e_of = [&](double c) { return discrete_restitution(h, c, clamp, velocity).mean; };
+  auto e_of = [&](double c) {
+    return discrete_restitution(h, c, clamp, velocity, kOnsetPhases, cap).mean;
+  };
   if (!(e_of(0.0) > target)) return nan;
   double lo = 0, hi = std::max(c_guess, 0.01);
   while (!(e_of(hi) < target)) {
@@ -86,7 +91,7 @@ namespace pellet {
 std::vector<DiscreteDampingLine> derive_discrete_damping(ContactTable& table,
                                                          const std::vector<double>& type_mass,
                                                          bool with_walls, double dt,
-                                                         law::DashpotVelocity velocity) {
+                                                         law::DashpotVelocity velocity, bool cap) {
   std::vector<DiscreteDampingLine> lines;
   auto derive = [&](law::PairMaterial m, double mstar, const std::string& name) {
     DiscreteDampingLine l;
@@ -95,10 +100,11 @@ std::vector<DiscreteDampingLine> derive_discrete_damping(ContactTable& table,
     l.cn_law = m.cn_law;
     l.target = law::law_restitution(m);
     const double c =
-        law::discrete_damping_factor(l.h, l.target, m.clamp_attractive, velocity, m.cn_law);
+        law::discrete_damping_factor(l.h, l.target, m.clamp_attractive, velocity, m.cn_law, cap);
     l.derived = std::isfinite(c);
     l.cn = l.derived ? c : m.cn_law;
-    l.e = law::discrete_restitution(l.h, l.cn, m.clamp_attractive, velocity);
+    l.e =
+        law::discrete_restitution(l.h, l.cn, m.clamp_attractive, velocity, law::kOnsetPhases, cap);
     m.cn = l.cn;
     m.cn_sqrt_kn = m.cn * std::sqrt(m.kn);
     lines.push_back(l);

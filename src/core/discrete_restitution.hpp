@@ -28,18 +28,19 @@ struct DiscreteRestitution {
 
 // Head-on collision at h = dt sqrt(k / m*), damping factor c, with or without the clamp, the
 // dashpot seeing `velocity`; the contact begins a fraction `phase` in (0, 1] of a step before a
-// step's end (the gap closes at speed 1 from phase h). Returns the separation speed over the
-// approach speed.
+// step's end (the gap closes at speed 1 from phase h). cap: the stepper's dashpot cap
+// (System::dashpot_cap, law::DashpotCap) of a pair that touches nothing else (m_split = m*).
+// Returns the separation speed over the approach speed.
 double discrete_restitution_at_phase(double h, double c, bool clamp, DashpotVelocity velocity,
-                                     double phase);
+                                     double phase, bool cap = false);
 DiscreteRestitution discrete_restitution(double h, double c, bool clamp, DashpotVelocity velocity,
-                                         int phases = kOnsetPhases);
+                                         int phases = kOnsetPhases, bool cap = false);
 
 // The damping factor c for which the mean restitution over the onset phases at h is `target`
 // (bisection to 1e-13 in c), or NaN where none is: no damping gives even that little (h far
 // too coarse), or no damping up to 64 times c_guess gives as little.
 double discrete_damping_factor(double h, double target, bool clamp, DashpotVelocity velocity,
-                               double c_guess);
+                               double c_guess, bool cap = false);
 
 // The restitution of the continuous law of m (core/clamped_damping.hpp for the clamped one):
 // what the discrete damping is derived to give.
@@ -62,9 +63,11 @@ struct DiscreteDampingLine {
 // Sets each material's cn (pairs of particle types; with_walls: each wall material against each
 // type) to the discrete damping factor at dt for its reduced mass (type_mass: kg per type; a
 // wall's m* is the particle's mass), from its cn_law. Where none exists the law's is kept.
+// cap: the stepper caps its dashpots (System::dashpot_cap).
 std::vector<DiscreteDampingLine> derive_discrete_damping(ContactTable& table,
                                                          const std::vector<double>& type_mass,
                                                          bool with_walls, double dt,
-                                                         law::DashpotVelocity velocity);
+                                                         law::DashpotVelocity velocity,
+                                                         bool cap = false);
 
 }  // namespace pellet

@@ -4,6 +4,7 @@
 // in contact_laws.hpp (spring_dashpot). SI units.
 #pragma once
 #include <algorithm>
+#include <cmath>
 
 namespace pellet::law {
 
@@ -38,12 +39,34 @@ inline ContactOnset contact_onset(double vn, double delta, double dt, bool first
   return o;
 }
 
+// The dashpot cap (System::dashpot_cap, core/stepper.hpp). With it each dashpot of a contact
+// keeps (dt^2 / 4) k + (dt / 2) eta <= kDashpotCapFill m_split, m_split = 1 / inv_split the
+// contact's share of its bodies' masses, inv_split = sum_k n_k / m_k over its bodies k (n_k: the
+// contacts body k touches; tangentially n_k (1 / m_k + R_k^2 / I_k)). Summed over the contacts
+// (Cauchy-Schwarz with weights n_k) that makes (dt^2 / 4) K + (dt / 2) D <= kDashpotCapFill M for
+// the whole bed, which keeps the half-step scheme stable (for one mode it is the exact limit
+// h^2 + 2 d < 4, core/timestep.hpp). Where the contact alone is that stable the cap does not bind,
+// so at fine dt and in loose contacts the law is unchanged. inv_split = 0: no cap.
+constexpr double kDashpotCapFill = 0.9;
+struct DashpotCap {
+  double inv_split_n = 0, inv_split_t = 0;  // (1/kg)
+  double dt = 0;                            // (s)
+};
+// eta (kg/s) within the cap for spring k (N/m).
+[[gnu::always_inline]] inline double capped_eta(double eta, double k, double dt, double inv_split) {
+  if (!(inv_split > 0)) return eta;
+  const double eta_max = 2.0 * kDashpotCapFill / (dt * inv_split) - 0.5 * k * dt;
+  return std::min(eta, std::max(eta_max, 0.0));
+}
+
 // The normal law: f_n = k_n delta - eta_n v_n (N, along n from j to i), eta_n = c_n sqrt(k_n m*),
-// clamped at >= 0 with clamp_attractive. vn: the normal velocity of i relative to j (m/s);
-// sqrt_mstar: sqrt(m*) (kg^1/2).
+// clamped at >= 0 with clamp_attractive, eta_n within the cap (DashpotCap). vn: the normal velocity
+// of i relative to j (m/s); sqrt_mstar: sqrt(m*) (kg^1/2).
 [[gnu::always_inline]] inline double normal_force(const LinearNormal& m, double sqrt_mstar,
-                                                  double vn, double delta, const ContactOnset& o) {
-  const double eta_n = o.damp * m.cn_sqrt_kn * sqrt_mstar;
+                                                  double vn, double delta, const ContactOnset& o,
+                                                  const DashpotCap& cap = {}) {
+  const double eta_n =
+      capped_eta(o.damp * m.cn_sqrt_kn * sqrt_mstar, m.kn, cap.dt, cap.inv_split_n);
   double fn = m.kn * delta - eta_n * vn;
   if (m.clamp_attractive) fn = std::max(fn, 0.0);
   return fn;

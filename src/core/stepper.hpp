@@ -21,6 +21,12 @@
 //    onset phases is O(dt/t_c): -2 % to +5 % of e at t_c/10, -1.3 % to +1.9 % at t_c/14).
 //    The spin of a sphere held by several sticking contacts has its own limit, set by the
 //    explicit tangential dashpot (timestep.hpp, dt_packed_spin: t_c/13.1 at e = 0.1).
+//  - System::dashpot_cap: each contact's dashpots are capped at its share of its particles'
+//    masses (law::DashpotCap, from each particle's contacts touching at the last force
+//    evaluation: System::touching, kept by the force stages and the gather), which keeps the
+//    whole bed within a stability bound whatever the damping (timestep.hpp, stable_dt_capped:
+//    t_c/4.1 for the packed-bed modes at e = 0.1). It binds only where a contact alone would be
+//    near its limit: not in isolated collisions at t_c/10, nowhere at t_c/40 in the quick scene.
 //  - tangential spring increment and tangential dashpot: the half-step velocity
 //    v(t+dt/2) (PartnerData::v_half, w_half). The spring then follows the positions exactly
 //    (xi += dt v(t+dt/2) is the contact point's displacement), and the sticking contact is the
@@ -64,6 +70,7 @@ class Stepper {
   // twice and leaves v, w, f and t to the last corrector: until run() returns they are stale.
   void run(System& s, uint64_t steps) {
     if (!s.primed) prime(s);
+    ensure_touching(s);
     if (steps == 0) return;
     double t0 = omp_get_wtime();
     Moved moved = predict(s);
@@ -87,6 +94,7 @@ class Stepper {
   void prime(System& s) {
     declare_history(s);
     rebuild(s, /*allow_reorder=*/false);
+    if (s.dashpot_cap) count_touching(s);
     pack_partners(s);
     forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
@@ -94,6 +102,7 @@ class Stepper {
   }
 
   void step(System& s) {
+    ensure_touching(s);
     double t0 = omp_get_wtime();
     const Moved moved = predict(s);
     s.time += s.dt;
@@ -148,9 +157,63 @@ class Stepper {
     const int64_t n = static_cast<int64_t>(p.size());
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
+    const bool cap = s.dashpot_cap;
+    const uint16_t* touching = s.touching.data();
 #pragma omp parallel for schedule(static)
-    for (int64_t i = 0; i < n; ++i)
-      pd[i] = pack_partner(p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], {}, {});
+    for (int64_t i = 0; i < n; ++i) {
+      const DashpotSplit sp = cap ? dashpot_split(p, i, touching[i]) : DashpotSplit{};
+      pd[i] = pack_partner(p.x[i], p.radius[i], p.v[i], p.mass[i], p.w[i], p.type[i], {}, {}, sp.n,
+                           sp.t);
+    }
+  }
+
+  // With System::dashpot_cap: particle i's PartnerData::split_n and split_t from its contacts
+  // touching at the last force evaluation (System::touching); zeros without the cap.
+  struct DashpotSplit {
+    float n = 0, t = 0;
+  };
+  [[gnu::always_inline]] static DashpotSplit dashpot_split(const ParticleStore& p, int64_t i,
+                                                           uint16_t touching) {
+    const double contacts = std::max<uint16_t>(touching, 1);
+    const double r = p.radius[i];
+    return {float(contacts * p.inv_mass[i]),
+            float(contacts * (p.inv_mass[i] + r * r * p.inv_inertia[i]))};
+  }
+
+  // System::touching and partner_touching from the contact states (NeighborList::state, the wall
+  // slots): what the force stages and the gather keep up from step to step, for a system whose
+  // states came from elsewhere (prime, a checkpoint).
+  static void count_touching(System& s) {
+    const size_t n = s.particles.size();
+    const NeighborList& nl = s.pairs;
+    s.touching.assign(n, 0);
+    resize_for_overwrite(s.own_touching, n);
+    if (nl.start.size() == n + 1)
+      for (size_t i = 0; i < n; ++i)
+        for (uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k)
+          if (nl.state[k] & kTouching) ++s.touching[i], ++s.touching[nl.partner[k]];
+    for (size_t i = 0; i < n; ++i) {
+      const int64_t row = wall_history_row(s, i);
+      if (row < 0) continue;
+      const WallSlot* sl = s.wall_history.of(static_cast<size_t>(row));
+      for (int k = 0; k < kWallSlots; ++k)
+        if (sl[k].state & kTouching) ++s.touching[i];
+    }
+    partner_touching_from_states(s);
+  }
+  static void partner_touching_from_states(System& s) {
+    const NeighborList& nl = s.pairs;
+    const int64_t pairs = static_cast<int64_t>(nl.num_pairs());
+    resize_for_overwrite(s.partner_touching, nl.num_pairs());
+    uint8_t* flag = s.partner_touching.data();
+#pragma omp parallel for schedule(static)
+    for (int64_t k = 0; k < pairs; ++k) flag[nl.tpos[k]] = nl.state[k] & kTouching;
+  }
+  // count_touching where the kept counts do not fit the system (a checkpoint was loaded).
+  static void ensure_touching(System& s) {
+    if (s.dashpot_cap && (s.touching.size() != s.particles.size() ||
+                          s.partner_touching.size() != s.pairs.num_pairs()))
+      count_touching(s);
   }
 
   // Since the last pair-list build: the two largest of d_i - e_i summed (m; displacement less
@@ -193,13 +256,16 @@ class Stepper {
   // rebuild test costs no extra sweep over the positions.
   static Moved predict(System& s) {
     const ParticleStore& p = s.particles;
-    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t) {
+    const uint16_t* touching = s.touching.data();
+    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t, uint16_t& n) {
       v = p.v[i], w = p.w[i], f = p.f[i], t = p.t[i];
+      if (s.dashpot_cap) n = touching[i];
     });
   }
 
-  // The predictor over every particle, from its v(t), w(t), F(t), T(t) as state_of(i, v, w, f,
-  // t) gives them (read from the arrays, or just computed by the fused corrector).
+  // The predictor over every particle, from its v(t), w(t), F(t), T(t) and (with the dashpot
+  // cap) its touching contacts as state_of(i, v, w, f, t, n) gives them (read from the arrays,
+  // or just computed by the fused corrector).
   template <class StateOf>
   static Moved predict_pass(System& s, StateOf state_of) {
     ParticleStore& p = s.particles;
@@ -218,6 +284,7 @@ class Stepper {
     TopTwo dp;  // d_i^2 of the particles without extra skin (m^2)
     TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
+    const bool cap = s.dashpot_cap;
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
     // Static blocks, not System::work: through the chunk queue this pass took 0.80-1.03 ms per
     // step instead of 0.61-0.69 (dry bed, dt = 1e-6, 2 threads), for a reason not found (the
@@ -225,13 +292,16 @@ class Stepper {
 #pragma omp parallel for schedule(static) reduction(top_two : dp, de) reduction(max : dw2)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 v, w, f, t;
-      state_of(i, v, w, f, t);
+      uint16_t contacts = 0;
+      state_of(i, v, w, f, t, contacts);
       const Vec3 dv = (h * p.inv_mass[i]) * f;
       const Vec3 dw = (h * p.inv_inertia[i]) * t;
       const Vec3 v_half = v + dv;
       const Vec3 xi = p.x[i] + dt * v_half;
       p.x[i] = xi;
-      pd[i] = pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw);
+      const DashpotSplit sp = cap ? dashpot_split(p, i, contacts) : DashpotSplit{};
+      pd[i] =
+          pack_partner(xi, p.radius[i], v_half, p.mass[i], w + dw, p.type[i], dv, dw, sp.n, sp.t);
       if (xpair) {
         const double d2 = norm2(xi - xpair[i]);
         if (extra && extra[i] != 0)
@@ -271,6 +341,7 @@ class Stepper {
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)},
                   extra_skins(s, /*in_step=*/allow_reorder));
     zero_partner_share(s);
+    if (s.dashpot_cap) partner_touching_from_states(s);
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -455,6 +526,12 @@ class Stepper {
           const law::PairMaterial* const materials = s.contacts.pair_materials();
           const Cohesion& coh = coh_;
           const Rolling& roll = roll_;
+          // The dashpot cap (System::dashpot_cap): each touching pair counts for both particles,
+          // its own side here and its partner's in the transposed flags, set where it begins and
+          // cleared where it ends.
+          const bool cap = s.dashpot_cap;
+          uint8_t* const partner_touching = s.partner_touching.data();
+          uint16_t* const own_touching = s.own_touching.data();
           Vec3* const rolling = Rolling::enabled ? nl.history.data() : nullptr;  // M_k per pair
           for (int64_t ii = begin; ii < end; ++ii) {
             const uint32_t i = static_cast<uint32_t>(ii);
@@ -463,6 +540,8 @@ class Stepper {
             const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
             const double ri = pi.radius, mi = pi.mass;
             const uint16_t ti = pi.type;
+            const double split_ni = pi.split_n, split_ti = pi.split_t;
+            uint16_t n_touching = 0;
             V4 fi, tqi;
             for (uint32_t k = start[i], e = start[i + 1]; k < e; ++k) {
               // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its
@@ -480,6 +559,7 @@ class Stepper {
               const double rj = pj.radius, rs = ri + rj;
               uint8_t st = state[k];
               if (dist2 >= rs * rs) {
+                if (cap && (st & kTouching)) partner_touching[tpos[k]] = 0;
                 if constexpr (Cohesion::enabled) {
                   if (st & kBridgeAlive) {
                     const double dist = std::sqrt(dist2);
@@ -534,10 +614,17 @@ class Stepper {
               if constexpr (kPredicted)
                 vc = law::contact_velocity(vhi + V4::of(pi.kick_v), whi + V4::of(pi.kick_w), bi,
                                            vhj + V4::of(pj.kick_v), whj + V4::of(pj.kick_w), bj, d);
+              // The dashpots' cap (law::DashpotCap): both particles' splits.
+              law::DashpotCap dashpot_cap;
+              if (cap) {
+                if (!(st & kTouching)) partner_touching[tpos[k]] = 1;
+                ++n_touching;
+                dashpot_cap = {split_ni + double(pj.split_n), split_ti + double(pj.split_t), dt};
+              }
               V4 spring = V4::of(springs[k]);
-              const law::ContactForceT<V4> c =
-                  law::spring_dashpot_sqrt_mass(materials[ti * n_types + pj.type], sqrt_mstar, nrm,
-                                                delta, vc, vc_half, dt, spring, !(st & kTouching));
+              const law::ContactForceT<V4> c = law::spring_dashpot_sqrt_mass(
+                  materials[ti * n_types + pj.type], sqrt_mstar, nrm, delta, vc, vc_half, dt,
+                  spring, !(st & kTouching), dashpot_cap);
               springs[k] = spring.vec3();
               V4 f = c.force;
               st = kTouching;
@@ -562,6 +649,7 @@ class Stepper {
             }
             force[i] = fi.vec3();
             torque[i] = tqi.vec3();
+            if (cap) own_touching[i] = n_touching;
           }
         });
   }
@@ -665,6 +753,11 @@ class Stepper {
     Vec3 f{}, tq{};
     const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
     const double mi = pi.mass;
+    // The dashpot cap (System::dashpot_cap): a wall has no mass to share, so only the particle's
+    // split counts.
+    law::DashpotCap dashpot_cap;
+    if (s.dashpot_cap) dashpot_cap = {double(pi.split_n), double(pi.split_t), s.dt};
+    uint16_t n_touching = 0;
     for (int h = 0; h < nh; ++h) {
       const WallHit& hit = hits[h];
       const bool touching = hit.overlap > 0;
@@ -717,7 +810,8 @@ class Stepper {
                                 : vc_half;
       const law::ContactForce c =
           law::spring_dashpot(s.contacts.wall(hit.material, pi.type), mi, hit.normal, hit.overlap,
-                              vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching));
+                              vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching), dashpot_cap);
+      ++n_touching;
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);
       if constexpr (Rolling::enabled) {
@@ -737,21 +831,32 @@ class Stepper {
     }
     p.f[i] += f;
     p.t[i] += tq;
+    if (s.dashpot_cap) s.own_touching[i] += n_touching;
   }
 
   // Particle i's total force and torque after the force stages: its own pairs and walls (p.f,
   // p.t), then the pairs it is partner of, in pair order, then gravity. Pairs out of contact
-  // hold zero: adding it leaves the sum bit for bit as if skipped.
-  [[gnu::always_inline]] static void total_force(const System& s, int64_t i, Vec3& f, Vec3& t) {
+  // hold zero: adding it leaves the sum bit for bit as if skipped. With the dashpot cap also its
+  // contacts touching (own pairs and walls, then the pairs it is partner of), else 0.
+  [[gnu::always_inline]] static void total_force(const System& s, int64_t i, Vec3& f, Vec3& t,
+                                                 uint16_t& touching) {
     const ParticleStore& p = s.particles;
     const NeighborList& nl = s.pairs;
     const PartnerShare* share = s.partner_share.data();
     f = p.f[i], t = p.t[i];
-    for (uint32_t q = nl.tstart[i], e = nl.tstart[i + 1]; q < e; ++q) {
+    const uint32_t q0 = nl.tstart[i], q1 = nl.tstart[i + 1];
+    for (uint32_t q = q0; q < q1; ++q) {
       f += share[q].force;
       t += share[q].torque;
     }
     f += p.mass[i] * s.gravity;
+    touching = 0;
+    if (s.dashpot_cap) {
+      const uint8_t* flag = s.partner_touching.data();
+      uint32_t n = s.own_touching[i];
+      for (uint32_t q = q0; q < q1; ++q) n += flag[q];
+      touching = static_cast<uint16_t>(std::min<uint32_t>(n, UINT16_MAX));
+    }
   }
 
   // gather(s, kick = true) and then predict(s), fused: per particle the same operations in the
@@ -761,8 +866,8 @@ class Stepper {
     const ParticleStore& p = s.particles;
     const PartnerData* pd = s.partner_data.data();
     const double h = 0.5 * s.dt;
-    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t) {
-      total_force(s, i, f, t);
+    return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t, uint16_t& n) {
+      total_force(s, i, f, t, n);
       v = pd[i].v_half + (h * p.inv_mass[i]) * f;  // v(t), w(t): the corrector's
       w = pd[i].w_half + (h * p.inv_inertia[i]) * t;
     });
@@ -773,12 +878,15 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const PartnerData* pd = s.partner_data.data();
+    uint16_t* touching = s.dashpot_cap ? s.touching.data() : nullptr;
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f, t;
-      total_force(s, i, f, t);
+      uint16_t contacts;
+      total_force(s, i, f, t, contacts);
       p.f[i] = f;
       p.t[i] = t;
+      if (touching) touching[i] = contacts;
       if (kick) {  // v(t+dt) = v_half + dt/2 a(t+dt)
         p.v[i] = pd[i].v_half + (h * p.inv_mass[i]) * f;
         p.w[i] = pd[i].w_half + (h * p.inv_inertia[i]) * t;

@@ -36,6 +36,10 @@ struct alignas(64) PartnerData {
   double mass;
   Vec3 w_half;                 // w(t + dt/2) (rad/s)
   float kick_v[3], kick_w[3];  // dt/2 a(t), dt/2 alpha(t) (0 at prime)
+  // With System::dashpot_cap, the particle's share in the cap of each of its contacts' dashpots
+  // (law::DashpotCap): n / m and n (1 / m + R^2 / I) (1/kg), n its contacts at the last force
+  // evaluation (at least 1); 0 without the cap.
+  float split_n, split_t;
   uint16_t type;
 
   Vec3 half_kick_v() const { return {kick_v[0], kick_v[1], kick_v[2]}; }
@@ -47,7 +51,7 @@ static_assert(sizeof(PartnerData) == 128, "PartnerData is two cache lines");
 
 inline PartnerData pack_partner(const Vec3& x, double radius, const Vec3& v_half, double mass,
                                 const Vec3& w_half, uint16_t type, const Vec3& kick_v,
-                                const Vec3& kick_w) {
+                                const Vec3& kick_w, float split_n = 0, float split_t = 0) {
   PartnerData d;
   d.x = x;
   d.radius = radius;
@@ -56,6 +60,7 @@ inline PartnerData pack_partner(const Vec3& x, double radius, const Vec3& v_half
   d.w_half = w_half;
   d.kick_v[0] = float(kick_v.x), d.kick_v[1] = float(kick_v.y), d.kick_v[2] = float(kick_v.z);
   d.kick_w[0] = float(kick_w.x), d.kick_w[1] = float(kick_w.y), d.kick_w[2] = float(kick_w.z);
+  d.split_n = split_n, d.split_t = split_t;
   d.type = type;
   return d;
 }
@@ -86,6 +91,9 @@ struct System {
   double dt = 1e-6;           // time step (s)
   // The velocity the normal dashpot sees (core/stepper.hpp, law::DashpotVelocity).
   law::DashpotVelocity dashpot = law::DashpotVelocity::half_step;
+  // Cap each contact's dashpots at its share of its particles' masses (law::DashpotCap), which
+  // takes the dashpots out of the packed-bed stability limits (core/timestep.hpp).
+  bool dashpot_cap = false;
   double time = 0;  // simulated time (s)
   uint64_t step = 0;
   int reorder_every =
@@ -101,6 +109,12 @@ struct System {
   // Scratch of the integrator, written by the predictor: each particle's packed copy with the
   // half kicks dt/2 a(t) it applied (read by the force stages and the corrector).
   std::vector<PartnerData> partner_data;
+  // Contacts touching at the last force evaluation, per particle (pairs and walls); its own pairs
+  // and walls alone (written by the force stages); per transposed slot, 1 while the pair touches
+  // (NeighborList::tpos). Kept with System::dashpot_cap only; rebuilt from the contact states
+  // when they do not match the particles and the list (Stepper::count_touching).
+  std::vector<uint16_t> touching, own_touching;
+  std::vector<uint8_t> partner_touching;
   // Scratch of the wall stage: the mesh candidates (indices into mesh_candidates()) that need
   // their walls queried this step, each chunk's at the chunk's start.
   std::vector<uint32_t> wall_active;

@@ -27,12 +27,13 @@ struct CoulombTangential {
 // The tangential law: the spring xi (m), updated in place: rotated into the current tangent
 // plane (length kept), advanced by v_t dt (the part of the step the contact existed), and on
 // slip reset to the length that gives the Coulomb force, xi = -(F_t + eta_t v_t) / k_t; returns
-// F_t = -k_t xi - eta_t v_t, |F_t| <= mu max(fn, 0) (N). vc_t: the contact velocity for the
-// spring and dashpot (the half-step one, core/stepper.hpp).
+// F_t = -k_t xi - eta_t v_t, |F_t| <= mu max(fn, 0) (N), eta_t within the cap (DashpotCap).
+// vc_t: the contact velocity for the spring and dashpot (the half-step one, core/stepper.hpp).
 template <class V>
 [[gnu::always_inline]] inline V tangential_force(const CoulombTangential& m, double sqrt_mstar,
                                                  const V& n, const V& vc_t, double dt,
-                                                 const ContactOnset& o, double fn, V& xi) {
+                                                 const ContactOnset& o, double fn, V& xi,
+                                                 const DashpotCap& cap = {}) {
   const V vt = vc_t - dot(vc_t, n) * n;
   // Rotate the spring into the current tangent plane, keeping its length: p = xi - (xi.n) n,
   // xi = p |xi| / |p| = p (1 - u)^(-1/2) with u = (xi.n)^2 / |xi|^2.
@@ -54,7 +55,7 @@ template <class V>
   }
   xi += (o.onset * dt) * vt;
 
-  const double eta_t = o.damp * m.ct_sqrt_kt * sqrt_mstar;
+  const double eta_t = capped_eta(o.damp * m.ct_sqrt_kt * sqrt_mstar, m.kt, dt, cap.inv_split_t);
   V ft = -m.kt * xi - eta_t * vt;
   const double ft_max = m.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);

@@ -1,5 +1,6 @@
 #include "core/timestep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -15,6 +16,10 @@ double stable_dt(double k, double mstar, double eta, law::DashpotVelocity veloci
   const double z =
       eta / (2 * std::sqrt(k * mstar)) * (velocity == law::DashpotVelocity::predicted ? 2.0 : 1.0);
   return 2.0 / w0 * (std::sqrt(1 + z * z) - z);
+}
+
+double stable_dt_capped(double k, double m_split) {
+  return 2.0 * std::sqrt(law::kDashpotCapFill * m_split / k);
 }
 
 double stable_dt_spring(double k, double mstar, double eta) {
@@ -34,7 +39,7 @@ double material_contact_duration(const law::PairMaterial& m, double mstar, law::
 
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
                                 bool with_walls, law::Damping damping,
-                                law::DashpotVelocity velocity) {
+                                law::DashpotVelocity velocity, bool cap) {
   TimestepReport r;
   r.tc_min = r.dt_stable = r.dt_tangential = r.dt_packed = r.dt_packed_spin =
       std::numeric_limits<double>::infinity();
@@ -44,12 +49,21 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
     // The tangential spring acts on the reduced tangential mass 2/7 m* (solid spheres).
     const double mt = 2.0 / 7.0 * mstar;
     const double eta_t = m.ct * std::sqrt(mstar * m.kt);
-    const double st = stable_dt(m.kn, mstar, eta_n, velocity);
-    const double stt = m.kt > 0 ? stable_dt_spring(m.kt, mt, eta_t) : INFINITY;
+    double st = stable_dt(m.kn, mstar, eta_n, velocity);
+    double stt = m.kt > 0 ? stable_dt_spring(m.kt, mt, eta_t) : INFINITY;
     const double n_spin = 2.5 * kPackedModeContacts;
-    const double sts = m.kt > 0 ? stable_dt_spring(n_spin * m.kt, mstar, n_spin * eta_t) : INFINITY;
-    const double stp =
+    double sts = m.kt > 0 ? stable_dt_spring(n_spin * m.kt, mstar, n_spin * eta_t) : INFINITY;
+    double stp =
         stable_dt(kPackedModeContacts * m.kn, mstar, kPackedModeContacts * eta_n, velocity);
+    if (cap) {  // the cap's bound where it is the larger: one contact, and n of them each
+      const double n = kPackedModeContacts;
+      st = std::max(st, stable_dt_capped(m.kn, mstar));
+      stp = std::max(stp, stable_dt_capped(m.kn, mstar / n));
+      if (m.kt > 0) {
+        stt = std::max(stt, stable_dt_capped(m.kt, mt));
+        sts = std::max(sts, stable_dt_capped(m.kt, mt / n));
+      }
+    }
     char line[240];
     std::snprintf(line, sizeof line,
                   "%-22s t_c = %.3e s, stable dt < %.3e s (packed bed < %.3e s, tangential "
@@ -94,16 +108,19 @@ TimestepReport analyse_timestep(const ContactTable& table, const std::vector<dou
 
 TimestepChoice choose_timestep(ContactTable& table, const std::vector<double>& type_mass,
                                bool with_walls, double dt_given, double steps_per_contact,
-                               law::Damping damping, law::DashpotVelocity velocity, bool discrete) {
+                               law::Damping damping, law::DashpotVelocity velocity, bool discrete,
+                               bool cap) {
   const ContactTable law_table = table;
   TimestepChoice c;
   auto analyse_at = [&](double dt) {
     table = law_table;
     c.damping.clear();
-    if (discrete) c.damping = derive_discrete_damping(table, type_mass, with_walls, dt, velocity);
-    c.report = analyse_timestep(table, type_mass, with_walls, damping, velocity);
+    if (discrete)
+      c.damping = derive_discrete_damping(table, type_mass, with_walls, dt, velocity, cap);
+    c.report = analyse_timestep(table, type_mass, with_walls, damping, velocity, cap);
   };
-  const double tc = analyse_timestep(law_table, type_mass, with_walls, damping, velocity).tc_min;
+  const double tc =
+      analyse_timestep(law_table, type_mass, with_walls, damping, velocity, cap).tc_min;
   c.dt = dt_given > 0 ? dt_given : tc / steps_per_contact;
   analyse_at(c.dt);
   auto limit = [&] { return std::min(c.report.dt_packed, c.report.dt_packed_spin); };

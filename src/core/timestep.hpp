@@ -27,7 +27,9 @@ struct TimestepReport {
   // Largest stable dt of the fastest normal mode of a close-packed bed (s): the mode that
   // kPackedModeContacts contacts share, stable_dt(n k, m*, n eta). Between it and dt_stable a
   // single contact is stable but a packed bed of the smallest spheres rattles and boils
-  // (tests/scene/test_extreme.cpp, Extreme.DenseBedRestsAtAutoDtBoilsAtHalfIt).
+  // (tests/scene/test_extreme.cpp, Extreme.DenseBedRestsAtAutoDtBoilsUncapped). With the dashpot
+  // cap this and the limits below are the cap's bound where it is the larger
+  // (stable_dt_capped), t_c / 4.1 at e = 0.1.
   double dt_packed = 0;
   std::string packed_pair;
   // The same for the spin of a sphere held by kPackedModeContacts sticking contacts: stiffness
@@ -60,8 +62,21 @@ struct TimestepReport {
 //    polynomial l^3 - (2 - h^2 - 3 h z) l^2 + (1 - 4 h z) l + h z, whose root l = -1 is at
 //    h^2 + 8 h z = 4: dt < (2 / w0) (sqrt(1 + 4 z^2) - 2 z), the same with 2 z for z: the
 //    extrapolated velocity doubles the dashpot's effect (0.73 / w0 at z = 0.59).
+// In the half-step map's terms, with d = dt eta / m the fraction of u the dashpot takes in a
+// step, the limit is h^2 + 2 d < 4: (dt^2 / 4) k + (dt / 2) eta < m.
 double stable_dt(double k, double mstar, double eta,
                  law::DashpotVelocity velocity = law::DashpotVelocity::half_step);
+
+// With the dashpot cap (System::dashpot_cap, law::DashpotCap): each contact keeps
+// (dt^2 / 4) k + (dt / 2) eta <= kDashpotCapFill m_split, so the bed as a whole keeps
+// (dt^2 / 4) K + (dt / 2) D <= kDashpotCapFill M, which is stable (for one mode the limit above;
+// checked on random non-commuting K and D, and against the Stepper in test_clamped_damping.cpp)
+// whatever the damping, as long as the spring alone fits: dt <= 2 sqrt(kDashpotCapFill m_split
+// / k). m_split: the contact's share of its bodies' masses, m* / n for a pair of equal spheres
+// (or a sphere and a wall) that touch n contacts each, m* / (3.5 n) tangentially (solid
+// spheres). e = 0.1 and n = 4: t_c / 4.1 for the normal modes and the spins alike, against
+// t_c / 10.1 and t_c / 13.1 uncapped.
+double stable_dt_capped(double k, double m_split);
 
 // A mode that n contacts share (a sphere pressed by n contacts along one axis, or a lattice
 // mode) has stiffness n k and damping n eta on the same mass: w0 and z sqrt(n) times one
@@ -101,9 +116,11 @@ double material_contact_duration(const law::PairMaterial& m, double mstar, law::
 // (law::clamped_contact_duration), finite for any damping.
 // velocity: the stepper's dashpot velocity (System::dashpot), for the stability limits. The
 // tables' cn gives the limits (the damping the stepper uses), their cn_law the contact durations.
+// cap: the stepper caps its dashpots (System::dashpot_cap; half-step velocity only).
 TimestepReport analyse_timestep(const ContactTable& table, const std::vector<double>& type_mass,
                                 bool with_walls, law::Damping damping = law::Damping::model,
-                                law::DashpotVelocity velocity = law::DashpotVelocity::half_step);
+                                law::DashpotVelocity velocity = law::DashpotVelocity::half_step,
+                                bool cap = false);
 
 // The time step a scene runs with and the damping it uses. dt_given > 0: that dt; else dt = auto:
 // t_c / steps_per_contact, but within the packed-bed limits (dt_packed, dt_packed_spin), which
@@ -122,6 +139,7 @@ struct TimestepChoice {
 };
 TimestepChoice choose_timestep(ContactTable& table, const std::vector<double>& type_mass,
                                bool with_walls, double dt_given, double steps_per_contact,
-                               law::Damping damping, law::DashpotVelocity velocity, bool discrete);
+                               law::Damping damping, law::DashpotVelocity velocity, bool discrete,
+                               bool cap = false);
 
 }  // namespace pellet

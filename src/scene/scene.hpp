@@ -73,14 +73,18 @@ struct LiquidSpec {
 struct RunSpec {
   double duration = 1.54;  // s of simulated time after settling
   double dt = 0;           // s; 0 = auto from the contact time
-  // For dt = auto: t_c / steps_per_contact, within the packed-bed stability limits. 14: just
-  // inside the limit of a packed bed's spins at e = 0.1 (t_c / 13.1; the normal modes' is
-  // t_c / 9.9 with the half-step dashpot), and what `pelletizer accuracy` recommends on
-  // cases/quick.cfg (README.md, "Time step").
-  double steps_per_contact = 14;
+  // For dt = auto: t_c / steps_per_contact, within the packed-bed stability limits. 10: the
+  // restitution of a head-on collision within 1 % of the law's (the damping derived for the
+  // scheme), and with the dashpot cap well inside the packed-bed limits (t_c / 5.5 for the normal
+  // modes at e = 0.1, t_c / 4.7 for the spins; uncapped they are t_c / 10.1 and t_c / 13.1);
+  // README.md, "Time step".
+  double steps_per_contact = 10;
   // The velocity the normal dashpot sees: half_step (v(t+dt/2), LAMMPS' and LIGGGHTS' scheme)
   // or predicted (v(t+dt/2) + dt/2 a(t)); core/stepper.hpp, core/timestep.hpp.
   std::string dashpot_velocity = "half_step";
+  // Cap each contact's dashpots at its share of its particles' masses (System::dashpot_cap), so
+  // the dashpots no longer limit dt in a packed bed (core/timestep.hpp). Needs half_step.
+  bool dashpot_cap = true;
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores
   double skin = 0;        // neighbour skin (m); 0 = auto (auto_skin: max(r_min / 2, 50 m/s dt))

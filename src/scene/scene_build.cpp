@@ -384,9 +384,10 @@ BuiltScene build_scene(const Scene& sc, bool place_particles) {
 
   // Time step (core/timestep.hpp, choose_timestep) and the damping for it.
   s.dashpot = dashpot_velocity(sc);
+  s.dashpot_cap = sc.run.dashpot_cap;
   const TimestepChoice choice =
       choose_timestep(s.contacts, b.type_mass, true, sc.run.dt, sc.run.steps_per_contact, damping,
-                      s.dashpot, sc.contact.discrete_damping);
+                      s.dashpot, sc.contact.discrete_damping, s.dashpot_cap);
   s.dt = choice.dt;
   b.timestep = choice.report;
   b.discrete_damping = choice.damping;

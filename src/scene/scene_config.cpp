@@ -271,6 +271,14 @@ const std::vector<Key>& keys() {
                      "(stable to about twice the dt in a packed bed) or the estimate "
                      "v(t + dt/2) + dt/2 a(t) of v(t + dt)",
                      [](Scene& s) -> std::string& { return s.run.dashpot_velocity; }));
+    k.push_back(boolean(
+        "run.dashpot_cap",
+        "cap each contact's normal and tangential dashpot at dt eta <= its share of the two "
+        "particles' masses (1 / sum n_k / m_k, n_k the contacts each touches), so that in a packed "
+        "bed the dashpots take at most a mode's whole velocity in a step; false: the dashpots as "
+        "the law gives them, stable in a packed bed only to about t_c / 13 (needs "
+        "run.dashpot_velocity = half_step)",
+        [](Scene& s) -> bool& { return s.run.dashpot_cap; }));
     k.push_back(boolean("run.force_dt", "run even if dt is beyond the stability limit",
                         [](Scene& s) -> bool& { return s.run.force_dt; }));
     k.push_back(integer(
@@ -462,6 +470,8 @@ void validate(Scene& s) {
   require(r.duration >= 0, "run.duration", "must be >= 0", s);
   require(r.dt >= 0 && std::isfinite(r.dt), "run.dt", "must be > 0 or auto", s);
   require(r.steps_per_contact >= 2, "run.steps_per_contact", "must be >= 2", s);
+  require(!r.dashpot_cap || r.dashpot_velocity == "half_step", "run.dashpot_cap",
+          "needs run.dashpot_velocity = half_step (set run.dashpot_cap = false for predicted)", s);
   require(r.dashpot_velocity == "half_step" || r.dashpot_velocity == "predicted",
           "run.dashpot_velocity", "'" + r.dashpot_velocity + "' is not one of half_step, predicted",
           s);

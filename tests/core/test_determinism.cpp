@@ -61,6 +61,23 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   expect_same_state(a, b);
 }
 
+// With the dashpot cap (System::dashpot_cap): its touching counts (kept by both threads' force
+// stages and the gather) as well; and split into runs, whose first predictor reads the counts
+// the last gather kept, as one run.
+TEST(Determinism, DashpotCapGivesBitIdenticalResultsOnOneAndTwoThreads) {
+  const int saved = omp_get_max_threads();
+  System a = settling_box(5), b = settling_box(5);
+  a.dashpot_cap = b.dashpot_cap = true;
+  omp_set_num_threads(1);
+  Stepper<NoCohesion>().run(a, 3000);
+  omp_set_num_threads(2);
+  Stepper<NoCohesion> st;
+  for (int k = 0; k < 6; ++k) st.run(b, 500);
+  omp_set_num_threads(saved);
+  ASSERT_GT(a.pairs.builds(), 3u);
+  expect_same_state(a, b);
+}
+
 // With rolling resistance (its torques, and its history carried over the rebuilds) as well.
 TEST(Determinism, RollingResistanceGivesBitIdenticalResultsOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();

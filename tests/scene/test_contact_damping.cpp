@@ -59,10 +59,19 @@ TEST(ContactDamping, BuildUsesExactFactorAndClampedDuration) {
       law::contact_duration(1000, mstar, law::damping_factor(0.1) * std::sqrt(mstar * 1000)),
       1e-12 * bm.timestep.tc_min);
   EXPECT_NEAR(be.timestep.tc_min / bm.timestep.tc_min, 1.8522 / 3.8951, 1e-3);
-  // dt = auto follows t_c; the larger damping lowers the stability limit.
+  // dt = auto follows t_c. With the dashpots uncapped the larger damping lowers the stability
+  // limit; capped (the default) the limit is the spring's alone, 2 sqrt(0.9 m* / k), for both.
   EXPECT_NEAR(be.system.dt, be.timestep.tc_min / RunSpec{}.steps_per_contact, 1e-18);
-  EXPECT_LT(be.timestep.dt_stable, bm.timestep.dt_stable);
   EXPECT_LT(be.system.dt, be.timestep.dt_stable);
+  EXPECT_DOUBLE_EQ(be.timestep.dt_stable, bm.timestep.dt_stable);
+  EXPECT_NEAR(be.timestep.dt_stable, 2 * std::sqrt(0.9 * mstar / 1000), 1e-15);
+  std::vector<std::string> uncapped_model = common, uncapped_exact = exact;
+  uncapped_model.push_back("--run.dashpot_cap=false");
+  uncapped_exact.push_back("--run.dashpot_cap=false");
+  const BuiltScene um = build_scene(load_scene("", uncapped_model), false);
+  const BuiltScene ue = build_scene(load_scene("", uncapped_exact), false);
+  EXPECT_LT(ue.timestep.dt_stable, um.timestep.dt_stable);
+  EXPECT_LT(um.timestep.dt_stable, bm.timestep.dt_stable);
 }
 
 }  // namespace

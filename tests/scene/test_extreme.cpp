@@ -546,6 +546,9 @@ struct PanRun {
   double omega_ratio = NAN;          // mean particle angular velocity about the pan axis / pan's
   double upper_fraction = NAN;       // fraction of particles in the upper half of the pan plane
   double rim_fraction = NAN;         // fraction within one diameter of the rim wall
+  // The same three averaged over the chunks of the spin's second half (a chaotic flow of a few
+  // dozen spheres is a poor sample at one instant).
+  double mean_omega_ratio = NAN, mean_upper_fraction = NAN, mean_rim_fraction = NAN;
   double max_speed = 0;
   bool finite = true;
   std::vector<std::string> warnings;
@@ -558,6 +561,28 @@ using PanObserver = std::function<void(const System&, const BuiltScene&)>;
 // went over the open rim are parked and reported (out.spilled), then the guards are checked;
 // measures at the end. The pan frame: body coordinates of the non-spinning tilted frame
 // (Rx(beta)^T (x - origin)); parked particles are left out of the measures.
+struct PanShape {
+  double omega_ratio = 0, upper_fraction = 0, rim_fraction = 0;
+};
+PanShape pan_shape(const System& s, double pan_diameter) {
+  const PanMotion& m = s.walls.meshes[0].motion;
+  const Mat3 tilt = tilt_rotation(m.tilt).transposed();
+  const ParticleStore& p = s.particles;
+  double ratio = 0;
+  int upper = 0, rim = 0, live = 0;
+  const double R = 0.5 * pan_diameter;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.parked(i)) continue;
+    ++live;
+    const Vec3 x = tilt * (p.x[i] - m.origin), v = tilt * p.v[i];
+    const double rho2 = x.x * x.x + x.y * x.y;
+    ratio += (x.x * v.y - x.y * v.x) / std::max(rho2, 1e-12) / (m.omega != 0 ? m.omega : 1);
+    if (x.y > 0) ++upper;
+    if (std::sqrt(rho2) > R - 2 * 2 * p.radius[i]) ++rim;
+  }
+  return {ratio / live, double(upper) / live, double(rim) / live};
+}
+
 PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& observe = {},
                int64_t chunk = 200) {
   const Scene sc = load_scene("", overrides);
@@ -567,6 +592,8 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
   PanRun out;
   out.warnings = b.warnings;
   const GuardLimits limits = guard_limits(sc, b);
+  PanShape shape_sum;
+  int shape_samples = 0;
   auto drive = [&](auto& st) {
     const int64_t settle_step = std::llround(b.settle_end / s.dt),
                   end_step = std::llround(b.end_time / s.dt);
@@ -578,6 +605,13 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
       st.run(s, uint64_t(target - int64_t(s.step)));
       for (std::string& r : park_spilled(s, limits)) out.spilled.push_back(std::move(r));
       if (observe) observe(s, b);
+      if (s.time >= 0.5 * (b.settle_end + b.end_time)) {
+        const PanShape now = pan_shape(s, sc.pan.diameter);
+        shape_sum.omega_ratio += now.omega_ratio;
+        shape_sum.upper_fraction += now.upper_fraction;
+        shape_sum.rim_fraction += now.rim_fraction;
+        ++shape_samples;
+      }
       const std::string why = check_guards(s, limits);
       if (!why.empty()) {
         out.guard = why;
@@ -588,26 +622,21 @@ PanRun run_pan(const std::vector<std::string>& overrides, const PanObserver& obs
   SceneModelReport model;
   with_scene_stepper(sc, b, drive, &model);
   out.warnings.insert(out.warnings.end(), model.warnings.begin(), model.warnings.end());
-  const PanMotion& m = s.walls.meshes[0].motion;
-  const Mat3 tilt = tilt_rotation(m.tilt).transposed();
   const ParticleStore& p = s.particles;
-  double ratio = 0;
-  int upper = 0, rim = 0, live = 0;
-  const double R = 0.5 * sc.pan.diameter;
   for (size_t i = 0; i < p.size(); ++i) {
     if (p.parked(i)) continue;
-    ++live;
     out.finite = out.finite && isfinite(p.x[i]) && isfinite(p.v[i]) && isfinite(p.w[i]);
     out.max_speed = std::max(out.max_speed, norm(p.v[i]));
-    const Vec3 x = tilt * (p.x[i] - m.origin), v = tilt * p.v[i];
-    const double rho2 = x.x * x.x + x.y * x.y;
-    ratio += (x.x * v.y - x.y * v.x) / std::max(rho2, 1e-12) / (m.omega != 0 ? m.omega : 1);
-    if (x.y > 0) ++upper;
-    if (std::sqrt(rho2) > R - 2 * 2 * p.radius[i]) ++rim;
   }
-  out.omega_ratio = ratio / live;
-  out.upper_fraction = double(upper) / live;
-  out.rim_fraction = double(rim) / live;
+  const PanShape end = pan_shape(s, sc.pan.diameter);
+  out.omega_ratio = end.omega_ratio;
+  out.upper_fraction = end.upper_fraction;
+  out.rim_fraction = end.rim_fraction;
+  if (shape_samples > 0) {
+    out.mean_omega_ratio = shape_sum.omega_ratio / shape_samples;
+    out.mean_upper_fraction = shape_sum.upper_fraction / shape_samples;
+    out.mean_rim_fraction = shape_sum.rim_fraction / shape_samples;
+  }
   return out;
 }
 
@@ -625,29 +654,43 @@ std::vector<std::string> small_pan(double rpm, double tilt_deg = 50) {
           "--run.duration=1.2",
           "--run.threads=1"};
 }
-
 // Critical speed n_c = 42.3 sqrt(sin(beta) / D) rpm (model.md sec. 1) = 70 rpm here. At 2.5 n_c
-// the charge is carried round with the pan, on the rim wall and all round it (measured: 47 % in
-// the upper half, 73 % on the rim, mean angular velocity 0.63 of the pan's); at 0.5 n_c it stays
-// in the lower half and cascades (2 % in the upper half, 0.55 of the pan's rate).
+// the charge is carried round with the pan, on the rim wall and all round it; at 0.5 n_c it stays
+// in the lower half and cascades. Each measure is averaged over the spin's second half and over
+// three placements (particles.seed 1-3): the flow of 60 spheres is chaotic, and one trajectory at
+// one instant spread over 0.30-0.66 in the mean angular velocity above n_c (ten seeds, dt =
+// t_c / 10). Measured over ten seeds, averaged over the second half: above n_c 0.52 of the pan's
+// angular velocity, 79 % on the rim, 43 % in the upper half (dt = t_c / 10; 0.53, 79 %, 44 % at
+// t_c / 40 with the dashpots uncapped); below it -0.05 (-0.12), 92 % on the rim, none in the
+// upper half.
 TEST(Extreme, AboveCriticalSpeedCentrifugesBelowCascades) {
   const double nc = 42.3 * std::sqrt(std::sin(50 * kPi / 180) / 0.28);
   ASSERT_NEAR(nc, 70, 0.5);
-  const PanRun above = run_pan(small_pan(2.5 * nc));
-  const PanRun below = run_pan(small_pan(0.5 * nc));
-  ASSERT_TRUE(above.guard.empty()) << above.guard;
-  ASSERT_TRUE(below.guard.empty()) << below.guard;
-  EXPECT_TRUE(above.spilled.empty() && below.spilled.empty()) << "the 140 mm rim holds the charge";
-  EXPECT_GT(above.omega_ratio, below.omega_ratio);
-  EXPECT_GT(above.rim_fraction, 0.6);
-  EXPECT_GT(above.upper_fraction, 0.3);
-  EXPECT_LT(below.upper_fraction, 0.15);
-  EXPECT_LT(below.omega_ratio, 0.7);
+  PanShape above, below;
+  const int seeds = 3;
+  for (int seed = 1; seed <= seeds; ++seed)
+    for (const bool fast : {true, false}) {
+      std::vector<std::string> o = small_pan((fast ? 2.5 : 0.5) * nc);
+      o.push_back("--particles.seed=" + std::to_string(seed));
+      const PanRun r = run_pan(o);
+      ASSERT_TRUE(r.guard.empty()) << r.guard;
+      EXPECT_TRUE(r.spilled.empty()) << "the 140 mm rim holds the charge";
+      PanShape& sum = fast ? above : below;
+      sum.omega_ratio += r.mean_omega_ratio / seeds;
+      sum.rim_fraction += r.mean_rim_fraction / seeds;
+      sum.upper_fraction += r.mean_upper_fraction / seeds;
+    }
   std::printf(
       "above n_c: omega ratio %.3f, rim %.2f, upper %.2f; below: omega ratio %.3f, rim %.2f, upper "
       "%.2f\n",
       above.omega_ratio, above.rim_fraction, above.upper_fraction, below.omega_ratio,
       below.rim_fraction, below.upper_fraction);
+  EXPECT_GT(above.omega_ratio, below.omega_ratio + 0.3);
+  EXPECT_GT(above.omega_ratio, 0.35);
+  EXPECT_GT(above.rim_fraction, 0.6);
+  EXPECT_GT(above.upper_fraction, 0.3);
+  EXPECT_LT(below.upper_fraction, 0.15);
+  EXPECT_LT(below.omega_ratio, 0.2);
 }
 
 // Where the particle centres are relative to the pan mesh, sampled after every chunk: the signed
@@ -682,19 +725,16 @@ PanObserver watch_wall_side(WallSide& w) {
 }
 
 // A dense bed of the smallest spheres (core/timestep.hpp, kPackedModeContacts): 600 dry 2 mm
-// spheres settled into a resting 24 mm cup (about 12 layers). At dt = auto (t_c / 14, the
-// half-step dashpot with the damping derived for it: the normal modes' limit dt_packed is
-// t_c / 10.1, the spins' t_c / 13.1) the bed comes to rest: rms speed 5.5e-5 m/s. At the same dt
-// the predicted-velocity dashpot with the law's damping (dt_packed = t_c / 19.2) leaves it
-// rattling, 1.9e-3 m/s: every contact on its own is stable, but modes that several contacts
-// share are not (with that scheme a bed of 800 rested at t_c / 16 and rattled at t_c / 14: the
-// random packing's fastest mode is shared by 2.9-3.4 contacts). With the half-step dashpot the
-// bed rested at t_c / 13.8 (the spin limit less 5 %) and rattled at t_c / 13 (2.6e-4 m/s) and
-// t_c / 10 (2.3e-3 m/s, the rotational energy 4 times the translational): the spins' limit.
-// Thresholds: rest below 3e-4 m/s, rattling above 8e-4 m/s.
-TEST(Extreme, DenseBedRestsAtAutoDtBoilsWithThePredictedDashpot) {
+// spheres settled into a resting 24 mm cup (about 12 layers), at dt = auto = t_c / 10. With the
+// dashpots capped (the default) it comes to rest: rms speed 1.0-2.7e-4 m/s over the last 0.06 s,
+// about 10 of the 600 spinning faster than 1 rad/s (loose ones on top; the same bed rests at
+// t_c / 8 and t_c / 6). Uncapped at the same dt it boils: 3e-3 m/s, 95 % of the spheres spinning
+// (the spins' packed-bed limit is then t_c / 13.1, the normal modes' t_c / 10.1; uncapped it rests
+// at t_c / 14, 1.5e-4 m/s). Thresholds: rest below 5e-4 m/s with under 5 % spinning, boiling above
+// 1.5e-3 m/s with over half spinning.
+TEST(Extreme, DenseBedRestsAtAutoDtBoilsUncapped) {
   struct Bed {
-    double rms_speed = NAN;
+    double rms_speed = NAN, spinning = NAN;
     int contacts = 0;
     double dt = 0;
     TimestepReport ts;
@@ -712,8 +752,7 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsWithThePredictedDashpot) {
     if (k == 1) {
       char dt[40];
       std::snprintf(dt, sizeof dt, "--run.dt=%.17g", bed[0].dt);
-      o.insert(o.end(),
-               {dt, "--run.dashpot_velocity=predicted", "--contact.discrete_damping=false"});
+      o.insert(o.end(), {dt, "--run.dashpot_cap=false"});
     }
     Bed& out = bed[k];
     {
@@ -721,17 +760,24 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsWithThePredictedDashpot) {
       out.dt = b.system.dt;
       out.ts = b.timestep;
     }
-    // Over the last 0.06 s (sampled every 200 steps): the mean rms speed, and the contacts at
-    // the end.
+    // Over the last 0.06 s (sampled every 200 steps): the mean rms speed and the mean fraction of
+    // spheres spinning faster than 1 rad/s, and the contacts at the end.
     int samples = 0;
-    double rms_sum = 0;
+    double rms_sum = 0, spinning_sum = 0;
     const PanRun r = run_pan(o, [&](const System& s, const BuiltScene& b) {
       if (s.time < b.settle_end - 1e-12) return;
       const ParticleStore& p = s.particles;
       double v2 = 0;
-      for (size_t i = 0; i < p.size(); ++i) v2 += norm2(p.v[i]);
+      int spinning = 0;
+      for (size_t i = 0; i < p.size(); ++i) {
+        v2 += norm2(p.v[i]);
+        if (norm2(p.w[i]) > 1) ++spinning;
+      }
       rms_sum += std::sqrt(v2 / double(p.size()));
-      out.rms_speed = rms_sum / ++samples;
+      spinning_sum += double(spinning) / double(p.size());
+      ++samples;
+      out.rms_speed = rms_sum / samples;
+      out.spinning = spinning_sum / samples;
       out.contacts = 0;
       for (uint8_t st : s.pairs.state) out.contacts += (st & kTouching) ? 1 : 0;
     });
@@ -740,43 +786,57 @@ TEST(Extreme, DenseBedRestsAtAutoDtBoilsWithThePredictedDashpot) {
   }
   const double tc = bed[0].ts.tc_min;
   std::printf(
-      "dense bed at t_c / %.2f: half-step dashpot, derived damping -> rms speed %.3g m/s, %d "
-      "contacts (dt_packed = t_c / %.2f); predicted dashpot, law's damping -> %.3g m/s, %d "
-      "contacts (dt_packed = t_c / %.2f)\n",
-      tc / bed[0].dt, bed[0].rms_speed, bed[0].contacts, tc / bed[0].ts.dt_packed, bed[1].rms_speed,
-      bed[1].contacts, tc / bed[1].ts.dt_packed);
+      "dense bed at t_c / %.2f: capped -> rms speed %.3g m/s, %.3f spinning, %d contacts "
+      "(dt_packed = t_c / %.2f, spins t_c / %.2f); uncapped -> %.3g m/s, %.3f spinning, %d "
+      "contacts (dt_packed = t_c / %.2f, spins t_c / %.2f)\n",
+      tc / bed[0].dt, bed[0].rms_speed, bed[0].spinning, bed[0].contacts, tc / bed[0].ts.dt_packed,
+      tc / bed[0].ts.dt_packed_spin, bed[1].rms_speed, bed[1].spinning, bed[1].contacts,
+      tc / bed[1].ts.dt_packed, tc / bed[1].ts.dt_packed_spin);
   EXPECT_NEAR(bed[0].dt, tc / kDefaultSpc, 1e-9 * tc);
   EXPECT_LT(bed[0].dt, bed[0].ts.dt_packed);
   EXPECT_LT(bed[0].dt, bed[0].ts.dt_packed_spin);
-  EXPECT_GT(bed[1].dt, bed[1].ts.dt_packed);
+  EXPECT_GT(bed[1].dt, bed[1].ts.dt_packed_spin);
   EXPECT_LT(bed[1].dt, bed[1].ts.dt_stable);
-  EXPECT_LT(bed[0].rms_speed, 3e-4);
-  EXPECT_GT(bed[1].rms_speed, 8e-4);
-  EXPECT_LT(bed[1].contacts, bed[0].contacts);
+  EXPECT_LT(bed[0].rms_speed, 5e-4);
+  EXPECT_LT(bed[0].spinning, 0.05);
+  EXPECT_GT(bed[1].rms_speed, 1.5e-3);
+  EXPECT_GT(bed[1].spinning, 0.5);
 }
 
-// dt = auto keeps within the packed-bed limits (normal modes and spins): t_c / 14 for e = 0.1
-// (the spins' limit is t_c / 13.1), 5 % below the tighter limit for e = 0.05, with a note saying
-// so; an explicit run.dt is taken as given.
+// dt = auto keeps within the packed-bed limits (normal modes and spins), 5 % below the tighter
+// one where t_c / run.steps_per_contact is beyond it, with a note saying so; an explicit run.dt
+// is taken as given. With the dashpots uncapped: t_c / 14 is within them for e = 0.1 (the spins'
+// limit is t_c / 13.1), not for e = 0.05. Capped (the default) the limits are at t_c / 4.1 for
+// any e: the default t_c / 10 is within them, t_c / 3 is not.
 TEST(Extreme, AutoDtStaysWithinThePackedBedLimit) {
-  for (double e : {0.1, 0.05}) {
-    const std::vector<std::string> o = {"--contact.restitution=" + std::to_string(e),
-                                        "--particles.diameters=0.002", "--particles.counts=10"};
+  struct Case {
+    bool cap;
+    double e, spc;
+    bool limited;
+  };
+  for (const Case& c : {Case{false, 0.1, 14, false}, Case{false, 0.05, 14, true},
+                        Case{true, 0.1, kDefaultSpc, false}, Case{true, 0.05, kDefaultSpc, false},
+                        Case{true, 0.1, 3, true}}) {
+    const double e = c.e;
+    SCOPED_TRACE("cap " + std::to_string(c.cap) + ", spc " + std::to_string(c.spc));
+    const std::vector<std::string> o = {
+        "--contact.restitution=" + std::to_string(e), "--particles.diameters=0.002",
+        "--particles.counts=10", "--run.steps_per_contact=" + std::to_string(c.spc),
+        std::string("--run.dashpot_cap=") + (c.cap ? "true" : "false")};
     const BuiltScene b = build_scene(load_scene("", o), false);
     const TimestepReport& ts = b.timestep;
     const double limit = std::min(ts.dt_packed, ts.dt_packed_spin), dt = b.system.dt;
-    const bool limited = e < 0.1;
-    if (limited) {
+    if (c.limited) {
       EXPECT_NEAR(dt, kPackedMargin * limit, 1e-8 * dt) << e;
-      EXPECT_LT(dt, ts.tc_min / kDefaultSpc) << e;
+      EXPECT_LT(dt, ts.tc_min / c.spc) << e;
     } else {
-      EXPECT_EQ(dt, ts.tc_min / kDefaultSpc) << e;
+      EXPECT_EQ(dt, ts.tc_min / c.spc) << e;
       EXPECT_LT(dt, limit) << e;
     }
     const bool noted = std::any_of(b.notes.begin(), b.notes.end(), [](const std::string& n) {
       return n.find("packed-bed stability limit") != std::string::npos;
     });
-    EXPECT_EQ(noted, limited) << e;
+    EXPECT_EQ(noted, c.limited) << e;
     std::vector<std::string> given = o;
     given.push_back("--run.dt=2e-5");
     EXPECT_EQ(build_scene(load_scene("", given), false).system.dt, 2e-5) << e;
@@ -899,7 +959,7 @@ TEST(Extreme, GradientNinetyRollingSphereLeavesOverOpenEnd) {
 
 // The paper's 16:1 size ratio in one bed: 2 x 16 mm, 4 x 8, 12 x 4, 40 x 2 and 600 x 1 mm spheres
 // in a generated 70 mm pan, 45 mm deep (32 facets, 50 deg, 39 rpm, k = 1000 N/m), settled for
-// 0.12 s and spun for 0.08 s. The t_c of the 1 mm pair (1.0e-4 s) sets dt, so the run is 40,000
+// 0.12 s and spun for 0.08 s. The t_c of the 1 mm pair (1.0e-4 s) sets dt, so the run is 20,000
 // steps whatever the counts; its cost grows with the 1 mm count. The 1 mm spheres gather at the
 // low side, where the coarse ones roll down onto them and press them against the bottom and the
 // rim (at the end an 8 mm sphere rests on 10 of them; the 16 mm ones end on top of the heap).
@@ -907,7 +967,7 @@ TEST(Extreme, GradientNinetyRollingSphereLeavesOverOpenEnd) {
 // swallow it (model.md secs. 4-5). 600 rather than 300: with 600 a 16 mm sphere pressed a 1 mm
 // one to 0.97 of its radius and another 1 mm sphere came within 0.02 radii of the wall plane;
 // with 300 only to 0.46 and 0.54 radii. 5-9 s in Release on one (shared) core.
-// Sampled every 20 steps (0.1 ms; squeezing a 1 mm sphere under a 16 mm one lasts ~10 ms).
+// Sampled every 14 steps (0.14 ms; squeezing a 1 mm sphere under a 16 mm one lasts ~10 ms).
 TEST(Extreme, SizeRatioSixteenNothingTunnelsOrIsSwallowed) {
   const std::vector<std::string> o = {"--pan.diameter=0.07",
                                       "--pan.rim_height=0.045",
@@ -942,7 +1002,7 @@ TEST(Extreme, SizeRatioSixteenNothingTunnelsOrIsSwallowed) {
       }
     }
   };
-  const PanRun r = run_pan(o, observe, 20);
+  const PanRun r = run_pan(o, observe, 14);
   EXPECT_TRUE(r.guard.empty()) << r.guard;
   EXPECT_TRUE(r.spilled.empty()) << r.spilled.size() << " spilled";
   EXPECT_TRUE(r.finite);
@@ -1064,8 +1124,8 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   std::vector<double> com_err, rest_err, rest_err_old, cell_err, com_err_old;
   for (const auto& f : csv.rows) {
     if (f[knob] == "time step" && f[spc] != "20") com_err.push_back(std::stod(f[com]));
-    if (f[knob] == "time step, predicted dashpot") com_err_old.push_back(std::stod(f[com]));
-    if (f[knob] == "restitution e=0.1, predicted dashpot")
+    if (f[knob] == "time step, dashpots uncapped") com_err_old.push_back(std::stod(f[com]));
+    if (f[knob] == "restitution e=0.1, dashpots uncapped")
       rest_err_old.push_back(std::stod(f[rel]));
     // Cell speeds: a relative error for each coarser rung, 0 for the reference against itself.
     if (f[knob] == "time step" && f[status] == "ok") cell_err.push_back(std::stod(f[cell]));
@@ -1083,15 +1143,14 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   ASSERT_EQ(com_err_old.size(), 2u);
   for (double e : com_err_old) EXPECT_GT(e, 0);
   // With the damping derived for the scheme, the head-on restitution is the law's within 1 %
-  // at t_c/10 and t_c/20 (over other onset phases than the derivation's); with the old scheme
-  // and the law's damping it errs by 12 % and 3 %, falling with dt.
+  // at t_c/10 and t_c/20 (over other onset phases than the derivation's). The dashpot cap does
+  // not bind in an isolated collision there: capped and uncapped give the same numbers.
   ASSERT_EQ(rest_err.size(), 3u);
   EXPECT_LT(rest_err[1], 0.01);
   EXPECT_LT(rest_err[2], 0.01);
   ASSERT_EQ(rest_err_old.size(), 3u);
-  EXPECT_GT(rest_err_old[0], rest_err_old[1]);
-  EXPECT_GT(rest_err_old[1], rest_err_old[2]);
-  EXPECT_GT(rest_err_old[1], 0.05);
+  EXPECT_DOUBLE_EQ(rest_err_old[1], rest_err[1]);
+  EXPECT_DOUBLE_EQ(rest_err_old[2], rest_err[2]);
   ASSERT_EQ(cell_err.size(), 2u);
   for (double e : cell_err) {
     EXPECT_GT(e, 0);
@@ -1103,13 +1162,14 @@ TEST(Extreme, AccuracyReportOnTinyLadder) {
   EXPECT_NE(md.find("| cell speed |"), std::string::npos) << "order row";
   EXPECT_NE(md.find("cell-speed err"), std::string::npos) << "table column";
   EXPECT_TRUE(fs::exists(dir / "error_cell_speed.png"));
-  // e = 0.1: the spins' packed-bed limit is t_c / 13.1, so only the t_c / 20 rung is within it,
-  // and the recommendation cannot be a coarser one.
+  // e = 0.1, dashpots capped: the packed-bed limits are at t_c / 4.1, so every rung is within
+  // them; the restitution is the law's within 1 % from t_c / 10 on (at t_c / 5 no damping gives
+  // it), and without a chaos floor that is the rule.
   EXPECT_NE(md.find("| dt within the packed-bed stability limits (a settled bed beyond them "
-                    "rattles or boils) | 20 |"),
+                    "rattles or boils) | 5 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("**20**"), std::string::npos) << md;
+  EXPECT_NE(md.find("**10**"), std::string::npos) << md;
   fs::remove_all(dir);
 }
 
@@ -1151,10 +1211,10 @@ TEST(Extreme, AccuracyChaosFloorIsTheLargestOfItsRuns) {
 // restitution (core/clamped_damping.hpp): the clamped law with model.md's damping gives 0.2527
 // for e = 0.1, the unclamped one exactly e; against the wrong exact value (e = 0.1 for the
 // clamped law) the error would be 150 %. With the damping derived for the scheme at each dt the
-// error is within 1 % at every rung; the old scheme's (predicted dashpot, the law's damping)
-// converges at second order, within 0.3 % at t_c/160 (0.18 % at t_c/80 clamped, 0.33 %
-// unclamped). Without a chaos floor or a mesh rung the rule is the restitution and the packed-bed
-// limits alone: t_c/20, the coarsest rung within the spins' limit (t_c/13.1).
+// error is within 1 % at every rung, capped or not (the cap does not bind in an isolated
+// collision at these rungs: the same numbers). Without a chaos floor or a mesh rung the rule is
+// the restitution and the packed-bed limits alone: t_c/10, the coarsest rung (the limits are at
+// t_c / 4.1 with the cap).
 TEST(Extreme, AccuracyRestitutionIsThatOfTheScenesLaw) {
   for (const bool clamp : {true, false}) {
     SCOPED_TRACE(clamp ? "clamped" : "unclamped");
@@ -1171,19 +1231,17 @@ TEST(Extreme, AccuracyRestitutionIsThatOfTheScenesLaw) {
     std::map<std::string, double> err, err_old;  // steps per contact -> e = 0.1 error
     for (const auto& f : csv.rows) {
       if (f[knob] == "restitution e=0.1") err[f[spc]] = std::stod(f[rel]);
-      if (f[knob] == "restitution e=0.1, predicted dashpot") err_old[f[spc]] = std::stod(f[rel]);
+      if (f[knob] == "restitution e=0.1, dashpots uncapped") err_old[f[spc]] = std::stod(f[rel]);
     }
     ASSERT_EQ(err.size(), 4u);
     for (const auto& [rung, e] : err) EXPECT_LT(e, 0.01) << "t_c/" << rung;
     ASSERT_EQ(err_old.size(), 4u);
-    EXPECT_LT(err_old["160"], 0.003);
-    EXPECT_GT(err_old["10"], err_old["20"]);
-    EXPECT_GT(err_old["20"], err_old["40"]);
+    for (const auto& [rung, e] : err) EXPECT_DOUBLE_EQ(err_old[rung], e) << "t_c/" << rung;
     std::ifstream md_in(dir / "accuracy.md");
     const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
     EXPECT_NE(md.find(clamp ? "gives 0.2527" : "e = 0.1 gives 0.1;"), std::string::npos) << md;
     if (clamp) {
-      EXPECT_NE(md.find("**20**"), std::string::npos) << md;
+      EXPECT_NE(md.find("**10**"), std::string::npos) << md;
       EXPECT_NE(md.find("| head-on restitution within 1 % | 10 |"), std::string::npos) << md;
     }
     fs::remove_all(dir);

@@ -195,23 +195,33 @@ TEST(RunEndToEnd, UnstableDtRefusedOrStoppedByGuards) {
   EXPECT_GE(io::PvdSeries::read(out / "particles.pvd").size(), 1u);
 }
 
-// A dt between the packed-bed limits warns of the one it is beyond (core/timestep.hpp): at
-// t_c / 11 the spins' (t_c / 13.1 at e = 0.1) but not the normal modes' (t_c / 10.1), at t_c / 8
-// both; dt = auto neither.
+// A dt between the packed-bed limits warns of the one it is beyond (core/timestep.hpp): with the
+// dashpots uncapped, at t_c / 11 the spins' (t_c / 13.1 at e = 0.1) but not the normal modes'
+// (t_c / 10.1), at t_c / 8 both; capped, both at t_c / 3.5 (the limits are at t_c / 4.1); dt =
+// auto neither.
 TEST(RunEndToEnd, DtBeyondAPackedBedLimitIsWarned) {
   const std::string cfg = tiny_scene(0.005);
   const double tc = build_scene(load_scene(cfg, {}), false).timestep.tc_min;
   const fs::path out = kDir / "packed_warnings";
   const char* spins = "beyond the packed-bed limit of the spins";
   const char* normal = "the fastest modes of a densely packed bed";
-  for (double spc : {0.0, 11.0, 8.0}) {
+  // Capped dashpots (the default): both limits at t_c / 4.1; uncapped: the spins' at t_c / 13.1,
+  // the normal modes' at t_c / 10.1.
+  struct Case {
+    bool cap;
+    double spc;  // 0: dt = auto
+    bool spin_warned, normal_warned;
+  };
+  for (const Case& c : {Case{true, 0.0, false, false}, Case{true, 3.5, true, true},
+                        Case{false, 11.0, true, false}, Case{false, 8.0, true, true}}) {
     int rc = -1;
-    std::string args = "run " + cfg + " --liquid.water_content=0 --output.dir=" + out.string();
-    if (spc > 0) args += " --run.dt=" + std::to_string(tc / spc);
+    std::string args = "run " + cfg + " --liquid.water_content=0 --output.dir=" + out.string() +
+                       " --run.dashpot_cap=" + (c.cap ? "true" : "false");
+    if (c.spc > 0) args += " --run.dt=" + std::to_string(tc / c.spc);
     const std::string text = pelletizer_output(args, &rc);
     ASSERT_EQ(rc, 0) << text;
-    EXPECT_EQ(text.find(spins) != std::string::npos, spc > 0) << spc << "\n" << text;
-    EXPECT_EQ(text.find(normal) != std::string::npos, spc == 8.0) << spc << "\n" << text;
+    EXPECT_EQ(text.find(spins) != std::string::npos, c.spin_warned) << c.spc << "\n" << text;
+    EXPECT_EQ(text.find(normal) != std::string::npos, c.normal_warned) << c.spc << "\n" << text;
   }
 }
 
