@@ -34,8 +34,8 @@ run mono_2mm --particles.diameters=0.002 --particles.counts=55000 --steps "$step
   --threads 1,2 --measure-dt 1e-6
 # Wet (w = 0.08) with its own bed, and the wet law on the dry paper bed (--bed: the same
 # contacts, no history), which tells the bridge law's cost from the wet bed's extra contacts.
-# The wet bed settles at dt = auto (t_c/14): at 1e-5 (t_c/10) a fine particle went through the
-# mesh during the preparation (session 14) and the guard stopped it.
+# The wet bed settles at dt = auto (t_c/10 with the dashpot cap). Uncapped, at 1e-5 (t_c/10) a
+# fine particle went through the mesh during the preparation and the guard stopped it.
 # (A later --run.dt overrides the common one.)
 CFG=cases/paper_wet.cfg run paper_wet --run.dt=auto --steps "$steps" --threads 1,2 \
   --measure-dt 1e-6,1e-5

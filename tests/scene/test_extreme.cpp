@@ -244,8 +244,11 @@ System bed_system(double kn, double mu, double half_width, double spc = kDefault
   }
   s.pairs.configure(0.2 * kBedR, 0.0);
   s.walls.configure(0.2 * kBedR, 0.0);
+  s.dashpot_cap = RunSpec{}.dashpot_cap;  // the scenes' scheme
   const double m = kBedDensity * 4.0 / 3.0 * kPi * std::pow(kBedR, 3);
-  s.dt = choose_timestep(s.contacts, {m}, true, 0, spc, law::Damping::model, s.dashpot, true).dt;
+  s.dt = choose_timestep(s.contacts, {m}, true, 0, spc, law::Damping::model, s.dashpot, true,
+                         s.dashpot_cap)
+             .dt;
   return s;
 }
 
@@ -445,7 +448,7 @@ void check_pyramid(System& s, const char* what) {
 // (from the overlaps alone) add up to the weight of the layers from l up, k_n sum delta n_z =
 // m g (16 + 9 + 4 + 1 from the floor, 14 below layer 1, 5, 1). With friction 0.5 it settles and
 // the floor carries the weight at dt = t_c / 40; at dt = auto see
-// FrictionalPyramidComesToRestAtAutoDt.
+// FrictionalPyramidComesToRestAtTcOverTwentyAndAtAutoDt.
 TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
   for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
     System s = pyramid(kn, 0.0, kDefaultSpc);
@@ -469,7 +472,7 @@ TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
       EXPECT_NEAR(load[l], above[l] * mg, 1e-6 * above[l] * mg) << "kn=" << kn << " layer " << l;
     std::printf("  layer loads / (m g): %.7f %.7f %.7f %.7f (30, 14, 5, 1)\n", load[0] / mg,
                 load[1] / mg, load[2] / mg, load[3] / mg);
-    System f = pyramid(kn, 0.5, 2 * kDefaultSpc);
+    System f = pyramid(kn, 0.5, 4 * kDefaultSpc);
     check_pyramid(f, "pyramid, friction 0.5, dt = t_c/40:");
   }
 }
@@ -498,13 +501,18 @@ TEST(Extreme, SettledPyramidOverStiffnessSweepCarriesWeight) {
 // resistance), its energy constant to 4 digits from 20 s to 60 s.
 // The pyramid is a close packing: a sphere of its inner layers sticks to 4 below and up to 4
 // above, so its spins share up to 8 contacts, twice the random bed's that dt = auto allows for
-// (core/timestep.hpp, dt_packed_spin): at t_c / 14 it came to rest at k_n = 1e3 .. 1e7 but not
-// within 200,000 steps at 1e2. Such a packing takes run.steps_per_contact = 20.
-TEST(Extreme, FrictionalPyramidComesToRestAtTcOverTwenty) {
-  for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
-    System s = pyramid(kn, 0.5, 20);
-    check_pyramid(s, "pyramid, friction 0.5, dt = t_c / 20:");
-  }
+// (core/timestep.hpp, dt_packed_spin): with the dashpots uncapped, at t_c / 14 it came to rest
+// at k_n = 1e3 .. 1e7 but not within 200,000 steps at 1e2, so such a packing took
+// run.steps_per_contact = 20. With the cap (the default, and bed_system's) it rests at dt = auto
+// (t_c / 10) as well.
+TEST(Extreme, FrictionalPyramidComesToRestAtTcOverTwentyAndAtAutoDt) {
+  for (double spc : {20.0, kDefaultSpc})
+    for (double kn : {1e2, 1e3, 1e4, 1e5, 1e6, 1e7}) {
+      System s = pyramid(kn, 0.5, spc);
+      const std::string what =
+          "pyramid, friction 0.5, dt = t_c / " + std::to_string(int(spc)) + ":";
+      check_pyramid(s, what.c_str());
+    }
 }
 
 // A sphere pressed between four frictional planes (+-x, +-y, overlap 1e-5 m each, no gravity),
