@@ -52,11 +52,13 @@ struct DashpotCap {
   double inv_split_n = 0, inv_split_t = 0;  // (1/kg)
   double dt = 0;                            // (s)
 };
-// eta (kg/s) within the cap for spring k (N/m).
+// eta (kg/s) within the cap for spring k (N/m). Tested without a division: at a fine dt and in
+// loose contacts the cap does not bind, and the division is left to the contacts where it does.
 [[gnu::always_inline]] inline double capped_eta(double eta, double k, double dt, double inv_split) {
   if (!(inv_split > 0)) return eta;
-  const double eta_max = 2.0 * kDashpotCapFill / (dt * inv_split) - 0.5 * k * dt;
-  return std::min(eta, std::max(eta_max, 0.0));
+  const double half_k_dt = 0.5 * k * dt;
+  if ((eta + half_k_dt) * dt * inv_split <= 2.0 * kDashpotCapFill) return eta;
+  return std::max(2.0 * kDashpotCapFill / (dt * inv_split) - half_k_dt, 0.0);
 }
 
 // The normal law: f_n = k_n delta - eta_n v_n (N, along n from j to i), eta_n = c_n sqrt(k_n m*),

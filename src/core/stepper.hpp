@@ -94,7 +94,7 @@ class Stepper {
   void prime(System& s) {
     declare_history(s);
     rebuild(s, /*allow_reorder=*/false);
-    if (s.dashpot_cap) count_touching(s);
+    if (capped(s)) count_touching(s);
     pack_partners(s);
     forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
@@ -118,6 +118,12 @@ class Stepper {
   // Empty laws (NoCohesion, NoRolling) take no room: a dry stepper is one byte.
   [[no_unique_address]] Cohesion coh_;
   [[no_unique_address]] Rolling roll_;
+
+  // The dashpot cap is on (System::dashpot_cap), with the half-step dashpot it is made for; with
+  // the predicted one nothing is capped.
+  static bool capped(const System& s) {
+    return s.dashpot_cap && s.dashpot == law::DashpotVelocity::half_step;
+  }
 
   // The lists and the wall slots carry the history the laws declare (Rolling::history Vec3 per
   // contact); a system that held another width starts that history from zero.
@@ -157,7 +163,7 @@ class Stepper {
     const int64_t n = static_cast<int64_t>(p.size());
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
-    const bool cap = s.dashpot_cap;
+    const bool cap = capped(s);
     const uint16_t* touching = s.touching.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
@@ -211,8 +217,8 @@ class Stepper {
   }
   // count_touching where the kept counts do not fit the system (a checkpoint was loaded).
   static void ensure_touching(System& s) {
-    if (s.dashpot_cap && (s.touching.size() != s.particles.size() ||
-                          s.partner_touching.size() != s.pairs.num_pairs()))
+    if (capped(s) && (s.touching.size() != s.particles.size() ||
+                      s.partner_touching.size() != s.pairs.num_pairs()))
       count_touching(s);
   }
 
@@ -259,7 +265,7 @@ class Stepper {
     const uint16_t* touching = s.touching.data();
     return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t, uint16_t& n) {
       v = p.v[i], w = p.w[i], f = p.f[i], t = p.t[i];
-      if (s.dashpot_cap) n = touching[i];
+      if (capped(s)) n = touching[i];
     });
   }
 
@@ -284,7 +290,7 @@ class Stepper {
     TopTwo dp;  // d_i^2 of the particles without extra skin (m^2)
     TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
-    const bool cap = s.dashpot_cap;
+    const bool cap = capped(s);
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
     // Static blocks, not System::work: through the chunk queue this pass took 0.80-1.03 ms per
     // step instead of 0.61-0.69 (dry bed, dt = 1e-6, 2 threads), for a reason not found (the
@@ -341,7 +347,7 @@ class Stepper {
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)},
                   extra_skins(s, /*in_step=*/allow_reorder));
     zero_partner_share(s);
-    if (s.dashpot_cap) partner_touching_from_states(s);
+    if (capped(s)) partner_touching_from_states(s);
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -486,18 +492,29 @@ class Stepper {
 
   // Both sides from System::partner_data: the tangential terms use the half-step velocities,
   // the normal dashpot those of System::dashpot (equal at prime, where the kicks are zero).
+  // The cap (System::dashpot_cap) goes with the half-step dashpot only; with the predicted one
+  // the pairs are not capped.
   void pair_forces(System& s) const {
     const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
-    if (s.types_uniform)
-      predicted ? pair_forces_with<true, true>(s) : pair_forces_with<true, false>(s);
-    else
-      predicted ? pair_forces_with<false, true>(s) : pair_forces_with<false, false>(s);
+    const bool cap = capped(s);
+    if (s.types_uniform) {
+      if (predicted)
+        pair_forces_with<true, true, false>(s);
+      else
+        cap ? pair_forces_with<true, false, true>(s) : pair_forces_with<true, false, false>(s);
+    } else {
+      if (predicted)
+        pair_forces_with<false, true, false>(s);
+      else
+        cap ? pair_forces_with<false, false, true>(s) : pair_forces_with<false, false, false>(s);
+    }
   }
   // kTypeTable: the lever arms and the reduced mass of a touching pair from
   // System::type_pairs (every particle of a type has its type's radius and mass), else computed
   // from the pair's own radii and masses; the same values either way. kPredicted: the normal
   // dashpot sees the predicted velocities (DashpotVelocity::predicted), else the half-step ones.
-  template <bool kTypeTable, bool kPredicted>
+  // kCap: the dashpot cap and its touching counts; without it none of their code.
+  template <bool kTypeTable, bool kPredicted, bool kCap>
   void pair_forces_with(System& s) const {
     // In chunks (System::work): the wet bed's particles do not carry equal work (its first
     // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
@@ -529,7 +546,7 @@ class Stepper {
           // The dashpot cap (System::dashpot_cap): each touching pair counts for both particles,
           // its own side here and its partner's in the transposed flags, set where it begins and
           // cleared where it ends.
-          const bool cap = s.dashpot_cap;
+          constexpr bool cap = kCap;
           uint8_t* const partner_touching = s.partner_touching.data();
           uint16_t* const own_touching = s.own_touching.data();
           Vec3* const rolling = Rolling::enabled ? nl.history.data() : nullptr;  // M_k per pair
@@ -559,7 +576,8 @@ class Stepper {
               const double rj = pj.radius, rs = ri + rj;
               uint8_t st = state[k];
               if (dist2 >= rs * rs) {
-                if (cap && (st & kTouching)) partner_touching[tpos[k]] = 0;
+                if constexpr (cap)
+                  if (st & kTouching) partner_touching[tpos[k]] = 0;
                 if constexpr (Cohesion::enabled) {
                   if (st & kBridgeAlive) {
                     const double dist = std::sqrt(dist2);
@@ -616,7 +634,7 @@ class Stepper {
                                            vhj + V4::of(pj.kick_v), whj + V4::of(pj.kick_w), bj, d);
               // The dashpots' cap (law::DashpotCap): both particles' splits.
               law::DashpotCap dashpot_cap;
-              if (cap) {
+              if constexpr (cap) {
                 if (!(st & kTouching)) partner_touching[tpos[k]] = 1;
                 ++n_touching;
                 dashpot_cap = {split_ni + double(pj.split_n), split_ti + double(pj.split_t), dt};
@@ -649,7 +667,7 @@ class Stepper {
             }
             force[i] = fi.vec3();
             torque[i] = tqi.vec3();
-            if (cap) own_touching[i] = n_touching;
+            if constexpr (cap) own_touching[i] = n_touching;
           }
         });
   }
@@ -756,7 +774,7 @@ class Stepper {
     // The dashpot cap (System::dashpot_cap): a wall has no mass to share, so only the particle's
     // split counts.
     law::DashpotCap dashpot_cap;
-    if (s.dashpot_cap) dashpot_cap = {double(pi.split_n), double(pi.split_t), s.dt};
+    if (capped(s)) dashpot_cap = {double(pi.split_n), double(pi.split_t), s.dt};
     uint16_t n_touching = 0;
     for (int h = 0; h < nh; ++h) {
       const WallHit& hit = hits[h];
@@ -831,7 +849,7 @@ class Stepper {
     }
     p.f[i] += f;
     p.t[i] += tq;
-    if (s.dashpot_cap) s.own_touching[i] += n_touching;
+    if (capped(s)) s.own_touching[i] += n_touching;
   }
 
   // Particle i's total force and torque after the force stages: its own pairs and walls (p.f,
@@ -851,7 +869,7 @@ class Stepper {
     }
     f += p.mass[i] * s.gravity;
     touching = 0;
-    if (s.dashpot_cap) {
+    if (capped(s)) {
       const uint8_t* flag = s.partner_touching.data();
       uint32_t n = s.own_touching[i];
       for (uint32_t q = q0; q < q1; ++q) n += flag[q];
@@ -878,7 +896,7 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const PartnerData* pd = s.partner_data.data();
-    uint16_t* touching = s.dashpot_cap ? s.touching.data() : nullptr;
+    uint16_t* touching = capped(s) ? s.touching.data() : nullptr;
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f, t;

@@ -92,7 +92,8 @@ struct System {
   // The velocity the normal dashpot sees (core/stepper.hpp, law::DashpotVelocity).
   law::DashpotVelocity dashpot = law::DashpotVelocity::half_step;
   // Cap each contact's dashpots at its share of its particles' masses (law::DashpotCap), which
-  // takes the dashpots out of the packed-bed stability limits (core/timestep.hpp).
+  // takes the dashpots out of the packed-bed stability limits (core/timestep.hpp). With the
+  // half-step dashpot only: with DashpotVelocity::predicted nothing is capped.
   bool dashpot_cap = false;
   double time = 0;  // simulated time (s)
   uint64_t step = 0;
