@@ -176,25 +176,8 @@ TEST(DashpotCap, LeavesALooseContactAlone) {
 // 600 spheres falling into a box of planes and settling there (0.4 s), through list rebuilds
 // and reorderings.
 TEST(DashpotCap, TouchingCountsFollowTheContacts) {
-  const law::PairMaterial mat = law::make_material(1000, 2.0 / 7.0 * 1000, 0.3, 0.5);
-  System s = make_system(mat, 2e-5, 2e-4);
+  System s = testing::settling_box(11);
   s.dashpot_cap = true;
-  s.gravity = {0, 0, -9.81};
-  const double L = 0.03;
-  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
-                    {{0, 0, 0}, {1, 0, 0}, 0},
-                    {{L, 0, 0}, {-1, 0, 0}, 0},
-                    {{0, 0, 0}, {0, 1, 0}, 0},
-                    {{0, L, 0}, {0, -1, 0}, 0}};
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
-  const double radii[] = {0.0025, 0.001, 0.0005}, pitch = 0.0052;
-  for (int k = 0; k < 600; ++k)
-    s.particles.add(
-        {0.003 + pitch * (k % 5) + jitter(rng), 0.003 + pitch * (k / 5 % 5) + jitter(rng),
-         0.003 + pitch * (k / 25) + jitter(rng)},
-        radii[k % 3], 2600, 0);
-  s.reorder_every = 2;
   Stepper<NoCohesion> st;
   size_t touching_seen = 0;
   for (int chunk = 0; chunk < 8; ++chunk) {

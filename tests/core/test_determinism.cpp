@@ -5,38 +5,11 @@
 #include <omp.h>
 
 #include <cstring>
-#include <random>
 
 #include "helpers.hpp"
 
 namespace pellet {
 namespace {
-
-// typed: each radius its own particle type (all with the same material), so every particle
-// of a type has its type's radius and mass; else all of type 0.
-System settling_box(unsigned seed, bool typed = false) {
-  law::PairMaterial mat = law::make_material(1000, 2.0 / 7.0 * 1000, 0.3, 0.5);
-  System s = testing::make_system(mat, 2e-5, 2e-4);
-  if (typed) s.contacts = ContactTable(3, 1, mat);
-  s.gravity = {0, 0, -9.81};
-  const double L = 0.03;
-  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
-                    {{0, 0, 0}, {1, 0, 0}, 0},
-                    {{L, 0, 0}, {-1, 0, 0}, 0},
-                    {{0, 0, 0}, {0, 1, 0}, 0},
-                    {{0, L, 0}, {0, -1, 0}, 0}};
-  // A jittered lattice (pitch 5.2 mm, apart at the start), 25 per layer, falling onto the floor.
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
-  const double radii[] = {0.0025, 0.001, 0.0005}, pitch = 0.0052;
-  for (int k = 0; k < 600; ++k)
-    s.particles.add(
-        {0.003 + pitch * (k % 5) + jitter(rng), 0.003 + pitch * (k / 5 % 5) + jitter(rng),
-         0.003 + pitch * (k / 25) + jitter(rng)},
-        radii[k % 3], 2600, typed ? uint16_t(k % 3) : uint16_t(0));
-  s.reorder_every = 2;
-  return s;
-}
 
 void expect_same_state(const System& a, const System& b) {
   ASSERT_EQ(a.particles.size(), b.particles.size());
@@ -50,7 +23,7 @@ void expect_same_state(const System& a, const System& b) {
 
 TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
   const int saved = omp_get_max_threads();
-  System a = settling_box(3), b = settling_box(3);
+  System a = testing::settling_box(3), b = testing::settling_box(3);
   omp_set_num_threads(1);
   Stepper<NoCohesion>().run(a, 3000);
   omp_set_num_threads(2);
@@ -66,7 +39,7 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
 // the last gather kept, as one run.
 TEST(Determinism, DashpotCapGivesBitIdenticalResultsOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
-  System a = settling_box(5), b = settling_box(5);
+  System a = testing::settling_box(5), b = testing::settling_box(5);
   a.dashpot_cap = b.dashpot_cap = true;
   omp_set_num_threads(1);
   Stepper<NoCohesion>().run(a, 3000);
@@ -81,7 +54,7 @@ TEST(Determinism, DashpotCapGivesBitIdenticalResultsOnOneAndTwoThreads) {
 // With rolling resistance (its torques, and its history carried over the rebuilds) as well.
 TEST(Determinism, RollingResistanceGivesBitIdenticalResultsOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
-  System a = settling_box(5), b = settling_box(5);
+  System a = testing::settling_box(5), b = testing::settling_box(5);
   const double r = 0.001, m = 2600 * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
   const EpsdRolling rolling(a.contacts, {r}, {m}, 0.2, 0.2, 0.3);
   omp_set_num_threads(1);
@@ -101,7 +74,7 @@ TEST(Determinism, RollingResistanceGivesBitIdenticalResultsOnOneAndTwoThreads) {
 // the result is the one thread's.
 TEST(Determinism, ThreeThreadsAndAChangedThreadCountGiveBitIdenticalResults) {
   const int saved = omp_get_max_threads();
-  System a = settling_box(5), b = settling_box(5), c = settling_box(5);
+  System a = testing::settling_box(5), b = testing::settling_box(5), c = testing::settling_box(5);
   omp_set_num_threads(1);
   Stepper<NoCohesion>().run(a, 1500);
   omp_set_num_threads(3);
@@ -122,7 +95,8 @@ TEST(Determinism, ThreeThreadsAndAChangedThreadCountGiveBitIdenticalResults) {
 // per contact: the same bed with the same materials, typed by radius or all of one type, must
 // come out the same bit for bit.
 TEST(Determinism, TypeTableAndPerContactPathsGiveBitIdenticalResults) {
-  System a = settling_box(7, /*typed=*/true), b = settling_box(7, /*typed=*/false);
+  System a = testing::settling_box(7, /*typed=*/true),
+         b = testing::settling_box(7, /*typed=*/false);
   Stepper<NoCohesion>().run(a, 2000);
   Stepper<NoCohesion>().run(b, 2000);
   EXPECT_TRUE(a.types_uniform);
