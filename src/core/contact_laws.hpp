@@ -6,14 +6,17 @@
 //  - tangential_law.hpp (CoulombTangential, tangential_force): a spring with a dashpot and
 //    Coulomb slip; its history is one Vec3 per contact, the spring (NeighborList::spring,
 //    WallSlot::spring), no reach beyond touching.
-// spring_dashpot here composes them for one contact, pairs and walls alike; PairMaterial is both
-// laws' parameters. The laws composed in at compile time after them (rolling resistance,
-// cohesion) are in rolling_resistance.hpp and cohesion.hpp. No bookkeeping here: callers pass
-// the contact geometry, the relative velocity and the history, and get forces back. SI units.
+// BaseLaws here composes a normal and a tangential law at compile time for one contact, pairs
+// and walls alike (the Stepper's Base parameter; SpringDashpotCoulomb, the two above, is the
+// default, and spring_dashpot calls it); PairMaterial holds both laws' parameters. The laws
+// composed in after them (rolling resistance, cohesion) are in rolling_resistance.hpp and
+// cohesion.hpp. No bookkeeping here: callers pass the contact geometry, the relative velocity and
+// the history, and get forces back. SI units.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "core/normal_law.hpp"
 #include "core/tangential_law.hpp"
@@ -72,34 +75,65 @@ struct ContactForceT {
 };
 using ContactForce = ContactForceT<Vec3>;
 
-// One contact of the base laws: the normal force, then the tangential force it caps.
+// The base laws of a contact model: a normal law and a tangential law, composed at compile time.
+// A law is a type with
+//   using Params = ...;                its parameters per type pair, a base of PairMaterial;
+//   static constexpr int history;      the Vec3 it keeps per contact (the normal law none, the
+//                                      tangential law one: the spring the pair list and the wall
+//                                      slots hold);
+//   static constexpr double reach;     how far beyond touching it acts (m): 0, the stepper
+//                                      evaluates the base laws only where the surfaces touch (a
+//                                      law that reaches further composes as cohesion does);
+//   static force(...)                  the normal force magnitude (LinearSpringDashpot::force), or
+//                                      the tangential force for that normal force
+//                                      (CoulombSpring::force).
+// contact() evaluates one contact: the normal force, then the tangential force it caps.
 //  n: unit normal from j to i; delta: overlap (m, > 0); vc: velocity of i relative to j at the
 //  contact point (m/s), for the normal dashpot; vc_t: the same for the tangential spring and
 //  dashpot (the stepper passes its DashpotVelocity's and the half-step velocity,
 //  core/stepper.hpp); xi: the tangential spring (m), updated in place; first_step: the surfaces
 //  were apart at the previous step (contact_onset). sqrt_mstar: the square root of the reduced
-//  mass m* (kg^1/2), which the dashpots scale with; spring_dashpot below takes m* itself.
-//  cap: the dashpots' cap (normal_law.hpp's DashpotCap; none by default).
-template <class V>
-[[gnu::always_inline]] inline ContactForceT<V> spring_dashpot_sqrt_mass(
-    const PairMaterial& m, double sqrt_mstar, const V& n, double delta, const V& vc, const V& vc_t,
-    double dt, V& xi, bool first_step = false, const DashpotCap& cap = {}) {
-  ContactForceT<V> c;
-  const double vn = dot(vc, n);
-  const ContactOnset o = contact_onset(vn, delta, dt, first_step);
-  c.fn = normal_force(m, sqrt_mstar, vn, delta, o, cap);
-  c.ft = tangential_force(m, sqrt_mstar, n, vc_t, dt, o, c.fn, xi, cap);
-  c.force = c.fn * n + c.ft;
-  return c;
-}
+//  mass m* (kg^1/2), which the dashpots scale with. cap: the dashpots' cap (normal_law.hpp's
+//  DashpotCap; none by default).
+template <class Normal, class Tangential>
+struct BaseLaws {
+  static_assert(std::is_base_of_v<typename Normal::Params, PairMaterial> &&
+                    std::is_base_of_v<typename Tangential::Params, PairMaterial>,
+                "a base law's parameters are part of PairMaterial (the contact table's entry)");
+  static_assert(Normal::history == 0 && Tangential::history == 1,
+                "the pair list and the wall slots hold one Vec3 per contact, the tangential "
+                "spring; a law with more history composes as rolling resistance does");
+  static constexpr int history = Normal::history + Tangential::history;
+  static constexpr double reach = std::max(Normal::reach, Tangential::reach);
 
+  template <class V>
+  [[gnu::always_inline]] static ContactForceT<V> contact(const PairMaterial& m, double sqrt_mstar,
+                                                         const V& n, double delta, const V& vc,
+                                                         const V& vc_t, double dt, V& xi,
+                                                         bool first_step = false,
+                                                         const DashpotCap& cap = {}) {
+    ContactForceT<V> c;
+    const double vn = dot(vc, n);
+    const ContactOnset o = contact_onset(vn, delta, dt, first_step);
+    c.fn = Normal::force(m, sqrt_mstar, vn, delta, o, cap);
+    c.ft = Tangential::force(m, sqrt_mstar, n, vc_t, dt, o, c.fn, xi, cap);
+    c.force = c.fn * n + c.ft;
+    return c;
+  }
+};
+
+// model.md section 2's laws: the linear spring-dashpot and the Coulomb spring.
+using SpringDashpotCoulomb = BaseLaws<LinearSpringDashpot, CoulombSpring>;
+
+// One contact of SpringDashpotCoulomb (BaseLaws::contact) for reduced mass mstar (kg).
 template <class V>
 [[gnu::always_inline]] inline ContactForceT<V> spring_dashpot(const PairMaterial& m, double mstar,
                                                               const V& n, double delta, const V& vc,
                                                               const V& vc_t, double dt, V& xi,
                                                               bool first_step = false,
                                                               const DashpotCap& cap = {}) {
-  return spring_dashpot_sqrt_mass(m, std::sqrt(mstar), n, delta, vc, vc_t, dt, xi, first_step, cap);
+  return SpringDashpotCoulomb::contact(m, std::sqrt(mstar), n, delta, vc, vc_t, dt, xi, first_step,
+                                       cap);
 }
 
 // Relative velocity of i against j at the contact point (model.md section 2):

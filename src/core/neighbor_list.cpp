@@ -284,29 +284,59 @@ KeptHistory keep_history(const std::vector<uint32_t>& start, const std::vector<u
 }
 }  // namespace
 
-void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index,
-                         ListBuildScratch scratch, std::vector<float> extra_skin) {
-  const size_t n = p.size();
-  if (!extra_skin.empty() && extra_skin.size() != n)
-    throw std::invalid_argument("NeighborList::build: " + std::to_string(extra_skin.size()) +
-                                " extra skins for " + std::to_string(n) + " particles");
-  // All zero: none (the integrator's rebuild test then reads no extra skins).
-  if (std::all_of(extra_skin.begin(), extra_skin.end(), [](float e) { return e == 0; }))
-    extra_skin.clear();
-  const float* extra = extra_skin.empty() ? nullptr : extra_skin.data();
+namespace {
+// The particles of one build sorted into size levels, each level's cell grid, and how far a
+// particle of each type reaches into each level.
+struct Levels {
+  size_t count[kMaxLevels] = {}, first[kMaxLevels + 1] = {};
+  uint32_t* by_level = nullptr;  // the particles of each level, ascending, level after level
+  std::vector<LevelGrid> grids = std::vector<LevelGrid>(kMaxLevels);
+  std::vector<int> used;  // the levels that hold particles, ascending
+  // Largest reach between a particle type and the types found on each level
+  // ([type * kMaxLevels + level]): the search range of a particle on that level, so a wet
+  // scene's far-reaching large pairs do not widen the stencil of every small particle.
+  std::vector<double> type_level_reach;
+  Vec3 lo, hi;  // corners of the box around every particle (m)
+};
+
+// Where the search put each particle's partners: its thread's buffer (the lent memory, or past
+// it a vector of the thread's own), at its chunk's offset (NeighborList::chunk_thread_,
+// chunk_offset_).
+struct SearchOutput {
+  std::vector<uint32_t*> out_of_thread;
+  std::vector<std::vector<uint32_t>> spill;
+  uint32_t* tcount = nullptr;  // per thread, one count per particle: the transpose's scratch
+  size_t spill_bytes() const {
+    size_t b = 0;
+    for (const auto& v : spill) b += v.capacity() * sizeof(uint32_t);
+    return b;
+  }
+};
+}  // namespace
+
+// One build's steps, in the order build() runs them; the scratch comes from `arena`.
+struct NeighborList::Build {
+  NeighborList& nl;
+  const ParticleStore& p;
+  const float* extra;  // each particle's extra skin (m), or null for none
+  Arena arena;
+
+  size_t n() const { return p.size(); }
+  Levels sort_into_levels();
+  void place_grids(Levels& lv);
+  SearchOutput search(const Levels& lv);
+  void size_lists();
+  void copy_lists(const SearchOutput& out, const KeptHistory& old,
+                  const std::vector<uint32_t>& old_index, bool had_list);
+  void transpose(uint32_t* tcount);
+};
+
+// Levels by radius: level k holds radii in (r_max 2^-(k+1), r_max 2^-k] (NeighborList::level_).
+Levels NeighborList::Build::sort_into_levels() {
   const auto& x = p.x;
   const auto& r = p.radius;
-  const double t_begin = omp_get_wtime();
-  const bool had_list = !start.empty();
-  // All of the build's scratch: the kept history, the grids, the search output, the transpose
-  // counts (about 130 B per particle in the 55k bed); in the lent memory where it fits.
-  Arena arena(scratch);
-  const KeptHistory old =
-      keep_history(start, partner, spring, state, history, history_width_, arena);
-  const double t_kept = omp_get_wtime();
-  const int64_t nn = static_cast<int64_t>(n);
-
-  // Levels by radius.
+  const int64_t nn = static_cast<int64_t>(n());
+  Levels lv;
   double rmax = 0;
   double lox = INFINITY, loy = INFINITY, loz = INFINITY;
   double hix = -INFINITY, hiy = -INFINITY, hiz = -INFINITY;
@@ -323,95 +353,104 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     hiy = std::max(hiy, x[i].y);
     hiz = std::max(hiz, x[i].z);
   }
-  const Vec3 lo{lox, loy, loz}, hi{hix, hiy, hiz};
-  level_.resize(n);
+  lv.lo = {lox, loy, loz}, lv.hi = {hix, hiy, hiz};
+  std::vector<uint8_t>& level = nl.level_;
+  level.resize(n());
   double threshold[kMaxLevels];
   for (int k = 0; k < kMaxLevels; ++k) threshold[k] = rmax * std::ldexp(1.0, -(k + 1));
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < nn; ++i) {
     int k = 0;
     while (k + 1 < kMaxLevels && r[i] <= threshold[k]) ++k;
-    level_[i] = static_cast<uint8_t>(k);
+    level[i] = static_cast<uint8_t>(k);
   }
-  // The particles of each level, ascending, level after level.
-  size_t level_count[kMaxLevels] = {}, level_first[kMaxLevels + 1] = {};
-  for (size_t i = 0; i < n; ++i) ++level_count[level_[i]];
-  for (int k = 0; k < kMaxLevels; ++k) level_first[k + 1] = level_first[k] + level_count[k];
-  uint32_t* by_level = arena.take<uint32_t>(n);
-  {
-    size_t fill[kMaxLevels];
-    std::copy_n(level_first, kMaxLevels, fill);
-    for (size_t i = 0; i < n; ++i) by_level[fill[level_[i]]++] = static_cast<uint32_t>(i);
-  }
-  std::vector<LevelGrid> grids(kMaxLevels);
-  std::vector<int> used_levels;
-  std::vector<double> level_reach(kMaxLevels, 0.0);  // largest reach of a pair within a level
-  // Largest reach between a particle type and the types found on each level: the search range
-  // of a particle on level b, so a wet scene's far-reaching large pairs do not widen the
-  // stencil of every small particle.
-  const int nt = n_types_ ? n_types_ : 1;
-  std::vector<std::vector<bool>> level_has_type(kMaxLevels, std::vector<bool>(nt, false));
-  std::vector<double> type_level_reach(size_t(nt) * kMaxLevels, reach_);
+  for (size_t i = 0; i < n(); ++i) ++lv.count[level[i]];
+  for (int k = 0; k < kMaxLevels; ++k) lv.first[k + 1] = lv.first[k] + lv.count[k];
+  lv.by_level = arena.take<uint32_t>(n());
+  size_t fill[kMaxLevels];
+  std::copy_n(lv.first, kMaxLevels, fill);
+  for (size_t i = 0; i < n(); ++i) lv.by_level[fill[level[i]]++] = static_cast<uint32_t>(i);
+  return lv;
+}
+
+// Each used level's cell size (its pairs fit a 27-cell stencil; larger particles scan with a
+// wider range) and reach per type, then its grid.
+void NeighborList::Build::place_grids(Levels& lv) {
+  const auto& r = p.radius;
+  const int n_types = nl.n_types_;
+  const int nt = n_types ? n_types : 1;
+  lv.type_level_reach.assign(size_t(nt) * kMaxLevels, nl.reach_);
   for (int k = 0; k < kMaxLevels; ++k) {
-    if (level_count[k] == 0) continue;
-    used_levels.push_back(k);
-    LevelGrid& g = grids[k];
-    g.place(arena, level_count[k]);
-    std::vector<bool>& seen = level_has_type[k];
-    for (size_t q = level_first[k]; q < level_first[k + 1]; ++q) {
-      const uint32_t i = by_level[q];
+    if (lv.count[k] == 0) continue;
+    lv.used.push_back(k);
+    LevelGrid& g = lv.grids[k];
+    g.place(arena, lv.count[k]);
+    std::vector<bool> seen(nt, false);  // the types found on this level
+    for (size_t q = lv.first[k]; q < lv.first[k + 1]; ++q) {
+      const uint32_t i = lv.by_level[q];
       g.rmax = std::max(g.rmax, r[i]);
       g.reach_rmax = std::max(g.reach_rmax, r[i] + (extra ? double(extra[i]) : 0.0));
-      if (n_types_) seen[p.type[i]] = true;
+      if (n_types) seen[p.type[i]] = true;
     }
-    level_reach[k] = reach_;
-    if (n_types_) {
-      level_reach[k] = 0;
-      for (int a = 0; a < n_types_; ++a) {
+    double level_reach = nl.reach_;  // the largest reach of a pair within the level
+    if (n_types) {
+      level_reach = 0;
+      for (int a = 0; a < n_types; ++a) {
         double to_level = 0;
-        for (int b = 0; b < n_types_; ++b)
-          if (seen[b]) to_level = std::max(to_level, reach(a, b));
-        type_level_reach[size_t(a) * kMaxLevels + k] = to_level;
-        if (seen[a]) level_reach[k] = std::max(level_reach[k], to_level);
+        for (int b = 0; b < n_types; ++b)
+          if (seen[b]) to_level = std::max(to_level, nl.reach(a, b));
+        lv.type_level_reach[size_t(a) * kMaxLevels + k] = to_level;
+        if (seen[a]) level_reach = std::max(level_reach, to_level);
       }
     }
-    // Pairs within the level fit a 27-cell stencil; larger particles scan with a wider range.
-    g.cell = 2 * g.rmax + skin_ + level_reach[k];
+    g.cell = 2 * g.rmax + nl.skin_ + level_reach;
     g.inv_cell = 1.0 / g.cell;
-    g.origin = lo - Vec3{g.cell, g.cell, g.cell};
+    g.origin = lv.lo - Vec3{g.cell, g.cell, g.cell};
   }
 #pragma omp parallel for schedule(dynamic, 1)
-  for (size_t u = 0; u < used_levels.size(); ++u)
-    grids[used_levels[u]].build(p, by_level + level_first[used_levels[u]], hi, extra);
+  for (size_t u = 0; u < lv.used.size(); ++u)
+    lv.grids[lv.used[u]].build(p, lv.by_level + lv.first[lv.used[u]], lv.hi, extra);
+}
 
-  const double t_grids = omp_get_wtime();
-  // Search: particle i on level a scans levels b >= a (same size or smaller).
+// The search: particle i on level a scans levels b >= a (same size or smaller) and lists the
+// partners it owns, sorted; start[i + 1] holds i's count until size_lists.
+SearchOutput NeighborList::Build::search(const Levels& lv) {
+  const auto& x = p.x;
+  const auto& r = p.radius;
+  const std::vector<uint8_t>& level = nl.level_;
+  const int64_t nn = static_cast<int64_t>(n());
+  const double skin = nl.skin_, reach_all = nl.reach_;
   const int nthreads = omp_get_max_threads();
-  uint32_t* tcount = arena.take<uint32_t>(size_t(nthreads) * n);  // for the transpose
+  SearchOutput so;
+  so.tcount = arena.take<uint32_t>(size_t(nthreads) * n());  // for the transpose
   // Each thread's search output: its share of the lent memory left, or (past it) a vector.
   const size_t region =
       arena.left() / size_t(nthreads) / 64 * 64 / sizeof(uint32_t);  // whole lines
-  std::vector<uint32_t*> out_of_thread(static_cast<size_t>(nthreads));
-  std::vector<std::vector<uint32_t>> spill(static_cast<size_t>(nthreads));
+  so.out_of_thread.resize(static_cast<size_t>(nthreads));
+  so.spill.resize(static_cast<size_t>(nthreads));
   for (int t = 0; t < nthreads; ++t)
-    out_of_thread[t] = region >= 4096 ? arena.take<uint32_t>(region) : nullptr;
+    so.out_of_thread[t] = region >= 4096 ? arena.take<uint32_t>(region) : nullptr;
   // Particles go to the threads in chunks of kSearchChunk; a chunk's lists lie one after the
   // other in its thread's buffer from chunk_offset_, and start[i + 1] holds i's count until the
-  // prefix sum below.
+  // prefix sum (size_lists).
   const int64_t nchunks = (nn + kSearchChunk - 1) / kSearchChunk;
-  chunk_thread_.resize(size_t(nchunks));
-  chunk_offset_.resize(size_t(nchunks));
-  start.resize(n + 1);
-  const bool typed = n_types_ != 0;
+  nl.chunk_thread_.resize(size_t(nchunks));
+  nl.chunk_offset_.resize(size_t(nchunks));
+  nl.start.resize(n() + 1);
+  uint32_t* const chunk_thread = nl.chunk_thread_.data();
+  uint32_t* const chunk_offset = nl.chunk_offset_.data();
+  uint32_t* const start = nl.start.data();
+  const bool typed = nl.n_types_ != 0;
+  const NeighborList& list = nl;
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num();
     // `out` holds `capacity` entries, `used` of them filled; past the lent region the output
     // moves to a vector grown by 1/8 (kept at its full size: resizing per cell run zero-fills
     // and was 11 % of a step at dt = 1e-5).
-    uint32_t* out = out_of_thread[tid];
+    uint32_t* out = so.out_of_thread[tid];
     size_t capacity = out ? region : 0, used = 0;
-    std::vector<uint32_t>& spill_out = spill[tid];
+    std::vector<uint32_t>& spill_out = so.spill[tid];
     auto make_room = [&](size_t need) {
       if (need <= capacity) return;
       const bool leaving_lent = out != spill_out.data();
@@ -423,8 +462,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     };
 #pragma omp for schedule(dynamic, 1)
     for (int64_t c = 0; c < nchunks; ++c) {
-      chunk_thread_[c] = static_cast<uint32_t>(tid);
-      chunk_offset_[c] = static_cast<uint32_t>(used);
+      chunk_thread[c] = static_cast<uint32_t>(tid);
+      chunk_offset[c] = static_cast<uint32_t>(used);
       for (int64_t ii = c * kSearchChunk, ie = std::min(nn, ii + kSearchChunk); ii < ie; ++ii) {
         const uint32_t i = static_cast<uint32_t>(ii);
         const size_t first = used;
@@ -432,15 +471,15 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
         const double ri = r[i];
         const double ei = extra ? double(extra[i]) : 0.0;  // i's extra skin
         const uint16_t ti = p.type[i];
-        const int li = level_[i];
-        for (int b : used_levels) {
+        const int li = level[i];
+        for (int b : lv.used) {
           if (b < li) continue;
-          const LevelGrid& g = grids[b];
+          const LevelGrid& g = lv.grids[b];
           const bool same = (b == li);
           // Pair cut: r_i + e_i + skin + (r_j + e_j, the member's r) + reach.
-          const double range = (ri + ei) + g.reach_rmax + skin_ +
-                               type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
-          const double cut0 = (ri + ei) + skin_ + (typed ? 0.0 : reach_);
+          const double range = (ri + ei) + g.reach_rmax + skin +
+                               lv.type_level_reach[size_t(typed ? ti : 0) * kMaxLevels + b];
+          const double cut0 = (ri + ei) + skin + (typed ? 0.0 : reach_all);
           const uint32_t* mem = g.members;
           const uint64_t* mkey = g.member_key;
           const MemberPos* mpos = g.member_pos;
@@ -459,7 +498,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             uint32_t* dst = out;
             for (uint32_t s = sb; s < se; ++s) {
               const MemberPos q = mpos[s];
-              const double cut = cut0 + q.r + (typed ? reach(ti, mtype[s]) : 0.0);
+              const double cut = cut0 + q.r + (typed ? list.reach(ti, mtype[s]) : 0.0);
               const double dx = xi.x - q.x, dy = xi.y - q.y, dz = xi.z - q.z;
               const uint32_t j = mem[s];
               const bool hit = (mkey[s] - key0 <= nzr) & (dx * dx + dy * dy + dz * dz < cut * cut) &
@@ -475,29 +514,49 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
             g.visit_runs(xi, range, scan);
         }
         // Short lists: insertion sort by partner index.
-        uint32_t* list = out + first;
+        uint32_t* sorted = out + first;
         const int len = static_cast<int>(used - first);
         for (int a = 1; a < len; ++a) {
-          const uint32_t v = list[a];
-          int c = a;
-          for (; c > 0 && list[c - 1] > v; --c) list[c] = list[c - 1];
-          list[c] = v;
+          const uint32_t v = sorted[a];
+          int k = a;
+          for (; k > 0 && sorted[k - 1] > v; --k) sorted[k] = sorted[k - 1];
+          sorted[k] = v;
         }
         start[i + 1] = static_cast<uint32_t>(used - first);
       }
     }
-    out_of_thread[tid] = out;
+    so.out_of_thread[tid] = out;
   }
-  own_scratch_bytes_ = arena.own_bytes();
-  for (const auto& v : spill) own_scratch_bytes_ += v.capacity() * sizeof(uint32_t);
+  return so;
+}
+
+// The counts summed into offsets, and the per-pair arrays sized for them.
+void NeighborList::Build::size_lists() {
+  std::vector<uint32_t>& start = nl.start;
   start[0] = 0;
-  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  const size_t npairs = start[n];
-  resize_for_overwrite(partner, npairs);
-  resize_for_overwrite(spring, npairs);
-  resize_for_overwrite(state, npairs);
-  const size_t hw = size_t(history_width_);
-  resize_for_overwrite(history, npairs * hw);
+  for (size_t i = 0; i < n(); ++i) start[i + 1] += start[i];
+  const size_t npairs = start[n()];
+  resize_for_overwrite(nl.partner, npairs);
+  resize_for_overwrite(nl.spring, npairs);
+  resize_for_overwrite(nl.state, npairs);
+  resize_for_overwrite(nl.history, npairs * size_t(nl.history_width_));
+}
+
+// The lists copied into place, each pair with the history it had in the previous list, or none;
+// with a model history (NeighborList::history) that too, in a separate instantiation so that a
+// list without it runs the plain loop. old_index: each particle's index at the previous build
+// (empty: the same).
+void NeighborList::Build::copy_lists(const SearchOutput& so, const KeptHistory& old,
+                                     const std::vector<uint32_t>& old_index, bool had_list) {
+  const int64_t nn = static_cast<int64_t>(n());
+  const std::vector<uint32_t>& start = nl.start;
+  std::vector<uint32_t>& partner = nl.partner;
+  std::vector<Vec3>& spring = nl.spring;
+  std::vector<uint8_t>& state = nl.state;
+  const size_t hw = size_t(nl.history_width_);
+  std::vector<Vec3>& history = nl.history;
+  const std::vector<uint32_t>& chunk_thread = nl.chunk_thread_;
+  const std::vector<uint32_t>& chunk_offset = nl.chunk_offset_;
   // Pair pk takes the model history of the old list's pair ok, or none (ok < 0).
   auto carry_history = [&](uint32_t pk, int64_t ok) {
     Vec3* to = history.data() + size_t(pk) * hw;
@@ -506,12 +565,8 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     else
       std::fill_n(to, hw, Vec3{});
   };
-
-  const double t_search = omp_get_wtime();
-  // Copy lists into place and carry history over from the previous list; with_history: the model
-  // history too (a separate instantiation, so a list without it runs the plain loop).
   const bool remap = !old_index.empty();
-  auto copy_lists = [&](auto with_history) {
+  auto copy = [&](auto with_history) {
     constexpr bool kHistory = decltype(with_history)::value;
 #pragma omp parallel for schedule(static)
     for (int64_t ii = 0; ii < nn; ++ii) {
@@ -519,7 +574,7 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
       const int64_t c = ii / kSearchChunk;
       const uint32_t base = start[i], count = start[i + 1] - base;
       const uint32_t* src =
-          out_of_thread[chunk_thread_[c]] + chunk_offset_[c] + (base - start[c * kSearchChunk]);
+          so.out_of_thread[chunk_thread[c]] + chunk_offset[c] + (base - start[c * kSearchChunk]);
       if (had_list && !remap && i < old.n) {
         // Same indices as at the last build: both lists of i are sorted by partner, so one merge
         // walk carries the history over; a pair whose owner changed (one of its particles
@@ -568,46 +623,82 @@ void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& ol
     }
   };
   if (hw)
-    copy_lists(std::true_type{});
+    copy(std::true_type{});
   else
-    copy_lists(std::false_type{});
+    copy(std::false_type{});
+}
 
-  const double t_history = omp_get_wtime();
-  // Transpose: a counting sort by partner, pair indices ascending within each particle. Each
-  // thread counts and scatters one block of pairs; blocks are in pair order, so the result does
-  // not depend on the thread count.
-  tstart.resize(n + 1);
-  resize_for_overwrite(tpos, npairs);
+// The transpose (tstart, tpos): a counting sort by partner, pair indices ascending within each
+// particle. Each thread counts and scatters one block of pairs; blocks are in pair order, so the
+// result does not depend on the thread count. tcount: one count per particle and thread.
+void NeighborList::Build::transpose(uint32_t* tcount) {
+  const size_t npairs = nl.partner.size();
+  const uint32_t* const partner = nl.partner.data();
+  std::vector<uint32_t>& tstart = nl.tstart;
+  tstart.resize(n() + 1);
+  resize_for_overwrite(nl.tpos, npairs);
+  uint32_t* const tpos = nl.tpos.data();
+  const size_t np = n();
 #pragma omp parallel
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
     const size_t k0 = npairs * tid / nth, k1 = npairs * (tid + 1) / nth;
-    uint32_t* cnt = tcount + size_t(tid) * n;
-    std::fill(cnt, cnt + n, 0u);
+    uint32_t* cnt = tcount + size_t(tid) * np;
+    std::fill(cnt, cnt + np, 0u);
     for (size_t k = k0; k < k1; ++k) ++cnt[partner[k]];
 #pragma omp barrier
 #pragma omp single
     {
       uint32_t acc = 0;
-      for (size_t j = 0; j < n; ++j) {
+      for (size_t j = 0; j < np; ++j) {
         tstart[j] = acc;
         for (int t = 0; t < nth; ++t) {
-          uint32_t& c = tcount[size_t(t) * n + j];
+          uint32_t& c = tcount[size_t(t) * np + j];
           const uint32_t here = c;
           c = acc;  // becomes thread t's cursor for j
           acc += here;
         }
       }
-      tstart[n] = acc;
+      tstart[np] = acc;
     }
     for (size_t k = k0; k < k1; ++k) {
       tpos[k] = cnt[partner[k]]++;
     }
   }
+}
+
+void NeighborList::build(const ParticleStore& p, const std::vector<uint32_t>& old_index,
+                         ListBuildScratch scratch, std::vector<float> extra_skin) {
+  const size_t n = p.size();
+  if (!extra_skin.empty() && extra_skin.size() != n)
+    throw std::invalid_argument("NeighborList::build: " + std::to_string(extra_skin.size()) +
+                                " extra skins for " + std::to_string(n) + " particles");
+  // All zero: none (the integrator's rebuild test then reads no extra skins).
+  if (std::all_of(extra_skin.begin(), extra_skin.end(), [](float e) { return e == 0; }))
+    extra_skin.clear();
+  const double t_begin = omp_get_wtime();
+  const bool had_list = !start.empty();
+  // All of the build's scratch: the kept history, the grids, the search output, the transpose
+  // counts (about 130 B per particle in the 55k bed); in the lent memory where it fits.
+  Build b{*this, p, extra_skin.empty() ? nullptr : extra_skin.data(), Arena(scratch)};
+  const KeptHistory old =
+      keep_history(start, partner, spring, state, history, history_width_, b.arena);
+  const double t_kept = omp_get_wtime();
+  Levels levels = b.sort_into_levels();
+  b.place_grids(levels);
+  const double t_grids = omp_get_wtime();
+  const SearchOutput found = b.search(levels);
+  own_scratch_bytes_ = b.arena.own_bytes() + found.spill_bytes();
+  b.size_lists();
+  const double t_search = omp_get_wtime();
+  b.copy_lists(found, old, old_index, had_list);
+  const double t_history = omp_get_wtime();
+  b.transpose(found.tcount);
 
   x_at_build_.resize(n);
+  const int64_t nn = static_cast<int64_t>(n);
 #pragma omp parallel for schedule(static)
-  for (int64_t i = 0; i < nn; ++i) x_at_build_[i] = x[i];
+  for (int64_t i = 0; i < nn; ++i) x_at_build_[i] = p.x[i];
   extra_skin_ = std::move(extra_skin);
   ++builds_;
   const double t_end = omp_get_wtime();

@@ -195,6 +195,9 @@ class NeighborList {
   }
 
  private:
+  // One build's steps (neighbor_list.cpp): the levels and their grids, the search, the lists
+  // with their history carried over, the transpose.
+  struct Build;
   double skin_ = 0, reach_ = 0;
   std::vector<double> type_reach_;
   int n_types_ = 0;

@@ -74,4 +74,18 @@ struct DashpotCap {
   return fn;
 }
 
+// The normal law as the contact model composes it (contact_laws.hpp, BaseLaws): its parameters
+// are LinearNormal (a base of PairMaterial); it keeps no history (the touching bit is the
+// stepper's) and acts only while the surfaces touch.
+struct LinearSpringDashpot {
+  using Params = LinearNormal;
+  static constexpr int history = 0;   // Vec3 per contact
+  static constexpr double reach = 0;  // m beyond touching
+  [[gnu::always_inline]] static double force(const Params& m, double sqrt_mstar, double vn,
+                                             double delta, const ContactOnset& o,
+                                             const DashpotCap& cap) {
+    return normal_force(m, sqrt_mstar, vn, delta, o, cap);
+  }
+};
+
 }  // namespace pellet::law

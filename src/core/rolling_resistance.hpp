@@ -7,7 +7,8 @@
 //                                       spring)
 //   const RollingPair& pair(ti, tj) const, wall(ti) const;   its parameters per type pair
 // and the stepper calls law::rolling_torque for every touching contact, pairs and walls alike.
-// It has no reach of its own (it acts only while the surfaces touch).
+//   static constexpr double reach = 0;  how far beyond touching it acts (m): it acts only while
+//                                       the surfaces touch
 //
 // EpsdRolling: the elastic-plastic spring-dashpot model (Ai, Chen, Rotter & Ooi, Powder Technol.
 // 206 (2011) 269, "type C"; LIGGGHTS' rolling_friction epsd). The relative rolling rotation of
@@ -35,6 +36,7 @@ namespace pellet {
 struct NoRolling {
   static constexpr bool enabled = false;
   static constexpr int history = 0;
+  static constexpr double reach = 0;
 };
 
 // One contact's rolling parameters.
@@ -47,7 +49,8 @@ struct RollingPair {
 class EpsdRolling {
  public:
   static constexpr bool enabled = true;
-  static constexpr int history = 1;  // the spring torque M_k (N m), world frame
+  static constexpr int history = 1;   // the spring torque M_k (N m), world frame
+  static constexpr double reach = 0;  // m beyond touching
 
   EpsdRolling() = default;
   // Per particle type its radius (m) and mass (kg); the springs k_n of `contacts` (pairs, and

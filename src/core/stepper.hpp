@@ -17,7 +17,7 @@
 //    the discrete scheme's restitution is below the law's at a coarse dt; scenes re-derive
 //    the damping for it (core/discrete_restitution.hpp, contact.discrete_damping). The
 //    contact's first step weights the dashpot by the part of the step the contact existed
-//    (law::spring_dashpot), so where in a step a contact begins matters less (the spread over
+//    (law::contact_onset), so where in a step a contact begins matters less (the spread over
 //    onset phases is O(dt/t_c): -2 % to +5 % of e at t_c/10, -1.3 % to +1.9 % at t_c/14).
 //    The spin of a sphere held by several sticking contacts has its own limit, set by the
 //    explicit tangential dashpot (timestep.hpp, dt_packed_spin: t_c/13.1 at e = 0.1).
@@ -54,11 +54,19 @@
 
 namespace pellet {
 
-// Cohesion and Rolling: the contact model's laws beyond the spring-dashpot and friction
-// (core/cohesion.hpp, core/rolling_resistance.hpp); the empty NoCohesion and NoRolling compile
-// to none of their code.
-template <class Cohesion, class Rolling = NoRolling>
+// The contact model, composed at compile time: Base, its normal and tangential laws
+// (law::BaseLaws, core/contact_laws.hpp; model.md's spring-dashpot and Coulomb spring by
+// default); Cohesion and Rolling, the laws beyond them (core/cohesion.hpp,
+// core/rolling_resistance.hpp), whose empty NoCohesion and NoRolling compile to none of their
+// code. Each law declares its history and its reach: the base laws and rolling act only while the
+// surfaces touch; cohesion's reach (its rupture gaps) is set in the lists by
+// scene/scene_model.hpp.
+template <class Cohesion, class Rolling = NoRolling, class Base = law::SpringDashpotCoulomb>
 class Stepper {
+  static_assert(Base::reach == 0 && Rolling::reach == 0,
+                "the force stages evaluate the base laws and rolling only where the surfaces "
+                "touch: a law that reaches further composes as cohesion does");
+
  public:
   explicit Stepper(Cohesion cohesion = {}, Rolling rolling = {})
       : coh_(std::move(cohesion)), roll_(std::move(rolling)) {}
@@ -640,9 +648,9 @@ class Stepper {
                 dashpot_cap = {split_ni + double(pj.split_n), split_ti + double(pj.split_t), dt};
               }
               V4 spring = V4::of(springs[k]);
-              const law::ContactForceT<V4> c = law::spring_dashpot_sqrt_mass(
-                  materials[ti * n_types + pj.type], sqrt_mstar, nrm, delta, vc, vc_half, dt,
-                  spring, !(st & kTouching), dashpot_cap);
+              const law::ContactForceT<V4> c =
+                  Base::contact(materials[ti * n_types + pj.type], sqrt_mstar, nrm, delta, vc,
+                                vc_half, dt, spring, !(st & kTouching), dashpot_cap);
               springs[k] = spring.vec3();
               V4 f = c.force;
               st = kTouching;
@@ -826,9 +834,9 @@ class Stepper {
       const Vec3 vc = predicted ? pi.v_predicted() - ri * cross(pi.w_predicted(), hit.normal) -
                                       hit.wall_velocity
                                 : vc_half;
-      const law::ContactForce c =
-          law::spring_dashpot(s.contacts.wall(hit.material, pi.type), mi, hit.normal, hit.overlap,
-                              vc, vc_half, s.dt, sl.spring, !(sl.state & kTouching), dashpot_cap);
+      const law::ContactForce c = Base::contact(
+          s.contacts.wall(hit.material, pi.type), std::sqrt(mi), hit.normal, hit.overlap, vc,
+          vc_half, s.dt, sl.spring, !(sl.state & kTouching), dashpot_cap);
       ++n_touching;
       f += c.force;
       tq -= ri * cross(hit.normal, c.ft);

@@ -70,4 +70,21 @@ template <class V>
   return ft;
 }
 
+// The tangential law as the contact model composes it (contact_laws.hpp, BaseLaws): its
+// parameters are CoulombTangential (a base of PairMaterial); its history is one Vec3 per
+// contact, the spring xi, which the pair list and the wall slots hold (NeighborList::spring,
+// WallSlot::spring: zeroed when the contact ends, carried over rebuilds, checkpointed); it acts
+// only while the surfaces touch.
+struct CoulombSpring {
+  using Params = CoulombTangential;
+  static constexpr int history = 1;   // Vec3 per contact: the spring
+  static constexpr double reach = 0;  // m beyond touching
+  template <class V>
+  [[gnu::always_inline]] static V force(const Params& m, double sqrt_mstar, const V& n,
+                                        const V& vc_t, double dt, const ContactOnset& o, double fn,
+                                        V& xi, const DashpotCap& cap) {
+    return tangential_force(m, sqrt_mstar, n, vc_t, dt, o, fn, xi, cap);
+  }
+};
+
 }  // namespace pellet::law

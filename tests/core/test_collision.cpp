@@ -185,5 +185,63 @@ TEST(HeadOnClamped, StartupEstimateMatchesEngine) {
     EXPECT_GE(est, e - 1e-9);
   }
 }
+
+// The stepper's base laws are a template parameter (law::BaseLaws): a normal law of the test's
+// own, Hertz's F = K delta^(3/2) without damping (K = k_n / sqrt(delta_ref)), composed with the
+// default tangential law. A head-on collision then keeps its energy (e = 1) and lasts Hertz's
+// t_c = 2 (delta_max / v0) int_0^1 dx / sqrt(1 - x^(5/2)) = 2.9432 delta_max / v0, with
+// delta_max = (5 m* v0^2 / (4 K))^(2/5) (Johnson 1985, sec. 11.4): a law the linear one is not.
+constexpr double kHertzDeltaRef = 1e-5;  // m
+struct UndampedHertz {
+  using Params = law::LinearNormal;
+  static constexpr int history = 0;
+  static constexpr double reach = 0;
+  static double force(const Params& m, double, double, double delta, const law::ContactOnset&,
+                      const law::DashpotCap&) {
+    return m.kn * delta * std::sqrt(delta / kHertzDeltaRef);
+  }
+};
+
+TEST(BaseLaws, AHertzNormalLawComposedIntoTheStepperGivesHertzsContactTime) {
+  const double r = 0.001, kn = 1000, density = 2600, v0 = 0.5;
+  law::PairMaterial mat = law::make_material(kn, 2.0 / 7.0 * kn, 0.1, 0.5);
+  System s = make_system(mat, 1.0, 0.2 * r);
+  s.particles.add({-r - 1e-6, 0, 0}, r, density, 0, {0.5 * v0, 0, 0});
+  s.particles.add({r + 1e-6, 0, 0}, r, density, 0, {-0.5 * v0, 0, 0});
+  const double mstar = reduced_mass(s, 0, 1), K = kn / std::sqrt(kHertzDeltaRef);
+  const double delta_max = std::pow(5 * mstar * v0 * v0 / (4 * K), 0.4);
+  const double tc = 2.9432 * delta_max / v0;
+  // The integral's 1.4716 by the midpoint rule, with x = 1 - u^2 (which removes the
+  // singularity at x = 1).
+  double integral = 0;
+  const int m = 200000;
+  for (int k = 0; k < m; ++k) {
+    const double u = (k + 0.5) / m, x = 1 - u * u;
+    integral += 2 * u / std::sqrt(1 - std::pow(x, 2.5)) / m;
+  }
+  EXPECT_NEAR(2 * integral, 2.9432, 1e-3);
+  s.dt = tc / 400;
+  Stepper<NoCohesion, NoRolling, law::BaseLaws<UndampedHertz, law::CoulombSpring>> st;
+  auto gap = [&] { return norm(s.particles.x[0] - s.particles.x[1]) - 2 * r; };
+  double g_prev = gap(), t_first = -1, t_last = -1, deepest = 0;
+  st.prime(s);
+  for (int it = 0; it < 100000 && t_last < 0; ++it) {
+    st.step(s);
+    const double g = gap();
+    deepest = std::max(deepest, -g);
+    if (g_prev >= 0 && g < 0) t_first = s.time - s.dt * g / (g - g_prev);
+    if (g_prev < 0 && g >= 0) t_last = s.time - s.dt * g / (g - g_prev);
+    g_prev = g;
+  }
+  ASSERT_GT(t_first, 0);
+  ASSERT_GT(t_last, t_first);
+  const double v_after = s.particles.v[1].x - s.particles.v[0].x;
+  EXPECT_NEAR(v_after / v0, 1.0, 1e-3);               // undamped: the energy comes back
+  EXPECT_NEAR(t_last - t_first, tc, 0.01 * tc);       // Hertz's duration, not the linear one
+  EXPECT_NEAR(deepest, delta_max, 0.01 * delta_max);  // and its deepest overlap
+  const double tc_linear = law::kPi * std::sqrt(mstar / kn);
+  EXPECT_GT(std::fabs(tc - tc_linear), 0.1 * tc) << "the two laws must be told apart";
+}
+
 }  // namespace
 }  // namespace pellet
