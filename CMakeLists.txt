@@ -1,7 +1,9 @@
-# Pan pelletizer DEM: top-level build. One library per top-level folder:
+# Pan pelletizer DEM: top-level build. One library per top-level folder, and src/io's own:
 #   geometry/ -> pellet_geometry (vectors, STL meshes, CGAL wall queries)
-#   src/      -> pellet_core (the DEM engine) and the `pelletizer` executable
-#   viz/      -> pellet_viz (VTU reading, offscreen rendering, analysis, plots) and `pelletizer-viz`
+#   src/io/   -> pellet_io (VTU/PVD files written and read back; links pellet_geometry)
+#   src/      -> pellet_core (the DEM engine; links pellet_io), pellet_cli, `pelletizer`
+#   viz/      -> pellet_viz (frames read through pellet_io, offscreen rendering, analysis, plots)
+#                and `pelletizer-viz`
 #   tests/    -> the GoogleTest suite (CTest); bench/ -> benchmarks
 cmake_minimum_required(VERSION 3.18)
 # C is enabled because Debian's VTK config looks for MPI_C.

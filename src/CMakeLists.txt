@@ -1,14 +1,16 @@
-# pellet_core: the DEM engine (particles, contact laws, neighbour search, integration,
-# liquid bridges, scenes, output). pellet_cli: the commands built on it (the accuracy report,
-# the sweep, the bridge probe), which also draw plots through pellet_viz. `pelletizer`: the
-# command-line tool.
+# pellet_io (io/CMakeLists.txt): output files, VTU/PVD written and read back, shared with
+# pellet_viz. pellet_core: the DEM engine (particles, contact laws, neighbour search,
+# integration, liquid bridges, scenes, the run loop) and its checkpoints (io/checkpoint.cpp);
+# links pellet_io. pellet_cli: the commands built on it (the accuracy report, the sweep, the
+# bridge probe), which also draw plots through pellet_viz. `pelletizer`: the command-line tool.
+add_subdirectory(io)
 file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-list(FILTER core_sources EXCLUDE REGEX ".*/cli/.*")
+list(FILTER core_sources EXCLUDE REGEX ".*/(cli|io)/.*")
+list(APPEND core_sources "${CMAKE_CURRENT_SOURCE_DIR}/io/checkpoint.cpp")  # needs core/system.hpp
 add_library(pellet_core STATIC ${core_sources})
 target_include_directories(pellet_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(Boost REQUIRED COMPONENTS program_options)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc CommonExecutionModel IOCore IOXML)
-target_link_libraries(pellet_core PUBLIC pellet_geometry OpenMP::OpenMP_CXX Boost::program_options PRIVATE ${VTK_LIBRARIES})
+target_link_libraries(pellet_core PUBLIC pellet_io pellet_geometry OpenMP::OpenMP_CXX Boost::program_options)
 
 if(PELLET_FUZZ)  # the tools need pellet_viz, which a fuzz build leaves out
   return()

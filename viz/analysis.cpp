@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "geometry/pan_motion.hpp"
+#include "io/frame_schema.hpp"
 #include "viz/series_io.hpp"
 
 namespace pellet::viz {
@@ -88,7 +89,7 @@ MaxHeightResult max_heights(const std::vector<TrajectorySample>& samples) {
 }
 
 BedTops bed_tops(const ParticleFrame& f, double bed_cell) {
-  require_arrays(f, {"radius", "pan_tilt"});
+  require_arrays(f, {frame::kRadius, frame::kPanTilt});
   if (!(bed_cell > 0)) throw std::invalid_argument("bed_tops: bed_cell must be > 0");
   const Mat3 rt = tilt_rotation(f.pan_tilt).transposed();
   BedTops b;
@@ -118,7 +119,7 @@ std::vector<double> normalised_depths(const ParticleFrame& f, double bed_cell) {
 }
 
 SegregationSample segregation_of_frame(const ParticleFrame& f, const AnalysisOptions& opt) {
-  require_arrays(f, {"radius", "size_class", "pan_tilt"});
+  require_arrays(f, {frame::kRadius, frame::kSizeClass, frame::kPanTilt});
   const std::vector<double> d = normalised_depths(f, opt.bed_cell);
   const Mat3 rt = tilt_rotation(f.pan_tilt).transposed();
   struct Acc {
@@ -157,7 +158,8 @@ RunAnalyzer::RunAnalyzer(const AnalysisOptions& opt) : opt_(opt) {
 }
 
 void RunAnalyzer::add(const ParticleFrame& f) {
-  require_arrays(f, {"radius", "id", "size_class", "velocity", "pan_tilt"});
+  require_arrays(
+      f, {frame::kRadius, frame::kId, frame::kSizeClass, frame::kVelocity, frame::kPanTilt});
   if (f.time < opt_.t_min || f.time > opt_.t_max) return;
   ++frames_;
   const Mat3 rt = tilt_rotation(f.pan_tilt).transposed();

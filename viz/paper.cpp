@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "io/frame_schema.hpp"
 #include "viz/series_io.hpp"
 
 namespace pellet::viz {
@@ -105,7 +106,7 @@ std::map<int, PassStats> pass_stats(const std::vector<Pass>& passes) {
 }
 
 AdhesionSample adhesion_of_frame(const ParticleFrame& f, const AdhesionOptions& opt) {
-  require_arrays(f, {"radius", "size_class", "pan_tilt", "wall"});
+  require_arrays(f, {frame::kRadius, frame::kSizeClass, frame::kPanTilt, frame::kWall});
   const BedTops b = bed_tops(f, opt.bed_cell);
   AdhesionSample a;
   a.time = f.time;

@@ -1,31 +1,17 @@
 #include "viz/series_io.hpp"
 
-#include <vtkCallbackCommand.h>
-#include <vtkCellArray.h>
-#include <vtkCellData.h>
-#include <vtkCellType.h>
-#include <vtkDataArray.h>
-#include <vtkDoubleArray.h>
-#include <vtkFieldData.h>
-#include <vtkIdList.h>
-#include <vtkIntArray.h>
-#include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
-#include <vtkTypeInt64Array.h>
-#include <vtkUnstructuredGrid.h>
-#include <vtkXMLDataElement.h>
-#include <vtkXMLDataParser.h>
-#include <vtkXMLUnstructuredGridReader.h>
-#include <vtkXMLUnstructuredGridWriter.h>
-
 #include <algorithm>
-#include <cstdio>
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
+#include <numeric>
+#include <optional>
 #include <stdexcept>
 
-#include "src/io/frame_schema.hpp"  // the frames' array names (shared with the writer)
+#include "io/frame_schema.hpp"  // the frames' array names (shared with the writer)
+#include "io/output_series.hpp"
+#include "io/pvd_series.hpp"
+#include "io/vtu_reader.hpp"
+#include "io/vtu_writer.hpp"
 
 namespace fs = std::filesystem;
 
@@ -33,181 +19,76 @@ namespace pellet::viz {
 
 namespace {
 
-// Collects the messages of vtkErrorMacro raised by one VTK object (instead of printing them).
-struct ErrorCatcher {
-  std::string messages;
-  vtkNew<vtkCallbackCommand> cb;
-  explicit ErrorCatcher(vtkObject* obj) {
-    cb->SetClientData(this);
-    cb->SetCallback([](vtkObject*, unsigned long, void* self, void* msg) {
-      auto* me = static_cast<ErrorCatcher*>(self);
-      if (msg)
-        me->messages +=
-            std::string(me->messages.empty() ? "" : "; ") + static_cast<const char*>(msg);
-    });
-    obj->AddObserver(vtkCommand::ErrorEvent, cb);
+// io::read_vtu, its error message prefixed with what the file is ("particle file: ...").
+io::VtuContents read_vtu_file(const std::string& path, const char* what) {
+  try {
+    return io::read_vtu(path);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(what) + ": " + e.what());
   }
-};
-
-std::string trim(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s;
 }
 
-void require_file(const std::string& path, const char* what) {
-  std::error_code ec;
-  if (!fs::exists(path, ec))
-    throw std::runtime_error(std::string(what) + " " + path + ": no such file");
-  if (fs::is_directory(path, ec))
-    throw std::runtime_error(std::string(what) + " " + path + ": is a directory, not a file");
-  if (fs::file_size(path, ec) == 0)
-    throw std::runtime_error(std::string(what) + " " + path + ": file is empty");
-}
-
-vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const std::string& path, const char* what) {
-  require_file(path, what);
-  vtkNew<vtkXMLUnstructuredGridReader> reader;
-  ErrorCatcher errors(reader);
-  reader->SetFileName(path.c_str());
-  reader->Update();
-  if (!errors.messages.empty() || reader->GetErrorCode() != 0 || !reader->GetOutput())
-    throw std::runtime_error(std::string(what) + " " + path + ": not a readable VTU file" +
-                             (errors.messages.empty() ? "" : " (" + trim(errors.messages) + ")"));
-  vtkSmartPointer<vtkUnstructuredGrid> out = reader->GetOutput();
-  return out;
-}
-
-vtkDataArray* point_array(vtkUnstructuredGrid* ug, const char* name, int components,
-                          const std::string& path, bool required) {
-  vtkDataArray* a = ug->GetPointData()->GetArray(name);
+// The point array `name` with `components` components and one tuple per point, or nullptr
+// when it is absent and not `required`.
+const io::VtuArray* point_array(const io::VtuContents& c, const char* name, int components,
+                                const std::string& path, bool required) {
+  const io::VtuArray* a = c.point_array(name);
   if (!a) {
     if (required) throw std::runtime_error(path + ": missing point array '" + name + "'");
     return nullptr;
   }
-  if (a->GetNumberOfComponents() != components)
+  if (a->components != components)
     throw std::runtime_error(path + ": point array '" + name + "' has " +
-                             std::to_string(a->GetNumberOfComponents()) + " components, expected " +
+                             std::to_string(a->components) + " components, expected " +
                              std::to_string(components));
-  if (a->GetNumberOfTuples() != ug->GetNumberOfPoints())
+  if (a->tuples != c.points.size())
     throw std::runtime_error(path + ": point array '" + name + "' has " +
-                             std::to_string(a->GetNumberOfTuples()) + " values for " +
-                             std::to_string(ug->GetNumberOfPoints()) + " points");
+                             std::to_string(a->tuples) + " values for " +
+                             std::to_string(c.points.size()) + " points");
   return a;
 }
 
 template <class T>
-void read_scalars(vtkDataArray* a, std::vector<T>& out) {
+void read_scalars(const io::VtuArray* a, std::vector<T>& out) {
   if (!a) return;
-  out.resize(a->GetNumberOfTuples());
-  for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i)
-    out[i] = static_cast<T>(a->GetComponent(i, 0));
+  out.resize(a->tuples);
+  for (size_t i = 0; i < a->tuples; ++i)
+    out[i] = a->is_integer() ? static_cast<T>(a->integers[i]) : static_cast<T>(a->reals[i]);
 }
 
-void read_vectors(vtkDataArray* a, std::vector<Vec3>& out) {
+void read_vectors(const io::VtuArray* a, std::vector<Vec3>& out) {
   if (!a) return;
-  out.resize(a->GetNumberOfTuples());
-  for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i)
-    out[i] = {a->GetComponent(i, 0), a->GetComponent(i, 1), a->GetComponent(i, 2)};
+  out.resize(a->tuples);
+  for (size_t i = 0; i < a->tuples; ++i) out[i] = {a->value(i, 0), a->value(i, 1), a->value(i, 2)};
 }
 
-bool field_value(vtkUnstructuredGrid* ug, const char* name, int components, double* out) {
-  vtkFieldData* fd = ug->GetFieldData();
-  vtkDataArray* a = fd ? fd->GetArray(name) : nullptr;
-  if (!a || a->GetNumberOfTuples() < 1 ||
-      a->GetNumberOfComponents() * a->GetNumberOfTuples() < components)
-    return false;
-  for (int c = 0; c < components; ++c)
-    out[c] =
-        a->GetNumberOfComponents() >= components ? a->GetComponent(0, c) : a->GetComponent(c, 0);
+// Field data `name` with `components` values: one tuple of that many components, or that many
+// tuples of one.
+bool field_value(const io::VtuContents& c, const char* name, int components, double* out) {
+  const io::VtuArray* a = c.field_array(name);
+  if (!a || a->tuples < 1 || a->components * a->tuples < size_t(components)) return false;
+  for (int k = 0; k < components; ++k)
+    out[k] = a->components >= components ? a->value(0, k) : a->value(k, 0);
   return true;
-}
-
-vtkSmartPointer<vtkPoints> make_points(const std::vector<Vec3>& p) {
-  auto pts = vtkSmartPointer<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(static_cast<vtkIdType>(p.size()));
-  for (size_t i = 0; i < p.size(); ++i)
-    pts->SetPoint(static_cast<vtkIdType>(i), p[i].x, p[i].y, p[i].z);
-  return pts;
-}
-
-void add_field(vtkUnstructuredGrid* ug, const char* name, const std::vector<double>& values) {
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(static_cast<int>(values.size()));
-  a->SetNumberOfTuples(1);
-  for (size_t c = 0; c < values.size(); ++c) a->SetComponent(0, static_cast<int>(c), values[c]);
-  ug->GetFieldData()->AddArray(a);
-}
-
-template <class Array, class T>
-void add_scalars(vtkUnstructuredGrid* ug, const char* name, const std::vector<T>& v, size_t n) {
-  if (v.empty()) return;
-  if (v.size() != n)
-    throw std::runtime_error(std::string("array '") + name + "' has the wrong length");
-  vtkNew<Array> a;
-  a->SetName(name);
-  a->SetNumberOfValues(static_cast<vtkIdType>(n));
-  for (size_t i = 0; i < n; ++i) a->SetValue(static_cast<vtkIdType>(i), v[i]);
-  ug->GetPointData()->AddArray(a);
-}
-
-void add_vectors(vtkUnstructuredGrid* ug, const char* name, const std::vector<Vec3>& v, size_t n) {
-  if (v.empty()) return;
-  if (v.size() != n)
-    throw std::runtime_error(std::string("array '") + name + "' has the wrong length");
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(3);
-  a->SetNumberOfTuples(static_cast<vtkIdType>(n));
-  for (size_t i = 0; i < n; ++i) a->SetTuple3(static_cast<vtkIdType>(i), v[i].x, v[i].y, v[i].z);
-  ug->GetPointData()->AddArray(a);
-}
-
-void write_ug(vtkUnstructuredGrid* ug, const std::string& path) {
-  vtkNew<vtkXMLUnstructuredGridWriter> w;
-  ErrorCatcher errors(w);
-  w->SetFileName(path.c_str());
-  w->SetInputData(ug);
-  if (!w->Write() || !errors.messages.empty())
-    throw std::runtime_error("cannot write " + path + ": " + trim(errors.messages));
 }
 
 }  // namespace
 
 std::vector<SeriesEntry> read_pvd(const std::string& pvd_path) {
-  require_file(pvd_path, "PVD collection");
-  vtkNew<vtkXMLDataParser> parser;
-  ErrorCatcher errors(parser);
-  parser->SetFileName(pvd_path.c_str());
-  if (!parser->Parse() || !parser->GetRootElement())
-    throw std::runtime_error("PVD collection " + pvd_path + ": not valid XML" +
-                             (errors.messages.empty() ? "" : " (" + trim(errors.messages) + ")"));
-  vtkXMLDataElement* root = parser->GetRootElement();
-  const char* type = root->GetAttribute("type");
-  if (std::string(root->GetName()) != "VTKFile" || !type || std::string(type) != "Collection")
-    throw std::runtime_error("PVD collection " + pvd_path +
-                             ": root element is not <VTKFile type=\"Collection\">");
-  vtkXMLDataElement* coll = root->FindNestedElementWithName("Collection");
-  if (!coll) throw std::runtime_error("PVD collection " + pvd_path + ": no <Collection> element");
+  const std::vector<io::PvdSeries::Entry> entries = io::PvdSeries::read(pvd_path);
+  const auto fail = [&](const std::string& why) {
+    return std::runtime_error("cannot read '" + pvd_path + "': " + why);
+  };
+  if (entries.empty()) throw fail("lists no <DataSet>");
   const fs::path base = fs::path(pvd_path).parent_path();
   std::vector<SeriesEntry> out;
-  for (int i = 0; i < coll->GetNumberOfNestedElements(); ++i) {
-    vtkXMLDataElement* e = coll->GetNestedElement(i);
-    if (std::string(e->GetName()) != "DataSet") continue;
-    const char* file = e->GetAttribute("file");
-    if (!file || !*file)
-      throw std::runtime_error("PVD collection " + pvd_path + ": <DataSet> number " +
-                               std::to_string(i) + " has no 'file' attribute");
-    double t = 0;
-    if (!e->GetScalarAttribute("timestep", t))
-      throw std::runtime_error("PVD collection " + pvd_path + ": <DataSet file=\"" + file +
-                               "\"> has no numeric 'timestep' attribute");
-    fs::path f(file);
+  for (const auto& e : entries) {
+    if (e.file.empty())
+      throw fail("<DataSet timestep=\"" + io::format_double(e.time) + "\"> has an empty 'file'");
+    fs::path f(e.file);
     if (f.is_relative()) f = base / f;
-    out.push_back({t, f.lexically_normal().string()});
+    out.push_back({e.time, f.lexically_normal().string()});
   }
-  if (out.empty()) throw std::runtime_error("PVD collection " + pvd_path + ": lists no <DataSet>");
   std::stable_sort(out.begin(), out.end(),
                    [](const SeriesEntry& a, const SeriesEntry& b) { return a.time < b.time; });
   return out;
@@ -236,31 +117,25 @@ RunSeries open_run(const std::string& path) {
 }
 
 ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_time) {
-  auto ug = read_vtu(vtu_path, "particle file");
+  io::VtuContents c = read_vtu_file(vtu_path, "particle file");
   ParticleFrame f;
   f.source = vtu_path;
-  const vtkIdType n = ug->GetNumberOfPoints();
-  f.position.resize(n);
-  for (vtkIdType i = 0; i < n; ++i) {
-    double x[3];
-    ug->GetPoint(i, x);
-    f.position[i] = {x[0], x[1], x[2]};
-  }
-  read_scalars(point_array(ug, frame::kRadius, 1, vtu_path, true), f.radius);
-  read_scalars(point_array(ug, frame::kId, 1, vtu_path, false), f.id);
-  read_scalars(point_array(ug, frame::kSizeClass, 1, vtu_path, false), f.size_class);
-  read_vectors(point_array(ug, frame::kVelocity, 3, vtu_path, false), f.velocity);
-  read_vectors(point_array(ug, frame::kAngularVelocity, 3, vtu_path, false), f.angular_velocity);
-  read_vectors(point_array(ug, frame::kForce, 3, vtu_path, false), f.force);
-  read_scalars(point_array(ug, frame::kCoordination, 1, vtu_path, false), f.coordination);
-  read_scalars(point_array(ug, frame::kBridges, 1, vtu_path, false), f.bridges);
-  read_scalars(point_array(ug, frame::kWall, 1, vtu_path, false), f.wall);
+  read_scalars(point_array(c, frame::kRadius, 1, vtu_path, true), f.radius);
+  read_scalars(point_array(c, frame::kId, 1, vtu_path, false), f.id);
+  read_scalars(point_array(c, frame::kSizeClass, 1, vtu_path, false), f.size_class);
+  read_vectors(point_array(c, frame::kVelocity, 3, vtu_path, false), f.velocity);
+  read_vectors(point_array(c, frame::kAngularVelocity, 3, vtu_path, false), f.angular_velocity);
+  read_vectors(point_array(c, frame::kForce, 3, vtu_path, false), f.force);
+  read_scalars(point_array(c, frame::kCoordination, 1, vtu_path, false), f.coordination);
+  read_scalars(point_array(c, frame::kBridges, 1, vtu_path, false), f.bridges);
+  read_scalars(point_array(c, frame::kWall, 1, vtu_path, false), f.wall);
+  f.position = std::move(c.points);  // after the arrays' checks against the point count
   double v[3];
-  f.time = field_value(ug, frame::kTime, 1, v) ? v[0] : fallback_time;
-  const bool tilt = field_value(ug, frame::kPanTilt, 1, v);
+  f.time = field_value(c, frame::kTime, 1, v) ? v[0] : fallback_time;
+  const bool tilt = field_value(c, frame::kPanTilt, 1, v);
   if (tilt) f.pan_tilt = v[0];
-  if (field_value(ug, frame::kPanPhase, 1, v)) f.pan_phase = v[0];
-  const bool origin = field_value(ug, frame::kPanOrigin, 3, v);
+  if (field_value(c, frame::kPanPhase, 1, v)) f.pan_phase = v[0];
+  const bool origin = field_value(c, frame::kPanOrigin, 3, v);
   if (origin) f.pan_origin = {v[0], v[1], v[2]};
   f.has_pan_pose = tilt && origin;
   // Particles the simulator took out of the run (spilled over the rim) sit parked 100 m below
@@ -280,6 +155,7 @@ ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_t
       };
       drop(f.radius), drop(f.id), drop(f.size_class), drop(f.velocity);
       drop(f.angular_velocity), drop(f.force), drop(f.coordination), drop(f.bridges);
+      drop(f.wall);
       drop(f.position);
     }
   }
@@ -287,23 +163,18 @@ ParticleFrame read_particle_frame(const std::string& vtu_path, double fallback_t
 }
 
 TriMesh read_pan_mesh(const std::string& vtu_path) {
-  auto ug = read_vtu(vtu_path, "pan mesh file");
+  io::VtuContents c = read_vtu_file(vtu_path, "pan mesh file");
   TriMesh m;
-  m.points.resize(ug->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < ug->GetNumberOfPoints(); ++i) {
-    double x[3];
-    ug->GetPoint(i, x);
-    m.points[i] = {x[0], x[1], x[2]};
-  }
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < ug->GetNumberOfCells(); ++c) {
-    ug->GetCellPoints(c, ids);
-    const int type = ug->GetCellType(c);
-    if ((type == VTK_TRIANGLE || type == VTK_POLYGON || type == VTK_QUAD) &&
-        ids->GetNumberOfIds() >= 3)
-      for (vtkIdType k = 1; k + 1 < ids->GetNumberOfIds(); ++k)
-        m.triangles.push_back({static_cast<int>(ids->GetId(0)), static_cast<int>(ids->GetId(k)),
-                               static_cast<int>(ids->GetId(k + 1))});
+  m.points = std::move(c.points);
+  for (size_t k = 0; k < c.cell_types.size(); ++k) {
+    const int type = c.cell_types[k];
+    const int64_t b = c.offsets[k], e = c.offsets[k + 1];
+    if ((type == io::cell::kTriangle || type == io::cell::kPolygon || type == io::cell::kQuad) &&
+        e - b >= 3)
+      for (int64_t i = b + 1; i + 1 < e; ++i)
+        m.triangles.push_back({static_cast<int>(c.connectivity[b]),
+                               static_cast<int>(c.connectivity[i]),
+                               static_cast<int>(c.connectivity[i + 1])});
   }
   if (m.triangles.empty())
     throw std::runtime_error("pan mesh file " + vtu_path + ": has no triangle cells");
@@ -311,20 +182,13 @@ TriMesh read_pan_mesh(const std::string& vtu_path) {
 }
 
 LineSet read_lines(const std::string& vtu_path) {
-  auto ug = read_vtu(vtu_path, "bridge file");
+  io::VtuContents c = read_vtu_file(vtu_path, "bridge file");
   LineSet s;
-  s.points.resize(ug->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < ug->GetNumberOfPoints(); ++i) {
-    double x[3];
-    ug->GetPoint(i, x);
-    s.points[i] = {x[0], x[1], x[2]};
-  }
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < ug->GetNumberOfCells(); ++c) {
-    ug->GetCellPoints(c, ids);
-    for (vtkIdType k = 0; k + 1 < ids->GetNumberOfIds(); ++k)
-      s.lines.push_back({static_cast<int>(ids->GetId(k)), static_cast<int>(ids->GetId(k + 1))});
-  }
+  s.points = std::move(c.points);
+  for (size_t k = 0; k < c.cell_types.size(); ++k)
+    for (int64_t i = c.offsets[k]; i + 1 < c.offsets[k + 1]; ++i)
+      s.lines.push_back(
+          {static_cast<int>(c.connectivity[i]), static_cast<int>(c.connectivity[i + 1])});
   return s;
 }
 
@@ -356,81 +220,77 @@ void require_arrays(const ParticleFrame& f, const std::vector<std::string>& name
 }
 
 void write_particle_vtu(const ParticleFrame& f, const std::string& path, bool id_int64) {
-  vtkNew<vtkUnstructuredGrid> ug;
-  const size_t n = f.size();
-  ug->SetPoints(make_points(f.position));
-  ug->Allocate(static_cast<vtkIdType>(n));
-  for (size_t i = 0; i < n; ++i) {
-    vtkIdType id = static_cast<vtkIdType>(i);
-    ug->InsertNextCell(VTK_VERTEX, 1, &id);
+  io::ParticleArrays a;
+  a.n = f.size();
+  a.positions = f.position.data();
+  // Adds `v` under `name` unless it is empty.
+  auto add = [&](const char* name, const auto& v) {
+    if (v.empty()) return;
+    if (v.size() != a.n)
+      throw std::runtime_error("cannot write '" + path + "': array '" + name + "' has " +
+                               std::to_string(v.size()) + " values for " + std::to_string(a.n) +
+                               " particles");
+    a.add(name, v.data());
+  };
+  std::vector<int32_t> id32;
+  if (id_int64) {
+    add(frame::kId, f.id);
+  } else {
+    id32.assign(f.id.begin(), f.id.end());
+    add(frame::kId, id32);
   }
-  if (id_int64)
-    add_scalars<vtkTypeInt64Array>(ug, frame::kId, f.id, n);
-  else
-    add_scalars<vtkIntArray>(ug, frame::kId, f.id, n);
-  add_scalars<vtkDoubleArray>(ug, frame::kRadius, f.radius, n);
-  add_scalars<vtkIntArray>(ug, frame::kSizeClass, f.size_class, n);
-  add_vectors(ug, frame::kVelocity, f.velocity, n);
-  add_vectors(ug, frame::kAngularVelocity, f.angular_velocity, n);
-  add_vectors(ug, frame::kForce, f.force, n);
-  add_scalars<vtkIntArray>(ug, frame::kCoordination, f.coordination, n);
-  add_scalars<vtkIntArray>(ug, frame::kBridges, f.bridges, n);
-  add_scalars<vtkIntArray>(ug, frame::kWall, f.wall, n);
-  add_field(ug, frame::kTime, {f.time});
-  if (f.has_pan_pose) {
-    add_field(ug, frame::kPanTilt, {f.pan_tilt});
-    add_field(ug, frame::kPanPhase, {f.pan_phase});
-    add_field(ug, frame::kPanOrigin, {f.pan_origin.x, f.pan_origin.y, f.pan_origin.z});
-  }
-  write_ug(ug, path);
+  add(frame::kRadius, f.radius);
+  add(frame::kSizeClass, f.size_class);
+  add(frame::kVelocity, f.velocity);
+  add(frame::kAngularVelocity, f.angular_velocity);
+  add(frame::kForce, f.force);
+  add(frame::kCoordination, f.coordination);
+  add(frame::kBridges, f.bridges);
+  add(frame::kWall, f.wall);
+  a.field.time = f.time;
+  if (f.has_pan_pose)
+    a.field.add(frame::kPanTilt, f.pan_tilt)
+        .add(frame::kPanPhase, f.pan_phase)
+        .add(frame::kPanOrigin, f.pan_origin);
+  io::write_particles_vtu(path, a);
 }
 
 void write_pan_vtu(const TriMesh& mesh, const std::string& path, double time) {
-  vtkNew<vtkUnstructuredGrid> ug;
-  ug->SetPoints(make_points(mesh.points));
-  ug->Allocate(static_cast<vtkIdType>(mesh.triangles.size()));
+  std::vector<io::TriangleIndices> triangles;
   for (const auto& t : mesh.triangles) {
-    vtkIdType ids[3] = {t[0], t[1], t[2]};
-    ug->InsertNextCell(VTK_TRIANGLE, 3, ids);
+    if (*std::min_element(t.begin(), t.end()) < 0)
+      throw std::invalid_argument("cannot write '" + path +
+                                  "': mesh triangle refers to a negative vertex index");
+    triangles.push_back({uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   }
-  add_field(ug, frame::kTime, {time});
-  write_ug(ug, path);
-}
-
-void write_pvd(const std::vector<SeriesEntry>& entries, const std::string& pvd_path) {
-  std::ofstream out(pvd_path);
-  if (!out) throw std::runtime_error("cannot write " + pvd_path);
-  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-  const fs::path base = fs::path(pvd_path).parent_path();
-  for (const auto& e : entries) {
-    char t[32];
-    std::snprintf(t, sizeof t, "%.9g", e.time);
-    fs::path f(e.file);
-    const std::string rel = f.is_absolute() ? fs::relative(f, base).string() : e.file;
-    out << "    <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << rel << "\"/>\n";
-  }
-  out << "  </Collection>\n</VTKFile>\n";
-  if (!out) throw std::runtime_error("cannot write " + pvd_path);
+  io::FieldData field;
+  field.time = time;
+  // The mesh is in the world frame already: the identity pose.
+  io::write_mesh_vtu(path, mesh.points, triangles, Mat3::identity(), {0, 0, 0}, field);
 }
 
 void write_run(const std::string& dir, const std::vector<ParticleFrame>& frames,
                const std::vector<TriMesh>& pan) {
   fs::create_directories(dir);
-  std::vector<SeriesEntry> pe, me;
-  for (size_t k = 0; k < frames.size(); ++k) {
-    char name[64];
-    std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
+  // Frame k is file number k; the series list them in time order.
+  std::vector<size_t> order(frames.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return frames[a].time < frames[b].time; });
+  io::PvdSeries particles(dir, "particles");
+  std::optional<io::PvdSeries> pan_series;
+  if (!pan.empty()) pan_series.emplace(dir, "pan");
+  for (size_t k : order) {
+    const double t = frames[k].time;
+    const std::string name = io::OutputSeries::frame_file_name("particles", k);
     write_particle_vtu(frames[k], (fs::path(dir) / name).string());
-    pe.push_back({frames[k].time, name});
-    if (!pan.empty()) {
-      std::snprintf(name, sizeof name, "pan_%06zu.vtu", k);
-      write_pan_vtu(pan[std::min(k, pan.size() - 1)], (fs::path(dir) / name).string(),
-                    frames[k].time);
-      me.push_back({frames[k].time, name});
+    particles.add(t, name);
+    if (pan_series) {
+      const std::string mesh_name = io::OutputSeries::frame_file_name("pan", k);
+      write_pan_vtu(pan[std::min(k, pan.size() - 1)], (fs::path(dir) / mesh_name).string(), t);
+      pan_series->add(t, mesh_name);
     }
   }
-  write_pvd(pe, (fs::path(dir) / "particles.pvd").string());
-  if (!me.empty()) write_pvd(me, (fs::path(dir) / "pan.pvd").string());
 }
 
 }  // namespace pellet::viz

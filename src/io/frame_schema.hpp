@@ -1,7 +1,7 @@
 // The arrays of the particle frames (particles_NNNNNN.vtu) and the bridge frames: their names,
-// components, value types and units, in one place for the writer (scene/run.cpp) and the readers
-// (viz/series_io.cpp includes this header; it has no dependency). README.md's "Output" table
-// lists the same arrays, and a test checks that a run writes exactly these.
+// components, value types and units, in one place for the writers (scene/run.cpp, viz's
+// synthetic series) and the readers (viz/series_io.cpp); it has no dependency. README.md's
+// "Output" table lists the same arrays, and a test checks that a run writes exactly these.
 #pragma once
 #include <cstddef>
 

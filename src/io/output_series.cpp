@@ -123,7 +123,7 @@ void OutputSeries::set_pan_mesh(std::vector<Vec3> vertices,
   pan_triangles_ = std::move(triangles);
 }
 
-fs::path OutputSeries::write_particles(const ParticleFrame& frame) {
+fs::path OutputSeries::write_particles(const ParticleArrays& frame) {
   return next_frame(particles_, "particles", frame.field.time,
                     [&](const fs::path& p) { write_particles_vtu(p, frame); });
 }

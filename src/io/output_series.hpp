@@ -35,7 +35,7 @@ class OutputSeries {
   void set_pan_mesh(std::vector<Vec3> vertices, std::vector<TriangleIndices> triangles);
 
   // Each writes the next frame of its series and returns the .vtu path written.
-  std::filesystem::path write_particles(const ParticleFrame& frame);
+  std::filesystem::path write_particles(const ParticleArrays& frame);
   std::filesystem::path write_pan(const Mat3& body_to_world, const Vec3& origin,
                                   const FieldData& field);
   // Throws std::logic_error when bridges were not enabled.

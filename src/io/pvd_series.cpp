@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
+#include "io/input_file.hpp"
 
 namespace pellet::io {
 
@@ -95,6 +96,7 @@ PvdSeries::PvdSeries(fs::path dir, std::string name)
 fs::path PvdSeries::path() const { return dir_ / (name_ + ".pvd"); }
 
 std::vector<PvdSeries::Entry> PvdSeries::read(const fs::path& pvd_path) {
+  check_input_file(pvd_path);
   std::ifstream in(pvd_path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + pvd_path.string() + "': cannot open");
   std::stringstream ss;
@@ -105,12 +107,13 @@ std::vector<PvdSeries::Entry> PvdSeries::read(const fs::path& pvd_path) {
   };
   if (text.find("<VTKFile") == std::string::npos || text.find("Collection") == std::string::npos)
     throw fail("not a VTK Collection (.pvd) file");
-  if (text.find("</VTKFile>") == std::string::npos) throw fail("truncated file");
+  if (text.find("</VTKFile>") == std::string::npos)
+    throw fail("not valid XML (truncated: no </VTKFile>)");
 
   std::vector<Entry> entries;
   for (std::size_t pos = 0; (pos = text.find("<DataSet", pos)) != std::string::npos;) {
     const std::size_t end = text.find('>', pos);
-    if (end == std::string::npos) throw fail("unterminated DataSet tag");
+    if (end == std::string::npos) throw fail("not valid XML (unterminated DataSet tag)");
     const std::string tag = text.substr(pos, end - pos);
     std::string t, file;
     if (!attribute(tag, "timestep", t) || !attribute(tag, "file", file))

@@ -32,7 +32,10 @@ class PvdSeries {
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path path() const;  // <dir>/<name>.pvd
 
-  // Entries of an existing .pvd, in file order (throws std::runtime_error naming the file).
+  // Entries of an existing .pvd, in file order, `file` as written (relative to the .pvd's
+  // directory, or absolute). An empty collection gives no entries. Throws std::runtime_error
+  // "cannot read '<path>': ..." when the file is missing, empty, not a collection, not valid
+  // XML (truncated) or has a DataSet without a numeric timestep or a file.
   static std::vector<Entry> read(const std::filesystem::path& pvd_path);
 
  private:

@@ -1,7 +1,9 @@
 #include "io/vtu_reader.hpp"
 
+#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCellType.h>
 #include <vtkDataArray.h>
 #include <vtkErrorCode.h>
 #include <vtkFieldData.h>
@@ -13,12 +15,38 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include <stdexcept>
+#include <type_traits>
+
+#include "io/input_file.hpp"
 
 namespace pellet::io {
 
 namespace fs = std::filesystem;
 
+static_assert(cell::kVertex == VTK_VERTEX && cell::kLine == VTK_LINE &&
+                  cell::kTriangle == VTK_TRIANGLE && cell::kPolygon == VTK_POLYGON &&
+                  cell::kQuad == VTK_QUAD,
+              "cell type codes of vtu_reader.hpp");
+
 namespace {
+
+// Collects the messages of vtkErrorMacro raised by one VTK object (instead of printing them).
+struct ErrorCatcher {
+  std::string messages;
+  vtkNew<vtkCallbackCommand> cb;
+  explicit ErrorCatcher(vtkObject* obj) {
+    cb->SetClientData(this);
+    cb->SetCallback([](vtkObject*, unsigned long, void* self, void* msg) {
+      auto* me = static_cast<ErrorCatcher*>(self);
+      if (msg) me->messages += (me->messages.empty() ? "" : "; ") + trim(static_cast<char*>(msg));
+    });
+    obj->AddObserver(vtkCommand::ErrorEvent, cb);
+  }
+  static std::string trim(std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s;
+  }
+};
 
 // VTK XML type names (the `type=` attribute) for the data types the readers produce.
 std::string xml_type_name(int vtk_type, int size) {
@@ -37,22 +65,41 @@ std::string xml_type_name(int vtk_type, int size) {
   }
 }
 
+template <class T, class V>
+void copy_values(const V* values, std::vector<T>& out) {
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = static_cast<T>(values[k]);
+}
+
+// The values of `a` (components interleaved), converted to T: 64-bit integers stay exact
+// (vtkDataArray::GetComponent would go through double).
+template <class T>
+std::vector<T> values_as(vtkDataArray* a) {
+  std::vector<T> out(static_cast<std::size_t>(a->GetNumberOfValues()));
+  if (out.empty()) return out;
+  switch (a->GetDataType()) {
+    vtkTemplateMacro(copy_values(static_cast<const VTK_TT*>(a->GetVoidPointer(0)), out));
+    default:  // not a plain numeric array: value by value through vtkVariant
+      for (std::size_t k = 0; k < out.size(); ++k) {
+        const vtkVariant v = a->GetVariantValue(static_cast<vtkIdType>(k));
+        if constexpr (std::is_integral_v<T>)
+          out[k] = static_cast<T>(v.ToTypeInt64());
+        else
+          out[k] = static_cast<T>(v.ToDouble());
+      }
+  }
+  return out;
+}
+
 VtuArray convert(vtkDataArray* a) {
   VtuArray out;
   out.name = a->GetName() ? a->GetName() : "";
   out.type = xml_type_name(a->GetDataType(), a->GetDataTypeSize());
   out.components = a->GetNumberOfComponents();
   out.tuples = static_cast<std::size_t>(a->GetNumberOfTuples());
-  const vtkIdType n = a->GetNumberOfValues();
-  if (a->GetDataType() == VTK_FLOAT || a->GetDataType() == VTK_DOUBLE) {
-    out.reals.resize(n);
-    for (vtkIdType k = 0; k < n; ++k)
-      out.reals[k] = a->GetComponent(k / out.components, k % out.components);
-  } else {
-    out.integers.resize(n);
-    // GetVariantValue keeps 64-bit integers exact (GetComponent goes through double).
-    for (vtkIdType k = 0; k < n; ++k) out.integers[k] = a->GetVariantValue(k).ToTypeInt64();
-  }
+  if (a->GetDataType() == VTK_FLOAT || a->GetDataType() == VTK_DOUBLE)
+    out.reals = values_as<double>(a);
+  else
+    out.integers = values_as<int64_t>(a);
   return out;
 }
 
@@ -76,15 +123,15 @@ const VtuArray* VtuContents::cell_array(const std::string& n) const { return fin
 const VtuArray* VtuContents::field_array(const std::string& n) const { return find(field_data, n); }
 
 VtuContents read_vtu(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw std::runtime_error("cannot read '" + path.string() + "': no such file");
+  check_input_file(path);
   vtkNew<vtkXMLUnstructuredGridReader> r;
+  ErrorCatcher errors(r);
   r->SetFileName(path.c_str());
   r->Update();
   vtkUnstructuredGrid* g = r->GetOutput();
-  if (r->GetErrorCode() != vtkErrorCode::NoError || g == nullptr)
-    throw std::runtime_error("cannot read '" + path.string() + "': VTK reader failed");
+  if (!errors.messages.empty() || r->GetErrorCode() != vtkErrorCode::NoError || g == nullptr)
+    throw std::runtime_error("cannot read '" + path.string() + "': not a readable VTU file" +
+                             (errors.messages.empty() ? "" : " (" + errors.messages + ")"));
 
   VtuContents c;
   if (vtkPoints* p = g->GetPoints()) {
@@ -100,12 +147,8 @@ VtuContents read_vtu(const fs::path& path) {
     const vtkIdType n_cells = cells->GetNumberOfCells();
     c.cell_types.resize(n_cells);
     for (vtkIdType i = 0; i < n_cells; ++i) c.cell_types[i] = g->GetCellType(i);
-    c.offsets.resize(n_cells + 1);
-    for (vtkIdType i = 0; i <= n_cells; ++i)
-      c.offsets[i] = cells->GetOffsetsArray()->GetVariantValue(i).ToTypeInt64();
-    c.connectivity.resize(cells->GetNumberOfConnectivityIds());
-    for (std::size_t k = 0; k < c.connectivity.size(); ++k)
-      c.connectivity[k] = cells->GetConnectivityArray()->GetVariantValue(k).ToTypeInt64();
+    c.offsets = values_as<int64_t>(cells->GetOffsetsArray());
+    c.connectivity = values_as<int64_t>(cells->GetConnectivityArray());
   }
   c.point_data = convert_all(g->GetPointData());
   c.cell_data = convert_all(g->GetCellData());

@@ -10,6 +10,11 @@
 
 namespace pellet::io {
 
+// VTK cell type codes (VtuContents::cell_types) of the cells the frames use.
+namespace cell {
+inline constexpr int kVertex = 1, kLine = 3, kTriangle = 5, kPolygon = 7, kQuad = 9;
+}
+
 // One data array. Integer VTK types land in `integers`, floating ones in `reals`; values are
 // stored tuple by tuple (components interleaved), exactly as in the file.
 struct VtuArray {
@@ -30,7 +35,7 @@ struct VtuArray {
 struct VtuContents {
   std::vector<Vec3> points;      // as doubles, whatever the stored type
   std::string points_type;       // "Float64" or "Float32"
-  std::vector<int> cell_types;   // VTK cell type per cell (VTK_VERTEX = 1, VTK_LINE = 3, ...)
+  std::vector<int> cell_types;   // VTK cell type per cell (cell::kVertex, ...)
   std::vector<int64_t> offsets;  // cell c uses connectivity[offsets[c] .. offsets[c+1])
   std::vector<int64_t> connectivity;
   std::vector<VtuArray> point_data, cell_data, field_data;
@@ -41,7 +46,9 @@ struct VtuContents {
   const VtuArray* field_array(const std::string& name) const;
 };
 
-// Throws std::runtime_error naming the file if it is missing or VTK cannot read it.
+// Throws std::runtime_error "cannot read '<path>': ..." when the file is missing, empty, a
+// directory, or not a VTU file VTK can read (with the VTK reader's messages, which are then not
+// printed; VTK's XML parser and pipeline still print theirs).
 VtuContents read_vtu(const std::filesystem::path& path);
 
 }  // namespace pellet::io

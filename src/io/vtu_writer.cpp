@@ -65,7 +65,7 @@ void check_all(const char* what, std::set<std::string>& names, const std::vector
 }
 
 void add_field_data(vtkUnstructuredGrid* grid, const FieldData& field) {
-  std::set<std::string> names{"TIME"};
+  std::set<std::string> names{frame::kTime};
   for (const auto& [name, v] : field.scalars) check_fields("field data", names, name, &v, 1);
   for (const auto& [name, v] : field.vectors) check_fields("field data", names, name, &v, 1);
   vtkFieldData* fd = grid->GetFieldData();
@@ -125,7 +125,7 @@ void write_grid(const fs::path& path, vtkUnstructuredGrid* grid) {
 
 }  // namespace
 
-void write_particles_vtu(const fs::path& path, const ParticleFrame& frame) {
+void write_particles_vtu(const fs::path& path, const ParticleArrays& frame) {
   const std::size_t n = frame.n;
   if (n > 0 && frame.positions == nullptr)
     throw std::invalid_argument("particle frame without positions");

@@ -61,12 +61,14 @@ struct FieldData {
   }
 };
 
-// One particle frame: n points at `positions` (m) with per-point arrays. Positions and all
+// The arrays of one particle frame, as non-owning views, for writing: n points at `positions`
+// (m) with per-point arrays (names and units: io/frame_schema.hpp). Positions and all
 // Float64/Int32/Int64 arrays are handed to VTK without copying; only the vertex cells
 // (connectivity, offsets, types) are generated. Expected engine arrays: id (Int64 or Int32),
 // radius (m; the glyph scale), size_class (Int32), velocity (m/s), angular_velocity (rad/s),
-// force (N), coordination (Int32), bridges (Int32).
-struct ParticleFrame {
+// force (N), coordination (Int32), bridges (Int32), wall (Int32). (The owning, in-memory frame
+// a reader fills is viz::ParticleFrame, viz/frame.hpp.)
+struct ParticleArrays {
   std::size_t n = 0;
   const Vec3* positions = nullptr;
   std::vector<ScalarField> scalars;
@@ -75,19 +77,19 @@ struct ParticleFrame {
   std::vector<Int64Field> int64s;
   FieldData field;
 
-  ParticleFrame& add(std::string name, const double* d) {
+  ParticleArrays& add(std::string name, const double* d) {
     scalars.push_back({std::move(name), d});
     return *this;
   }
-  ParticleFrame& add(std::string name, const Vec3* d) {
+  ParticleArrays& add(std::string name, const Vec3* d) {
     vectors.push_back({std::move(name), d});
     return *this;
   }
-  ParticleFrame& add(std::string name, const int32_t* d) {
+  ParticleArrays& add(std::string name, const int32_t* d) {
     int32s.push_back({std::move(name), d});
     return *this;
   }
-  ParticleFrame& add(std::string name, const int64_t* d) {
+  ParticleArrays& add(std::string name, const int64_t* d) {
     int64s.push_back({std::move(name), d});
     return *this;
   }
@@ -97,7 +99,7 @@ using TriangleIndices = std::array<uint32_t, 3>;  // vertex indices
 using SegmentIndices = std::array<uint32_t, 2>;   // point indices
 
 // Particles as VTK_VERTEX cells (one per point) with the frame's arrays as point data.
-void write_particles_vtu(const std::filesystem::path& path, const ParticleFrame& frame);
+void write_particles_vtu(const std::filesystem::path& path, const ParticleArrays& frame);
 
 // The pan mesh in its current pose: body-frame `vertices` (m) are written as
 // origin + body_to_world * v; `triangles` become VTK_TRIANGLE cells.

@@ -89,7 +89,7 @@ void write_frame(const Scene& sc, BuiltScene& b, io::OutputSeries& out, io::CsvL
   std::vector<int64_t> id;
   std::vector<double> radius;
   std::vector<int32_t> size_class, coordination, bridges, wall;
-  io::ParticleFrame f;
+  io::ParticleArrays f;
   f.n = shown.count(p.size());
   f.positions = shown.of(p.x, x);
   f.field = field;

@@ -97,7 +97,7 @@ TEST(ParaView, PvbatchOpensTheSeries) {
     OutputSeries out(dir, true);
     out.set_pan_mesh({{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
     for (double t : times) {
-      ParticleFrame f;
+      ParticleArrays f;
       f.n = n;
       f.positions = pos.data();
       f.add("radius", radius.data()).add("id", id.data()).add("size_class", size_class.data());

@@ -70,8 +70,8 @@ struct Scene {
       }
     }
   }
-  ParticleFrame frame(double t) const {
-    ParticleFrame f;
+  ParticleArrays frame(double t) const {
+    ParticleArrays f;
     f.n = pos.size();
     f.positions = pos.data();
     f.add("radius", radius.data()).add("id", id.data());

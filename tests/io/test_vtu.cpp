@@ -132,7 +132,7 @@ TEST(VtuParticles, RoundTripIsExact) {
     coordination[i] = -static_cast<int32_t>(rng() % 100000);
     bridges[i] = static_cast<int32_t>(rng());
   }
-  ParticleFrame f;
+  ParticleArrays f;
   f.n = n;
   f.positions = pos.data();
   f.add("id", id.data()).add("radius", radius.data()).add("wetness", wetness.data());
@@ -175,7 +175,7 @@ TEST(VtuParticles, RoundTripIsExact) {
 
 TEST(VtuParticles, EmptyFrameAndInt32Ids) {
   const fs::path dir = fresh_dir();
-  ParticleFrame f;  // no particles yet (before the feed starts)
+  ParticleArrays f;  // no particles yet (before the feed starts)
   f.add("radius", static_cast<const double*>(nullptr));
   f.field.time = 0;
   write_particles_vtu(dir / "empty.vtu", f);
@@ -186,7 +186,7 @@ TEST(VtuParticles, EmptyFrameAndInt32Ids) {
 
   const std::vector<Vec3> pos{{0, 0, 0}, {1, 2, 3}};
   const std::vector<int32_t> id{7, 9};
-  ParticleFrame g;
+  ParticleArrays g;
   g.n = 2;
   g.positions = pos.data();
   g.add("id", id.data());
@@ -198,7 +198,7 @@ TEST(VtuParticles, RejectsInconsistentInputWithoutWriting) {
   const fs::path dir = fresh_dir();
   const std::vector<Vec3> pos(3);
   const std::vector<double> r(3, 1.0);
-  ParticleFrame f;
+  ParticleArrays f;
   f.n = 3;
   f.positions = pos.data();
   f.add("radius", r.data()).add("radius", r.data());
@@ -278,7 +278,7 @@ TEST(VtuLines, BridgesAsLineCellsWithCellFields) {
 TEST(AtomicWrite, MissingDirectoryThrowsNamingThePath) {
   const fs::path dir = fresh_dir();
   const std::vector<Vec3> pos(2);
-  ParticleFrame f;
+  ParticleArrays f;
   f.n = 2;
   f.positions = pos.data();
   const fs::path target = dir / "no_such_dir" / "particles_000000.vtu";
@@ -311,7 +311,7 @@ TEST(AtomicWrite, FailedRenameRemovesTemporary) {
   const fs::path dir = fresh_dir();
   fs::create_directories(dir / "busy.vtu" / "inside");
   const std::vector<Vec3> pos(4);
-  ParticleFrame f;
+  ParticleArrays f;
   f.n = 4;
   f.positions = pos.data();
   try {

@@ -102,6 +102,7 @@ TEST(SeriesIO, ParkedParticlesOfOlderSeriesAreLeftOut) {
   ref.angular_velocity.push_back({7, 8, 9});
   ref.force.push_back({0, 0, -3});
   ref.bridges[2] = 3;
+  ref.wall = {1, 0, 3};  // touching the pan, parked, touching and held by a wall bridge
   write_particle_vtu(ref, dir + "/p.vtu", true);
   const ParticleFrame f = read_particle_frame(dir + "/p.vtu");
   ASSERT_EQ(f.size(), 2u);
@@ -110,6 +111,7 @@ TEST(SeriesIO, ParkedParticlesOfOlderSeriesAreLeftOut) {
   expect_same_particle(f, 1, ref, 2);  // the third particle moved up to index 1
   EXPECT_EQ(f.radius.size(), 2u);
   EXPECT_EQ(f.bridges.size(), 2u);
+  EXPECT_EQ(f.wall, (std::vector<int>{1, 3}));
 }
 
 // An ASCII VTU written by hand (not by VTK), as another writer might produce it.
@@ -166,6 +168,28 @@ TEST(SeriesIO, HandWrittenAsciiVtu) {
   EXPECT_TRUE(f.coordination.empty());
   // The analysis runs on it: both particles are coarse.
   EXPECT_EQ(max_heights_of_run(dir).all.count, 2u);
+}
+
+// Entries in time order whatever the file's order; relative files resolved against the .pvd's
+// directory, absolute ones kept.
+TEST(SeriesIO, ReadPvdSortsByTimeAndResolvesFiles) {
+  const std::string dir = scratch_dir("pvd_order");
+  const std::string abs = (fs::path(dir) / "elsewhere" / "c.vtu").string();
+  write_text(dir + "/s.pvd",
+             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\">\n"
+             "<Collection>\n<DataSet timestep=\"0.5\" file=\"sub/b.vtu\"/>\n"
+             "<DataSet timestep=\"0.25\" file=\"./a.vtu\"/>\n"
+             "<DataSet timestep=\"1\" file=\"" +
+                 abs +
+                 "\"/>\n"
+                 "</Collection>\n</VTKFile>\n");
+  const std::vector<SeriesEntry> e = read_pvd(dir + "/s.pvd");
+  ASSERT_EQ(e.size(), 3u);
+  EXPECT_EQ(e[0].time, 0.25);
+  EXPECT_EQ(e[0].file, (fs::path(dir) / "a.vtu").string());
+  EXPECT_EQ(e[1].time, 0.5);
+  EXPECT_EQ(e[1].file, (fs::path(dir) / "sub" / "b.vtu").string());
+  EXPECT_EQ(e[2].file, abs);
 }
 
 TEST(SeriesIO, BadInputNamesFileAndArray) {
