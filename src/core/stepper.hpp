@@ -2,8 +2,8 @@
 //   predict      v_half = v + dt/2 F/m, w_half = w + dt/2 T/I, x += dt v_half (into the
 //                packed PartnerData the force stages read)
 //   neighbors    rebuild the pair list / wall candidates when the skin is used up
-//   pair_forces  spring-dashpot + friction (+ cohesion) for every listed pair
-//   wall_forces  the same law against planes and meshes
+//   pair_forces  the contact model's laws for every listed pair (core/pair_stage.hpp)
+//   wall_forces  the same laws against planes and meshes (core/wall_stage.hpp)
 //   correct      gather pair forces in a fixed order, add gravity, v = v_half + dt/2 F/m,
 //                w = w_half + dt/2 T/I
 // run() fuses each corrector with the next predictor (one pass over the particles, the same
@@ -47,10 +47,12 @@
 
 #include "core/cohesion.hpp"
 #include "core/contact_laws.hpp"
+#include "core/force_stage.hpp"
+#include "core/pair_stage.hpp"
 #include "core/reorder.hpp"
 #include "core/rolling_resistance.hpp"
 #include "core/system.hpp"
-#include "core/vec4.hpp"
+#include "core/wall_stage.hpp"
 
 namespace pellet {
 
@@ -102,7 +104,7 @@ class Stepper {
   void prime(System& s) {
     declare_history(s);
     rebuild(s, /*allow_reorder=*/false);
-    if (capped(s)) count_touching(s);
+    if (dashpot_capped(s)) count_touching(s);
     pack_partners(s);
     forces(s, /*half_step=*/false);
     gather(s, /*kick=*/false);
@@ -127,12 +129,6 @@ class Stepper {
   [[no_unique_address]] Cohesion coh_;
   [[no_unique_address]] Rolling roll_;
 
-  // The dashpot cap is on (System::dashpot_cap), with the half-step dashpot it is made for; with
-  // the predicted one nothing is capped.
-  static bool capped(const System& s) {
-    return s.dashpot_cap && s.dashpot == law::DashpotVelocity::half_step;
-  }
-
   // The lists and the wall slots carry the history the laws declare (Rolling::history Vec3 per
   // contact); a system that held another width starts that history from zero.
   static void declare_history(System& s) {
@@ -144,24 +140,13 @@ class Stepper {
       h.history.assign(h.slots.size() * size_t(width), Vec3{});
     }
   }
-  // How far ahead the force stages prefetch scattered records (tuned on the 55k paper bed).
-  static constexpr uint32_t kPairPrefetchAhead = 16;  // listed pairs
-  static constexpr uint32_t kPrefetchAhead = 6;       // wall-stage particles
-
-  // body(begin, end) over [0, items) in chunks shared out by System::work (core/chunk_queue.hpp)
-  // among the threads of one parallel region: about 16 chunks per thread, 32 to 1024 particles
-  // or wall candidates each.
-  template <class Body>
-  static void parallel_chunks(System& s, int64_t items, const Body& body) {
-    const int threads = omp_get_max_threads();
-    s.work.reset(items, std::clamp<int64_t>(items / (16 * int64_t(threads)), 32, 1024), threads);
-#pragma omp parallel
-    s.work.for_each(omp_get_thread_num(), body);
-  }
-
   void forces(System& s, bool half_step) {
     pair_forces(s);
     wall_forces(s, half_step);
+  }
+  void pair_forces(System& s) const { PairStage<Cohesion, Rolling, Base>(coh_, roll_).run(s); }
+  void wall_forces(System& s, bool half_step) const {
+    WallStage<Cohesion, Rolling, Base>(coh_, roll_).run(s, half_step);
   }
 
   // Fills System::partner_data from the particle arrays with zero kicks (prime: the velocities
@@ -171,7 +156,7 @@ class Stepper {
     const int64_t n = static_cast<int64_t>(p.size());
     s.partner_data.resize(p.size());
     PartnerData* pd = s.partner_data.data();
-    const bool cap = capped(s);
+    const bool cap = dashpot_capped(s);
     const uint16_t* touching = s.touching.data();
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
@@ -225,8 +210,8 @@ class Stepper {
   }
   // count_touching where the kept counts do not fit the system (a checkpoint was loaded).
   static void ensure_touching(System& s) {
-    if (capped(s) && (s.touching.size() != s.particles.size() ||
-                      s.partner_touching.size() != s.pairs.num_pairs()))
+    if (dashpot_capped(s) && (s.touching.size() != s.particles.size() ||
+                              s.partner_touching.size() != s.pairs.num_pairs()))
       count_touching(s);
   }
 
@@ -273,7 +258,7 @@ class Stepper {
     const uint16_t* touching = s.touching.data();
     return predict_pass(s, [&](int64_t i, Vec3& v, Vec3& w, Vec3& f, Vec3& t, uint16_t& n) {
       v = p.v[i], w = p.w[i], f = p.f[i], t = p.t[i];
-      if (capped(s)) n = touching[i];
+      if (dashpot_capped(s)) n = touching[i];
     });
   }
 
@@ -298,7 +283,7 @@ class Stepper {
     TopTwo dp;  // d_i^2 of the particles without extra skin (m^2)
     TopTwo de;  // d_i - e_i of those with (m; values <= 0 count as 0, which is conservative)
     double dw2 = 0;
-    const bool cap = capped(s);
+    const bool cap = dashpot_capped(s);
 #pragma omp declare reduction(top_two:TopTwo : omp_out.merge(omp_in))
     // Static blocks, not System::work: through the chunk queue this pass took 0.80-1.03 ms per
     // step instead of 0.61-0.69 (dry bed, dt = 1e-6, 2 threads), for a reason not found (the
@@ -355,7 +340,7 @@ class Stepper {
                   {s.partner_share.data(), s.partner_share.capacity() * sizeof(PartnerShare)},
                   extra_skins(s, /*in_step=*/allow_reorder));
     zero_partner_share(s);
-    if (capped(s)) partner_touching_from_states(s);
+    if (dashpot_capped(s)) partner_touching_from_states(s);
     if (wall_history_per_particle(s.walls) && s.wall_history.slots.size() != p.size() * kWallSlots)
       s.wall_history.resize(p.size());
     // The wall candidates have their own (larger) skin; a reordering invalidates them.
@@ -498,368 +483,6 @@ class Stepper {
       rebuild_walls(s);
   }
 
-  // Both sides from System::partner_data: the tangential terms use the half-step velocities,
-  // the normal dashpot those of System::dashpot (equal at prime, where the kicks are zero).
-  // The cap (System::dashpot_cap) goes with the half-step dashpot only; with the predicted one
-  // the pairs are not capped.
-  void pair_forces(System& s) const {
-    const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
-    const bool cap = capped(s);
-    if (s.types_uniform) {
-      if (predicted)
-        pair_forces_with<true, true, false>(s);
-      else
-        cap ? pair_forces_with<true, false, true>(s) : pair_forces_with<true, false, false>(s);
-    } else {
-      if (predicted)
-        pair_forces_with<false, true, false>(s);
-      else
-        cap ? pair_forces_with<false, false, true>(s) : pair_forces_with<false, false, false>(s);
-    }
-  }
-  // kTypeTable: the lever arms and the reduced mass of a touching pair from
-  // System::type_pairs (every particle of a type has its type's radius and mass), else computed
-  // from the pair's own radii and masses; the same values either way. kPredicted: the normal
-  // dashpot sees the predicted velocities (DashpotVelocity::predicted), else the half-step ones.
-  // kCap: the dashpot cap and its touching counts; without it none of their code.
-  template <bool kTypeTable, bool kPredicted, bool kCap>
-  void pair_forces_with(System& s) const {
-    // In chunks (System::work): the wet bed's particles do not carry equal work (its first
-    // half holds 55 % of the touching pairs), and the threads do not run at equal speed.
-    parallel_chunks(
-        s, static_cast<int64_t>(s.particles.size()), [this, &s](int64_t begin, int64_t end) {
-          // Everything the loop reads is a local of this body, not a capture: the uint8_t state
-          // stores may alias any object (a char type), so values reached through the closure, the
-          // System or the vectors would be loaded again after each of them.
-          ParticleStore& p = s.particles;
-          NeighborList& nl = s.pairs;
-          const double dt = s.dt;
-          const uint32_t* const start = nl.start.data();
-          const uint32_t* const partner = nl.partner.data();
-          uint8_t* const state = nl.state.data();
-          Vec3* const springs = nl.spring.data();
-          const uint32_t n_pairs = static_cast<uint32_t>(nl.num_pairs());
-          // Each pair's contribution to its partner goes to the slot where the partner's gather
-          // reads it contiguously (tpos): scattered writes here instead of scattered reads there.
-          PartnerShare* const share = s.partner_share.data();
-          const uint32_t* const tpos = nl.tpos.data();
-          const PartnerData* const pd = s.partner_data.data();
-          Vec3* const force = p.f.data();
-          Vec3* const torque = p.t.data();
-          const TypePairGeometry* const type_pairs = s.type_pairs.data();
-          const size_t n_types = static_cast<size_t>(s.contacts.n_types());
-          const law::PairMaterial* const materials = s.contacts.pair_materials();
-          const Cohesion& coh = coh_;
-          const Rolling& roll = roll_;
-          // The dashpot cap (System::dashpot_cap): each touching pair counts for both particles,
-          // its own side here and its partner's in the transposed flags, set where it begins and
-          // cleared where it ends.
-          constexpr bool cap = kCap;
-          uint8_t* const partner_touching = s.partner_touching.data();
-          uint16_t* const own_touching = s.own_touching.data();
-          Vec3* const rolling = Rolling::enabled ? nl.history.data() : nullptr;  // M_k per pair
-          for (int64_t ii = begin; ii < end; ++ii) {
-            const uint32_t i = static_cast<uint32_t>(ii);
-            const PartnerData& pi = pd[i];
-            // V4: the Vec3 arithmetic one SIMD instruction per operation (core/vec4.hpp).
-            const V4 xi = V4::of(pi.x), vhi = V4::of(pi.v_half), whi = V4::of(pi.w_half);
-            const double ri = pi.radius, mi = pi.mass;
-            const uint16_t ti = pi.type;
-            const double split_ni = pi.split_n, split_ti = pi.split_t;
-            uint16_t n_touching = 0;
-            V4 fi, tqi;
-            for (uint32_t k = start[i], e = start[i + 1]; k < e; ++k) {
-              // The partners are scattered: ask for the one kPairPrefetchAhead pairs on now, so its
-              // line arrives while this pair computes (the list is contiguous across particles).
-              if (k + kPairPrefetchAhead < n_pairs) {
-                const char* ahead =
-                    reinterpret_cast<const char*>(&pd[partner[k + kPairPrefetchAhead]]);
-                __builtin_prefetch(ahead);  // both lines of the 128-byte record
-                __builtin_prefetch(ahead + 64);
-              }
-              const uint32_t j = partner[k];
-              const PartnerData& pj = pd[j];
-              const V4 d = xi - V4::of(pj.x);
-              const double dist2 = norm2(d);
-              const double rj = pj.radius, rs = ri + rj;
-              uint8_t st = state[k];
-              if (dist2 >= rs * rs) {
-                if constexpr (cap)
-                  if (st & kTouching) partner_touching[tpos[k]] = 0;
-                if constexpr (Cohesion::enabled) {
-                  if (st & kBridgeAlive) {
-                    const double dist = std::sqrt(dist2);
-                    const double gap = dist - rs;
-                    if (!bridge_alive(true, gap, coh.pair_rupture_gap(ti, pj.type))) {
-                      state[k] = 0;
-                      springs[k] = {};
-                      if constexpr (Rolling::enabled) rolling[k] = {};
-                      share[tpos[k]] = {};
-                      continue;
-                    }
-                    const V4 nrm = (1.0 / dist) * d;
-                    const V4 f = -coh.pair_force(ti, pj.type, gap) * nrm;
-                    fi += f;
-                    share[tpos[k]] = {(-f).vec3(), {}};
-                    state[k] = kBridgeAlive;
-                    springs[k] = {};
-                    if constexpr (Rolling::enabled) rolling[k] = {};
-                    continue;
-                  }
-                }
-                if (st) {
-                  state[k] = 0;
-                  springs[k] = {};
-                  if constexpr (Rolling::enabled) rolling[k] = {};
-                  share[tpos[k]] = {};
-                }
-                continue;
-              }
-              // A short chain of dependent operations per contact: 1/dist from 1/dist^2, which does
-              // not wait for the square root, and nothing before the law waits for the normal.
-              const double dist = std::sqrt(dist2);
-              const double inv_dist2 = 1.0 / dist2;
-              const V4 nrm = dist2 > 0 ? (dist * inv_dist2) * d : V4::of(Vec3{0, 0, 1});
-              const double delta = rs - dist;
-              // Lever arms to the contact point a_i = dist R_i / (R_i + R_j), a_i + a_j = dist (see
-              // law::contact_velocity), times the normal: a_i n = (R_i / (R_i + R_j)) d.
-              double bi, bj, sqrt_mstar;
-              if constexpr (kTypeTable) {
-                const TypePairGeometry& g = type_pairs[ti * n_types + pj.type];
-                bi = g.b_a, bj = g.b_b, sqrt_mstar = g.sqrt_mstar;
-              } else {
-                const double inv_rs = 1.0 / rs, mj = pj.mass;
-                bi = ri * inv_rs, bj = rj * inv_rs;
-                sqrt_mstar = std::sqrt(mi * mj / (mi + mj));
-              }
-              // Half-step contact velocity, and the one the normal dashpot sees (the predicted
-              // one or the same; equal at prime, where the kicks are 0).
-              const V4 vhj = V4::of(pj.v_half), whj = V4::of(pj.w_half);
-              const V4 vc_half = law::contact_velocity(vhi, whi, bi, vhj, whj, bj, d);
-              V4 vc = vc_half;
-              if constexpr (kPredicted)
-                vc = law::contact_velocity(vhi + V4::of(pi.kick_v), whi + V4::of(pi.kick_w), bi,
-                                           vhj + V4::of(pj.kick_v), whj + V4::of(pj.kick_w), bj, d);
-              // The dashpots' cap (law::DashpotCap): both particles' splits.
-              law::DashpotCap dashpot_cap;
-              if constexpr (cap) {
-                if (!(st & kTouching)) partner_touching[tpos[k]] = 1;
-                ++n_touching;
-                dashpot_cap = {split_ni + double(pj.split_n), split_ti + double(pj.split_t), dt};
-              }
-              V4 spring = V4::of(springs[k]);
-              const law::ContactForceT<V4> c =
-                  Base::contact(materials[ti * n_types + pj.type], sqrt_mstar, nrm, delta, vc,
-                                vc_half, dt, spring, !(st & kTouching), dashpot_cap);
-              springs[k] = spring.vec3();
-              V4 f = c.force;
-              st = kTouching;
-              if constexpr (Cohesion::enabled) {  // touching: bridge_alive holds (gap < 0)
-                f -= coh.pair_force(ti, pj.type, -delta) * nrm;
-                st |= kBridgeAlive;
-              }
-              const V4 dxf = cross(d, c.ft);  // torques a_i n x ft = b_i d x ft
-              fi += f;
-              tqi -= bi * dxf;
-              if constexpr (Rolling::enabled) {
-                V4 mk = V4::of(rolling[k]);
-                const V4 mr =
-                    law::rolling_torque(roll.pair(ti, pj.type), nrm, whi - whj, c.fn, dt, mk);
-                rolling[k] = mk.vec3();
-                tqi += mr;
-                share[tpos[k]] = {(-f).vec3(), (-bj * dxf - mr).vec3()};
-              } else {
-                share[tpos[k]] = {(-f).vec3(), (-bj * dxf).vec3()};
-              }
-              state[k] = st;
-            }
-            force[i] = fi.vec3();
-            torque[i] = tqi.vec3();
-            if constexpr (cap) own_touching[i] = n_touching;
-          }
-        });
-  }
-
-  void wall_forces(System& s, bool half_step) const {
-    if (s.walls.empty()) return;
-    ParticleStore& p = s.particles;
-    WallSet& walls = s.walls;
-    walls.prepare(s.time);
-    WallHalfStep half;
-    half.on = half_step;
-    half.h = 0.5 * s.dt;
-    half.n_planes = walls.planes.size();
-    half.walls = &walls;
-    if (!walls.planes.empty()) {  // planes reach every particle
-      const int64_t n = static_cast<int64_t>(p.size());
-      parallel_chunks(s, n, [&](int64_t begin, int64_t end) {
-        for (int64_t i = begin; i < end; ++i)
-          wall_forces_of(s, static_cast<uint32_t>(i), walls.near_slot(i), i, half);
-      });
-      return;
-    }
-    // Meshes only: the mesh candidates, but not those whose last query found no contact and
-    // which have not moved its clearance since (WallSet::quiet; about two thirds of them in a
-    // settled dry bed, a quarter in the wet one). In chunks of candidates (System::work; the
-    // active ones crowd into part of the pan): each chunk lists its active candidates, then
-    // computes them with their scattered data (packed copy, history row, force) prefetched.
-    // Each candidate writes only its own particle's force, so which thread computes it does not
-    // change the result.
-    const std::vector<uint32_t>& near = walls.mesh_candidates();
-    const int64_t count = static_cast<int64_t>(near.size());
-    if (s.wall_active.size() < near.size()) s.wall_active.resize(near.size());
-    uint32_t* active = s.wall_active.data();
-    const PartnerData* pd = s.partner_data.data();
-    parallel_chunks(s, count, [&](int64_t q0, int64_t q1) {
-      int64_t end = q0;  // active candidates of the chunk: active[q0, end)
-      for (int64_t q = q0; q < q1; ++q) {
-        if (q + 4 * kPrefetchAhead < q1) __builtin_prefetch(&p.x[near[q + 4 * kPrefetchAhead]]);
-        if (!walls.quiet(p.x[near[q]], q)) active[end++] = static_cast<uint32_t>(q);
-      }
-      for (int64_t k = q0; k < end; ++k) {
-        if (k + kPrefetchAhead < end) {
-          const uint32_t qa = active[k + kPrefetchAhead], ia = near[qa];
-          const char* data = reinterpret_cast<const char*>(&pd[ia]);
-          __builtin_prefetch(data);
-          __builtin_prefetch(data + 64);
-          const char* row = reinterpret_cast<const char*>(s.wall_history.of(qa));
-          for (size_t b = 0; b < kWallSlots * sizeof(WallSlot); b += 64)
-            __builtin_prefetch(row + b);
-          __builtin_prefetch(&p.f[ia]);
-          __builtin_prefetch(&p.t[ia]);
-        }
-        const uint32_t q = active[k];
-        wall_forces_of(s, near[q], q, q, half);
-      }
-    });
-  }
-
-  // What the wall contacts need for their half-step velocity.
-  struct WallHalfStep {
-    bool on = false;                 // false at prime: the velocities are v(t) itself
-    const WallSet* walls = nullptr;  // its prepared poses give each mesh's spin
-    size_t n_planes = 0;             // wall index of the first mesh
-    double h = 0;                    // dt / 2 (s)
-  };
-
-  // near_slot: i's index in mesh_candidates() or -1; row: its wall history row.
-  void wall_forces_of(System& s, uint32_t i, int64_t near_slot, int64_t row,
-                      const WallHalfStep& half) const {
-    ParticleStore& p = s.particles;
-    union HitBuffer {  // uninitialised: zeroing 8 hits per particle and step is measurable
-      WallHit h[kMaxWallHits];
-      HitBuffer() {}
-    } buffer;
-    WallHit* hits = buffer.h;
-    // The particle from its packed copy: one or two cache lines instead of one per array.
-    const PartnerData& pi = s.partner_data[i];
-    const double ri = pi.radius;
-    // The quiet candidates (WallSet::quiet) were left out by wall_forces.
-    const int nh = s.walls.hits(pi.x, ri, pi.type, near_slot, hits, kMaxWallHits,
-                                /*use_record=*/true);
-    WallSlot* slots = s.wall_history.of(static_cast<size_t>(row));
-    bool used[kWallSlots] = {false, false, false, false};
-    int slot_of[kMaxWallHits];
-    // Match hits to existing slots, free the unmatched, then give new contacts free slots.
-    for (int h = 0; h < nh; ++h) {
-      const int k = match_wall_slot(slots, hits[h].wall, hits[h].normal, used);
-      slot_of[h] = (k >= 0 && slots[k].state != 0) ? k : -1;
-      if (slot_of[h] >= 0) used[k] = true;
-    }
-    // The slot's model history (Rolling::history Vec3), zeroed with the slot.
-    auto slot_history = [&](int k) { return s.wall_history.history_of(size_t(row), k); };
-    auto clear_history = [&](int k) {
-      if constexpr (Rolling::enabled) std::fill_n(slot_history(k), Rolling::history, Vec3{});
-    };
-    for (int k = 0; k < kWallSlots; ++k)
-      if (!used[k] && slots[k].state) {
-        slots[k] = WallSlot{};
-        clear_history(k);
-      }
-    Vec3 f{}, tq{};
-    const bool predicted = s.dashpot == law::DashpotVelocity::predicted;
-    const double mi = pi.mass;
-    // The dashpot cap (System::dashpot_cap): a wall has no mass to share, so only the particle's
-    // split counts.
-    law::DashpotCap dashpot_cap;
-    if (capped(s)) dashpot_cap = {double(pi.split_n), double(pi.split_t), s.dt};
-    uint16_t n_touching = 0;
-    for (int h = 0; h < nh; ++h) {
-      const WallHit& hit = hits[h];
-      const bool touching = hit.overlap > 0;
-      if (slot_of[h] < 0) {
-        if (!touching) continue;  // a bridge forms only at contact
-        // A back-side contact with no history on that side: the particle did not come through
-        // the wall from the front (it went over an open rim and is outside); pushing it back
-        // "in" would fling it through the wall with a force of k (r + depth).
-        if (hit.behind) continue;
-        const int k = match_wall_slot(slots, hit.wall, hit.normal, used);
-        if (k < 0) continue;  // more simultaneous wall contacts than slots: ignored
-        used[k] = true;
-        slot_of[h] = k;
-      }
-      WallSlot& sl = slots[slot_of[h]];
-      sl.wall = hit.wall;
-      sl.normal = UnitVec3f(hit.normal);
-      if (!touching) {
-        if constexpr (Cohesion::enabled) {
-          if (bridge_alive(sl.state & kBridgeAlive, -hit.overlap, coh_.wall_rupture_gap(pi.type))) {
-            f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
-            sl.state = kBridgeAlive;
-            sl.spring = {};
-            clear_history(slot_of[h]);
-            continue;
-          }
-        }
-        sl = WallSlot{};
-        clear_history(slot_of[h]);
-        continue;
-      }
-      // Particle at t + dt/2 (its half-step velocities; at prime the kicks are 0 and this is the
-      // predicted velocity too).
-      const Vec3 vh = pi.v_half;
-      Vec3 vc_half = vh - ri * cross(pi.w_half, hit.normal) - hit.wall_velocity;
-      if (half.on && hit.wall >= half.n_planes) {
-        // Wall at t + dt/2 too: hit.wall_velocity is that of the material under the contact point
-        // c now; at mid-step the contact was at c - (dt/2) c' (c' = v_t, the centre's tangential
-        // velocity), where a mesh spinning at W about a fixed axis moves at v_wall - (dt/2) W x c'.
-        // Without this the pan's centripetal (dt/2) W^2 rho shows as slip: 1.5e-5 m/s 8 cm off
-        // the axis at 39 rpm and t_c/50, 7 times the slip a body needs to co-rotate
-        // (tests/core/test_mesh_walls.cpp).
-        const Vec3 ct = vh - dot(vh, hit.normal) * hit.normal;
-        vc_half += half.h * cross(half.walls->pose(hit.wall - half.n_planes).omega_world, ct);
-      }
-      // The normal dashpot's velocity: the half-step one, or the predicted v(t+dt) against the
-      // wall's velocity under the contact point now.
-      const Vec3 vc = predicted ? pi.v_predicted() - ri * cross(pi.w_predicted(), hit.normal) -
-                                      hit.wall_velocity
-                                : vc_half;
-      const law::ContactForce c = Base::contact(
-          s.contacts.wall(hit.material, pi.type), std::sqrt(mi), hit.normal, hit.overlap, vc,
-          vc_half, s.dt, sl.spring, !(sl.state & kTouching), dashpot_cap);
-      ++n_touching;
-      f += c.force;
-      tq -= ri * cross(hit.normal, c.ft);
-      if constexpr (Rolling::enabled) {
-        // The spin relative to the wall's material: a mesh turns at its pose's omega, a plane
-        // does not turn.
-        const Vec3 w_wall = hit.wall >= half.n_planes
-                                ? half.walls->pose(hit.wall - half.n_planes).omega_world
-                                : Vec3{};
-        tq += law::rolling_torque(roll_.wall(pi.type), hit.normal, pi.w_half - w_wall, c.fn, s.dt,
-                                  *slot_history(slot_of[h]));
-      }
-      sl.state = kTouching;
-      if constexpr (Cohesion::enabled) {  // touching: bridge_alive holds (gap < 0)
-        f -= coh_.wall_force(pi.type, -hit.overlap) * hit.normal;
-        sl.state |= kBridgeAlive;
-      }
-    }
-    p.f[i] += f;
-    p.t[i] += tq;
-    if (capped(s)) s.own_touching[i] += n_touching;
-  }
-
   // Particle i's total force and torque after the force stages: its own pairs and walls (p.f,
   // p.t), then the pairs it is partner of, in pair order, then gravity. Pairs out of contact
   // hold zero: adding it leaves the sum bit for bit as if skipped. With the dashpot cap also its
@@ -877,7 +500,7 @@ class Stepper {
     }
     f += p.mass[i] * s.gravity;
     touching = 0;
-    if (capped(s)) {
+    if (dashpot_capped(s)) {
       const uint8_t* flag = s.partner_touching.data();
       uint32_t n = s.own_touching[i];
       for (uint32_t q = q0; q < q1; ++q) n += flag[q];
@@ -904,7 +527,7 @@ class Stepper {
     const double h = 0.5 * s.dt;
     const int64_t n = static_cast<int64_t>(p.size());
     const PartnerData* pd = s.partner_data.data();
-    uint16_t* touching = capped(s) ? s.touching.data() : nullptr;
+    uint16_t* touching = dashpot_capped(s) ? s.touching.data() : nullptr;
 #pragma omp parallel for schedule(static)
     for (int64_t i = 0; i < n; ++i) {
       Vec3 f, t;
