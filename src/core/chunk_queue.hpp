@@ -3,7 +3,7 @@
 // chunks of its own block in order, then helps with the others' remaining chunks. A thread thus
 // keeps the same particles from pass to pass (its cache holds them: a 2,000-particle scene ran
 // 1.65x slower when the chunks went to whichever thread was free), and a thread that runs
-// slower (a vCPU sharing its core with another guest, an efficiency core) no longer holds up the
+// slower (a vCPU sharing its core with another guest, an efficiency core) does not hold up the
 // step: on the 2-vCPU VM one thread ran its equal half 1.45x as long as the other in some runs.
 // Which thread computes an item never changes its arithmetic, so results are the same bit for
 // bit whoever takes it.

@@ -83,7 +83,7 @@ struct RunSpec {
   // or predicted (v(t+dt/2) + dt/2 a(t)); core/stepper.hpp, core/timestep.hpp.
   std::string dashpot_velocity = "half_step";
   // Cap each contact's dashpots at its share of its particles' masses (System::dashpot_cap), so
-  // the dashpots no longer limit dt in a packed bed (core/timestep.hpp). Needs half_step.
+  // the dashpots do not limit dt in a packed bed (core/timestep.hpp). Needs half_step.
   bool dashpot_cap = true;
   bool force_dt = false;  // accept a dt beyond the stability limit
   int threads = 0;        // 0 = all cores
