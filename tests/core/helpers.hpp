@@ -1,6 +1,7 @@
-// Small scene builders shared by the core tests.
+// Small scene builders shared by the tests (core, and io's checkpoint tests).
 #pragma once
 #include <random>
+#include <vector>
 
 #include "core/stepper.hpp"
 #include "core/system.hpp"
@@ -29,6 +30,16 @@ inline void derive_damping(System& s, const std::vector<double>& type_mass, bool
   derive_discrete_damping(s.contacts, type_mass, with_walls, s.dt, s.dashpot);
 }
 
+// An open box of analytic planes, side L (m): the floor z = 0 and the walls x = 0, x = L,
+// y = 0, y = L, facing in; wall material 0.
+inline std::vector<PlaneWall> open_box_planes(double L) {
+  return {{{0, 0, 0}, {0, 0, 1}, 0},
+          {{0, 0, 0}, {1, 0, 0}, 0},
+          {{L, 0, 0}, {-1, 0, 0}, 0},
+          {{0, 0, 0}, {0, 1, 0}, 0},
+          {{0, L, 0}, {0, -1, 0}, 0}};
+}
+
 // A polydisperse bed settling under gravity in a box of analytic planes: 600 spheres (2.5, 1 and
 // 0.5 mm radii) on a jittered lattice, apart at the start, reordered every 2 list builds.
 // typed: each radius its own particle type (all with the same material), so every particle
@@ -38,12 +49,7 @@ inline System settling_box(unsigned seed, bool typed = false) {
   System s = make_system(mat, 2e-5, 2e-4);
   if (typed) s.contacts = ContactTable(3, 1, mat);
   s.gravity = {0, 0, -9.81};
-  const double L = 0.03;
-  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
-                    {{0, 0, 0}, {1, 0, 0}, 0},
-                    {{L, 0, 0}, {-1, 0, 0}, 0},
-                    {{0, 0, 0}, {0, 1, 0}, 0},
-                    {{0, L, 0}, {0, -1, 0}, 0}};
+  s.walls.planes = open_box_planes(0.03);
   // A jittered lattice (pitch 5.2 mm, apart at the start), 25 per layer, falling onto the floor.
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "../core/helpers.hpp"
 #include "core/rolling_resistance.hpp"
 #include "core/stepper.hpp"
 #include "geometry/mesh_generators.hpp"
@@ -54,12 +55,7 @@ System plane_box(int n) {
   s.dt = 2e-5;
   s.gravity = {0, 0, -100};  // strong, so that the bed packs within a few hundred steps
   s.pairs.configure(2e-4, 0.0);
-  const double L = 0.03;
-  s.walls.planes = {{{0, 0, 0}, {0, 0, 1}, 0},
-                    {{0, 0, 0}, {1, 0, 0}, 0},
-                    {{L, 0, 0}, {-1, 0, 0}, 0},
-                    {{0, 0, 0}, {0, 1, 0}, 0},
-                    {{0, L, 0}, {0, -1, 0}, 0}};
+  s.walls.planes = testing::open_box_planes(0.03);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-5e-5, 5e-5), u(-0.3, 0.3);
   const double radii[] = {0.0025, 0.001, 0.0005};
